@@ -1,0 +1,144 @@
+//! Extended Kalman filter, D(21)-(25), on any `DiscreteModel` (the
+//! tanh-smoothed nonlinear model with its analytic Jacobian, or the linear
+//! Euler model, where it is the ordinary Kalman filter). M measured outputs:
+//! position (M = 1) or position and velocity (M = 2).
+//!
+//! D(24) prints [I - K H^T] P: a typo for [I - K H] P. The covariance update
+//! uses the Joseph form (I - K H) P (I - K H)^T + K R K^T, which is the same
+//! in exact arithmetic and stays symmetric positive definite in floating point.
+
+use super::{finite, Correction, Estimator};
+use crate::models::{DiscreteModel, State};
+use nalgebra::{Matrix3, SMatrix, SVector, Vector2};
+use serde::{Deserialize, Serialize};
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Ekf<Mo, const M: usize> {
+    model: Mo,
+    q: Matrix3<f64>,
+    r: SMatrix<f64, M, M>,
+    p0: Matrix3<f64>,
+    p: Matrix3<f64>,
+    x_prior: State,
+    x_post: State,
+    k: State,
+}
+
+impl<Mo: DiscreteModel + Clone, const M: usize> Ekf<Mo, M> {
+    /// Q = diag(q), R = diag(r), P0 = p0 I (D section 4: P0 = I,
+    /// Q = diag(1e-4, 1e-7, 1e-11), R = 1e-9 I).
+    pub fn new(model: Mo, p0: f64, q: [f64; 3], r: [f64; M], x0: State) -> Self {
+        let p0 = Matrix3::identity() * p0;
+        Ekf {
+            model,
+            q: Matrix3::from_diagonal(&q.into()),
+            r: SMatrix::from_diagonal(&SVector::from(r)),
+            p0,
+            p: p0,
+            x_prior: x0,
+            x_post: x0,
+            k: State::zeros(),
+        }
+    }
+
+    fn h() -> SMatrix<f64, M, 3> {
+        SMatrix::from_fn(|r, c| if r == c { 1.0 } else { 0.0 })
+    }
+
+    pub fn covariance(&self) -> Matrix3<f64> {
+        self.p
+    }
+}
+
+impl<Mo: DiscreteModel + Clone, const M: usize> Estimator for Ekf<Mo, M> {
+    fn predict(&mut self, u_prev: f64) {
+        // D(21): Jacobian at the previous posterior; D(22).
+        let phi = self.model.jacobian(&self.x_post, u_prev);
+        self.x_prior = self.model.step(&self.x_post, u_prev);
+        self.p = phi * self.p * phi.transpose() + self.q;
+    }
+
+    fn correct(&mut self, z: &Vector2<f64>) -> Correction {
+        if !finite(z, M) {
+            self.k = State::zeros();
+            self.x_post = self.x_prior;
+            return Correction::MissingMeasurement;
+        }
+        let h = Self::h();
+        let zm: SVector<f64, M> = SVector::from_fn(|i, _| z[i]);
+        let innovation = zm - h * self.x_prior;
+        let s = h * self.p * h.transpose() + self.r;
+        let Some(s_inv) = s.try_inverse() else {
+            self.k = State::zeros();
+            self.x_post = self.x_prior;
+            return Correction::MissingMeasurement;
+        };
+        let gain = self.p * h.transpose() * s_inv; // D(23)
+        let i_kh = Matrix3::identity() - gain * h;
+        self.p = i_kh * self.p * i_kh.transpose() + gain * self.r * gain.transpose(); // D(24), Joseph form
+        self.k = gain * innovation;
+        self.x_post = self.x_prior + self.k; // D(25)
+        Correction::Applied
+    }
+
+    fn prior(&self) -> State {
+        self.x_prior
+    }
+    fn posterior(&self) -> State {
+        self.x_post
+    }
+    fn gain(&self) -> State {
+        self.k
+    }
+    fn restart(&mut self, x0: State) {
+        self.p = self.p0;
+        self.x_prior = x0;
+        self.x_post = x0;
+        self.k = State::zeros();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::models::linear::{LinearEha, LinearEuler};
+    use nalgebra::Vector3;
+
+    #[test]
+    fn scalar_update_by_hand() {
+        // One KF step from P0 = I on the linear model, position measured.
+        let m = LinearEuler::new(LinearEha::SEED, 1e-3);
+        let mut f: Ekf<_, 1> = Ekf::new(m, 1.0, [1e-4, 1e-7, 1e-11], [1e-9], State::zeros());
+        f.predict(0.0);
+        let p_prior = m.phi * m.phi.transpose() + Matrix3::from_diagonal(&Vector3::new(1e-4, 1e-7, 1e-11));
+        f.correct(&Vector2::new(2e-3, 0.0));
+        let gain = p_prior.column(0) / (p_prior[(0, 0)] + 1e-9);
+        for i in 0..3 {
+            assert!((f.gain()[i] - gain[i] * 2e-3).abs() < 1e-15);
+        }
+        // Joseph form equals the textbook (I - K H) P for the optimal gain.
+        let mut kh = Matrix3::zeros();
+        kh.set_column(0, &gain);
+        let textbook = (Matrix3::identity() - kh) * p_prior;
+        assert!((f.covariance() - textbook).norm() < 1e-9 * textbook.norm());
+    }
+
+    #[test]
+    fn kf_converges_on_the_noiseless_linear_model() {
+        let m = LinearEuler::new(LinearEha::SEED, 1e-3);
+        let mut f: Ekf<_, 1> = Ekf::new(m, 1.0, [1e-10, 1e-8, 1e-4], [1e-12], Vector3::new(0.0, 0.01, 0.0));
+        let mut x = State::zeros();
+        let mut u_prev = 0.0;
+        let mut err = Vector3::zeros();
+        for k in 0..3000 {
+            f.predict(u_prev);
+            f.correct(&Vector2::new(x[0], 0.0));
+            err = f.posterior() - x;
+            let u = 10.0 * (k as f64 * 0.01).sin();
+            x = m.step(&x, u);
+            u_prev = u;
+        }
+        // Started 0.01 m/s off; three seconds later the error is gone.
+        assert!(err[0].abs() < 1e-9 && err[1].abs() < 1e-6 && err[2].abs() < 1e-3, "{err:?}");
+    }
+}

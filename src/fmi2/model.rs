@@ -1,0 +1,93 @@
+//! What a model must provide to be exported through the generic FMI 2.0
+//! Co-Simulation layer. Nothing here knows what the model computes.
+
+/// FMI 2.0 base types this layer exports (String variables are not used).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum VarType {
+    Real,
+    Integer,
+    Boolean,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Causality {
+    Parameter,
+    Input,
+    Output,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Variability {
+    /// Parameter frozen after initialisation.
+    Fixed,
+    /// Parameter that may be set in StepComplete, between steps.
+    Tunable,
+    /// Changes only at communication points / sample instants.
+    Discrete,
+    /// Real signal, continuous in time.
+    Continuous,
+}
+
+/// One row of a model's variable table. Start values are not stored here:
+/// they are read from a freshly instantiated model, so the table and the
+/// model's defaults cannot disagree.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Variable {
+    pub name: String,
+    pub vr: u32,
+    pub ty: VarType,
+    pub causality: Causality,
+    pub variability: Variability,
+    /// SI unit symbol, empty for none.
+    pub unit: &'static str,
+    pub description: String,
+}
+
+/// How a failed step is reported to the importer.
+#[derive(Clone, Debug, PartialEq)]
+pub enum StepError {
+    /// fmi2Discard: the model cannot continue (e.g. the loop diverged);
+    /// the layer sets Terminated = true and keeps LastSuccessfulTime.
+    Discard(String),
+    /// fmi2Error: the instance may only be reset, terminated or freed.
+    Error(String),
+}
+
+/// A model instance as the layer sees it. The layer has already checked
+/// the FMI state, the value reference, its type and whether this variable
+/// may be set now; the model only validates values.
+pub trait Model: Send {
+    fn get_real(&self, vr: u32) -> f64;
+    fn get_integer(&self, vr: u32) -> i32;
+    fn get_boolean(&self, vr: u32) -> bool;
+    /// Return Err with a message naming the variable for an unacceptable value.
+    fn set_real(&mut self, vr: u32, value: f64) -> Result<(), String>;
+    fn set_integer(&mut self, vr: u32, value: i32) -> Result<(), String>;
+    fn set_boolean(&mut self, vr: u32, value: bool) -> Result<(), String>;
+    /// Validate all parameters together, build the numerical objects and
+    /// compute the outputs at `start_time`.
+    fn exit_initialization(&mut self, start_time: f64) -> Result<(), String>;
+    /// Advance from communication point `t` by `h > 0` (already checked).
+    fn do_step(&mut self, t: f64, h: f64) -> Result<(), StepError>;
+    /// A deep copy, for fmi2GetFMUstate.
+    fn clone_box(&self) -> Box<dyn Model>;
+    /// Append the full model state (parameters included) to `out`.
+    fn serialize(&self, out: &mut Vec<u8>) -> Result<(), String>;
+    /// Replace the model state by one produced by `serialize` of the same model.
+    fn deserialize(&mut self, bytes: &[u8]) -> Result<(), String>;
+}
+
+/// Static description of one exported model.
+pub struct ModelInfo {
+    pub model_identifier: &'static str,
+    pub model_name: &'static str,
+    pub description: &'static str,
+    /// The variable table (built once, never freed).
+    pub variables: fn() -> &'static [Variable],
+    /// A model with every variable at its start value.
+    pub instantiate: fn() -> Box<dyn Model>,
+    /// Default experiment step size, seconds.
+    pub default_step_size: f64,
+    /// Default experiment stop time, seconds.
+    pub default_stop_time: f64,
+}

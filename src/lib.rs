@@ -1,0 +1,21 @@
+//! Sliding-mode controller-filters for an electrohydraulic actuator (EHA),
+//! exported as FMI 2.0 Co-Simulation units.
+//!
+//! Layers, from the inside out:
+//! * the numerical core — [`models`], [`estimators`], [`control`],
+//!   [`surface`], [`controller_filter`], [`reference`], [`simulation`] —
+//!   knows nothing about FMI;
+//! * [`fmi2`] is a generic FMI 2.0 Co-Simulation layer that knows nothing
+//!   about hydraulics;
+//! * [`fmus`] holds the two thin adapters (controller, plant), each with the
+//!   one variable table its modelDescription.xml is generated from.
+
+pub mod fmi2;
+
+/// The models this library exports; fmi2Instantiate picks one by GUID.
+pub fn exported_models() -> &'static [&'static fmi2::model::ModelInfo] {
+    &[]
+}
+
+pub mod estimators;
+pub mod models;

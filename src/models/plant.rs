@@ -1,0 +1,298 @@
+//! A simulated EHA as a user's rig would see it: one of the three models,
+//! integrated faithfully or by the seed's Euler map, with bounded process
+//! noise, a sampled and quantised position encoder, a velocity sensor and
+//! pump-speed saturation.
+//!
+//! Timing (SPEC 5): the plant runs on a grid of `substeps` RK4 steps per
+//! sample period Ts. At every sample instant t_k it adds process noise and
+//! samples its sensors; the measurement is held until the next instant. Its
+//! true state is available at any time. `advance(u, h)` integrates over
+//! [t, t + h) with u held; any h > 0 works, and a run split into pieces that
+//! fall on the substep grid is bit-identical to an unsplit one.
+
+use super::linear::LinearEha;
+use super::noise::{quantise, NoiseKind, Prng};
+use super::nonlinear::NonlinearEha;
+use super::physical::PhysicalEha;
+use super::State;
+use nalgebra::{Matrix3, Vector3};
+use serde::{Deserialize, Serialize};
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum PlantKind {
+    Linear = 1,
+    NonlinearReduced = 2,
+    Physical = 3,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Integration {
+    /// Exact ZOH (linear) or RK4 substeps (nonlinear, physical).
+    Faithful = 1,
+    /// The seed's forward-Euler map at Ts (reproduces the seed exactly).
+    SeedEuler = 2,
+}
+
+/// Everything a plant needs, already validated.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PlantSpec {
+    pub kind: PlantKind,
+    pub integration: Integration,
+    pub ts: f64,
+    pub substeps: u32,
+    pub linear: LinearEha,
+    pub nonlinear: NonlinearEha,
+    pub physical: PhysicalEha,
+    pub process_noise: NoiseKind,
+    /// Per-sample process-noise bounds W_max on (x, v, a).
+    pub w_max: [f64; 3],
+    pub measurement_noise: NoiseKind,
+    /// Sensor noise bounds (position m, velocity m/s).
+    pub v_max: [f64; 2],
+    /// Encoder resolution, m (0 = none).
+    pub quantum: f64,
+    /// Pump speed limit |u| <= u_max.
+    pub u_max: f64,
+    pub x0: [f64; 3],
+    pub seed: u64,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Plant {
+    spec: PlantSpec,
+    /// Internal state: (x, v, a), or (x, v, dP) for the physical model.
+    s: State,
+    /// ZOH map for the linear faithful plant, over one substep.
+    phi: Matrix3<f64>,
+    g: Vector3<f64>,
+    dt: f64,
+    /// Completed substeps since the start, and time into the current one.
+    substep: u64,
+    offset: f64,
+    z: [f64; 2],
+    rng: Prng,
+    u_applied: f64,
+}
+
+impl Plant {
+    pub fn new(spec: PlantSpec) -> Plant {
+        let dt = match spec.integration {
+            Integration::Faithful => spec.ts / spec.substeps as f64,
+            Integration::SeedEuler => spec.ts,
+        };
+        let (phi, g) = spec.linear.zoh(dt);
+        let x0 = Vector3::from(spec.x0);
+        let s = match spec.kind {
+            PlantKind::Physical => spec.physical.internal(&x0),
+            _ => x0,
+        };
+        let rng = Prng::new(spec.seed);
+        let mut plant = Plant { spec, s, phi, g, dt, substep: 0, offset: 0.0, z: [0.0; 2], rng, u_applied: 0.0 };
+        plant.sample_sensors();
+        plant
+    }
+
+    pub fn spec(&self) -> &PlantSpec {
+        &self.spec
+    }
+
+    /// True (position, velocity, acceleration) now.
+    pub fn true_state(&self) -> State {
+        match self.spec.kind {
+            PlantKind::Physical => self.spec.physical.output(&self.s),
+            _ => self.s,
+        }
+    }
+
+    /// Held measurement (position, velocity) of the last sample instant.
+    pub fn measurement(&self) -> [f64; 2] {
+        self.z
+    }
+
+    /// The saturated input the plant is being driven with.
+    pub fn applied_input(&self) -> f64 {
+        self.u_applied
+    }
+
+    /// Time since the start, s.
+    pub fn time(&self) -> f64 {
+        self.substep as f64 * self.dt + self.offset
+    }
+
+    /// Integrate over [t, t + h) with u held. Returns false, leaving the
+    /// plant as it was before the call, if the state stops being finite.
+    pub fn advance(&mut self, u: f64, h: f64) -> bool {
+        let backup = (self.s, self.substep, self.offset, self.z, self.rng.clone());
+        self.u_applied = u.clamp(-self.spec.u_max, self.spec.u_max);
+        let end = self.time() + h;
+        // Tolerance on grid hits: a run of h = Ts pieces must land exactly
+        // on the grid, so a point within 1e-9 of a substep counts as on it.
+        let tol = 1e-9 * self.dt;
+        loop {
+            let next_grid = (self.substep + 1) as f64 * self.dt;
+            if next_grid <= end + tol {
+                let step = if self.offset == 0.0 { self.dt } else { next_grid - self.time() };
+                self.integrate(step);
+                self.substep += 1;
+                self.offset = 0.0;
+                if self.spec.integration == Integration::SeedEuler || self.substep % self.spec.substeps as u64 == 0 {
+                    self.sample_instant();
+                }
+            } else {
+                let rest = end - self.time();
+                if rest > tol {
+                    if self.spec.integration == Integration::Faithful {
+                        self.integrate(rest);
+                        self.offset += rest;
+                    }
+                    // The seed's Euler map only moves at sample instants.
+                }
+                break;
+            }
+        }
+        if !self.s.iter().all(|v| v.is_finite()) {
+            (self.s, self.substep, self.offset, self.z, self.rng) = backup;
+            return false;
+        }
+        true
+    }
+
+    fn integrate(&mut self, dt: f64) {
+        let u = self.u_applied;
+        let sp = &self.spec;
+        self.s = match (sp.integration, sp.kind) {
+            (Integration::SeedEuler, PlantKind::Linear) => {
+                let (phi, g) = sp.linear.euler(sp.ts);
+                phi * self.s + g * u
+            }
+            (Integration::SeedEuler, PlantKind::NonlinearReduced) => sp.nonlinear.euler_step(&self.s, u, sp.ts),
+            (Integration::SeedEuler, PlantKind::Physical) => self.s + sp.physical.derivative(&self.s, u) * sp.ts,
+            (Integration::Faithful, PlantKind::Linear) => {
+                if dt == self.dt {
+                    self.phi * self.s + self.g * u
+                } else {
+                    let (phi, g) = sp.linear.zoh(dt);
+                    phi * self.s + g * u
+                }
+            }
+            (Integration::Faithful, PlantKind::NonlinearReduced) => sp.nonlinear.rk4_step(&self.s, u, dt),
+            (Integration::Faithful, PlantKind::Physical) => sp.physical.rk4_step(&self.s, u, dt),
+        };
+    }
+
+    /// Process noise enters once per sample (the seed's Ts w_k), then the
+    /// sensors are read.
+    fn sample_instant(&mut self) {
+        let kind = self.spec.process_noise;
+        let w = [
+            kind.sample(&mut self.rng, self.spec.w_max[0]),
+            kind.sample(&mut self.rng, self.spec.w_max[1]),
+            kind.sample(&mut self.rng, self.spec.w_max[2]),
+        ];
+        self.s[0] += w[0];
+        self.s[1] += w[1];
+        self.s[2] += match self.spec.kind {
+            // Acceleration noise acts on the pressure state as dP = M a / A.
+            PlantKind::Physical => w[2] * self.spec.physical.mass / self.spec.physical.area,
+            _ => w[2],
+        };
+        self.sample_sensors();
+    }
+
+    fn sample_sensors(&mut self) {
+        let x = self.true_state();
+        let kind = self.spec.measurement_noise;
+        let v_pos = kind.sample(&mut self.rng, self.spec.v_max[0]);
+        let v_vel = kind.sample(&mut self.rng, self.spec.v_max[1]);
+        self.z = [quantise(x[0] + v_pos, self.spec.quantum), x[1] + v_vel];
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::models::nonlinear::{Friction, ParameterSet};
+
+    pub(crate) fn spec(kind: PlantKind, integration: Integration) -> PlantSpec {
+        PlantSpec {
+            kind,
+            integration,
+            ts: 1e-3,
+            substeps: 10,
+            linear: LinearEha::SEED,
+            nonlinear: NonlinearEha::from_set(ParameterSet::Thesis, Friction::Sign),
+            physical: PhysicalEha::THESIS,
+            process_noise: NoiseKind::Uniform,
+            w_max: [1e-8, 1e-6, 1e-3],
+            measurement_noise: NoiseKind::Uniform,
+            v_max: [1e-7, 1e-4],
+            quantum: 5e-8,
+            u_max: 1e4,
+            x0: [0.0, 0.0, 0.0],
+            seed: 3,
+        }
+    }
+
+    #[test]
+    fn seed_euler_plant_is_the_seed_map() {
+        let mut sp = spec(PlantKind::NonlinearReduced, Integration::SeedEuler);
+        sp.process_noise = NoiseKind::None;
+        let mut p = Plant::new(sp.clone());
+        let mut x = Vector3::zeros();
+        for k in 0..100 {
+            let u = (k as f64 * 0.1).sin();
+            p.advance(u, 1e-3);
+            x = sp.nonlinear.euler_step(&x, u, 1e-3);
+        }
+        assert_eq!(p.true_state(), x);
+    }
+
+    #[test]
+    fn split_steps_on_the_grid_are_bit_identical() {
+        for kind in [PlantKind::Linear, PlantKind::NonlinearReduced, PlantKind::Physical] {
+            let mut a = Plant::new(spec(kind, Integration::Faithful));
+            let mut b = a.clone();
+            for k in 0..300 {
+                let u = 20.0 * ((k / 50) as f64 - 2.5);
+                a.advance(u, 1e-3);
+                b.advance(u, 0.5e-3);
+                b.advance(u, 0.5e-3);
+                assert_eq!(a.true_state(), b.true_state(), "{kind:?} k={k}");
+                assert_eq!(a.measurement(), b.measurement());
+            }
+        }
+    }
+
+    #[test]
+    fn off_grid_steps_stay_close_and_resync() {
+        let mut a = Plant::new(spec(PlantKind::NonlinearReduced, Integration::Faithful));
+        let mut b = a.clone();
+        for _ in 0..40 {
+            a.advance(5.0, 2.5e-3);
+            b.advance(5.0, 1e-3);
+            b.advance(5.0, 1.5e-3);
+        }
+        assert!((a.true_state() - b.true_state()).norm() < 1e-9 * (1.0 + a.true_state().norm()));
+        assert!((a.time() - 0.1).abs() < 1e-12);
+    }
+
+    #[test]
+    fn measurement_is_quantised_and_bounded() {
+        let mut p = Plant::new(spec(PlantKind::Linear, Integration::Faithful));
+        for _ in 0..500 {
+            p.advance(10.0, 1e-3);
+            let z = p.measurement();
+            let x = p.true_state();
+            let q = z[0] / 5e-8;
+            assert!((q - q.round()).abs() < 1e-6);
+            assert!((z[0] - x[0]).abs() <= 1e-7 + 2.5e-8 + 1e-6 * x[0].abs());
+        }
+    }
+
+    #[test]
+    fn input_is_saturated() {
+        let mut p = Plant::new(spec(PlantKind::Linear, Integration::Faithful));
+        p.advance(1e9, 1e-3);
+        assert_eq!(p.applied_input(), 1e4);
+    }
+}
