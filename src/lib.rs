@@ -19,3 +19,6 @@ pub fn exported_models() -> &'static [&'static fmi2::model::ModelInfo] {
 
 pub mod estimators;
 pub mod models;
+pub mod control;
+pub mod reference;
+pub mod surface;

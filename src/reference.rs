@@ -1,0 +1,183 @@
+//! Reference trajectories x_d = (position, velocity, acceleration), SPEC 4.
+//!
+//! Every generated reference satisfies the model's own kinematic Euler rows
+//! x_{d,k+1} = x_{d,k} + Ts v_{d,k}, v_{d,k+1} = v_{d,k} + Ts a_{d,k}, so that a
+//! noise-free model-based SMC cancels to rounding error (SPEC 4 checked fact:
+//! analytic references leave an error floor of about 1e-5 m).
+//! * acceleration-defined references (periodic, quasi-step) integrate a_d
+//!   with those rows;
+//! * position-defined references (sine) take x_d at the samples and form v_d
+//!   and a_d as forward differences, which satisfies the rows exactly.
+//! With an external reference the next sample is extrapolated one step by the
+//! same rows: x_{d,k+1} ~ (x + Ts v, v + Ts a, a).
+
+use crate::models::State;
+use nalgebra::Vector3;
+use serde::{Deserialize, Serialize};
+
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub enum ReferenceKind {
+    /// The seed's periodic input: square-wave acceleration, triangle
+    /// velocity, zero velocity at t = 0, T/2, T, ...; peak position `amplitude`.
+    Periodic { amplitude: f64, period: f64 },
+    /// amplitude sin(2 pi t / period).
+    Sine { amplitude: f64, period: f64 },
+    /// Smooth step to `amplitude` from bang-bang acceleration over `rise`.
+    QuasiStep { amplitude: f64, rise: f64 },
+    Constant { value: f64 },
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Reference {
+    kind: ReferenceKind,
+    ts: f64,
+    k: u64,
+    current: State,
+    next: State,
+}
+
+impl Reference {
+    pub fn new(kind: ReferenceKind, ts: f64) -> Reference {
+        let mut r = Reference { kind, ts, k: 0, current: State::zeros(), next: State::zeros() };
+        r.restart();
+        r
+    }
+
+    pub fn restart(&mut self) {
+        self.k = 0;
+        self.current = match self.kind {
+            ReferenceKind::Sine { .. } => self.from_position(0),
+            ReferenceKind::Constant { value } => Vector3::new(value, 0.0, 0.0),
+            _ => Vector3::new(0.0, 0.0, self.acceleration(0)),
+        };
+        self.next = self.successor();
+    }
+
+    /// x_{d,k}
+    pub fn current(&self) -> State {
+        self.current
+    }
+
+    /// x_{d,k+1}
+    pub fn next(&self) -> State {
+        self.next
+    }
+
+    pub fn advance(&mut self) {
+        self.k += 1;
+        self.current = self.next;
+        self.next = self.successor();
+    }
+
+    fn successor(&self) -> State {
+        let k = self.k + 1;
+        match self.kind {
+            ReferenceKind::Sine { .. } => self.from_position(k),
+            ReferenceKind::Constant { .. } => self.current,
+            _ => {
+                let c = self.current;
+                Vector3::new(c[0] + self.ts * c[1], c[1] + self.ts * c[2], self.acceleration(k))
+            }
+        }
+    }
+
+    /// Desired acceleration at sample k for acceleration-defined references.
+    /// Sample counting is done in integers so the wave never drifts.
+    fn acceleration(&self, k: u64) -> f64 {
+        match self.kind {
+            ReferenceKind::Periodic { amplitude, period } => {
+                let n = (period / self.ts).round().max(4.0) as u64;
+                let quarter = n / 4;
+                let a = amplitude / (quarter as f64 * self.ts).powi(2);
+                let phase = k % (4 * quarter);
+                if phase < quarter || phase >= 3 * quarter {
+                    a
+                } else {
+                    -a
+                }
+            }
+            ReferenceKind::QuasiStep { amplitude, rise } => {
+                let half = ((rise / self.ts).round() as u64 / 2).max(1);
+                let a = amplitude / (half as f64 * self.ts).powi(2);
+                if k < half {
+                    a
+                } else if k < 2 * half {
+                    -a
+                } else {
+                    0.0
+                }
+            }
+            _ => 0.0,
+        }
+    }
+
+    fn position(&self, k: u64) -> f64 {
+        match self.kind {
+            ReferenceKind::Sine { amplitude, period } => amplitude * (2.0 * std::f64::consts::PI * k as f64 * self.ts / period).sin(),
+            _ => 0.0,
+        }
+    }
+
+    /// (x_k, forward-difference velocity, second forward difference).
+    fn from_position(&self, k: u64) -> State {
+        let (p0, p1, p2) = (self.position(k), self.position(k + 1), self.position(k + 2));
+        let v0 = (p1 - p0) / self.ts;
+        let v1 = (p2 - p1) / self.ts;
+        Vector3::new(p0, v0, (v1 - v0) / self.ts)
+    }
+}
+
+/// One-step extrapolation of an external reference by the Euler rows.
+pub fn extrapolate(xd: &State, ts: f64) -> State {
+    Vector3::new(xd[0] + ts * xd[1], xd[1] + ts * xd[2], xd[2])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn rows_hold(r: &mut Reference, n: usize) {
+        for _ in 0..n {
+            let (c, x) = (r.current(), r.next());
+            assert!((x[0] - (c[0] + r.ts * c[1])).abs() <= 1e-15 * (1.0 + c[0].abs()));
+            assert!((x[1] - (c[1] + r.ts * c[2])).abs() <= 1e-12 * (1.0 + c[1].abs()));
+            r.advance();
+        }
+    }
+
+    #[test]
+    fn periodic_matches_the_seed_shape() {
+        let mut r = Reference::new(ReferenceKind::Periodic { amplitude: 0.01, period: 4.0 }, 1e-3);
+        let mut samples = vec![];
+        for _ in 0..=8000 {
+            samples.push(r.current());
+            r.advance();
+        }
+        // zero velocity at t = 0, 2, 4, 6 s; peak position 0.01 m at t = 2 s
+        for t in [0usize, 2000, 4000, 6000] {
+            assert!(samples[t][1].abs() < 1e-12, "v({t}) = {}", samples[t][1]);
+        }
+        assert!((samples[2000][0] - 0.01).abs() < 1e-5);
+        assert!(samples[4000][0].abs() < 1e-5);
+        assert!(samples[1000][2] < 0.0 && samples[999][2] > 0.0);
+        rows_hold(&mut Reference::new(ReferenceKind::Periodic { amplitude: 0.01, period: 4.0 }, 1e-3), 9000);
+    }
+
+    #[test]
+    fn sine_satisfies_the_rows_and_hits_the_samples() {
+        let mut r = Reference::new(ReferenceKind::Sine { amplitude: 1e-3, period: 0.5 }, 1e-3);
+        rows_hold(&mut r, 3000);
+        let r = Reference::new(ReferenceKind::Sine { amplitude: 1e-3, period: 0.5 }, 1e-3);
+        assert_eq!(r.current()[0], 0.0);
+        assert!((r.current()[1] - 1e-3 * 2.0 * std::f64::consts::PI / 0.5).abs() < 1e-4);
+    }
+
+    #[test]
+    fn quasi_step_settles_at_the_amplitude() {
+        let mut r = Reference::new(ReferenceKind::QuasiStep { amplitude: 0.02, rise: 0.2 }, 1e-3);
+        for _ in 0..1000 {
+            r.advance();
+        }
+        assert!((r.current()[0] - 0.02).abs() < 1e-6 && r.current()[1].abs() < 1e-12);
+    }
+}
