@@ -20,5 +20,7 @@ pub fn exported_models() -> &'static [&'static fmi2::model::ModelInfo] {
 pub mod estimators;
 pub mod models;
 pub mod control;
+pub mod params;
 pub mod reference;
 pub mod surface;
+pub mod controller_filter;

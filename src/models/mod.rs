@@ -8,6 +8,7 @@ pub mod noise;
 pub mod nonlinear;
 pub mod physical;
 pub mod plant;
+pub mod plant_config;
 
 use nalgebra::{Matrix3, Vector3};
 

@@ -1,0 +1,163 @@
+//! The controller's named parameters (the EhaController FMU's parameter
+//! table). Defaults: SSMCF on the thesis nonlinear model with E's gains
+//! (SPEC 5.1), periodic reference, measured velocity.
+
+use crate::control::pid::PidGains;
+use crate::control::spc::Spc;
+use crate::models::linear::LinearEha;
+use crate::models::nonlinear::ParameterSet;
+use serde::{Deserialize, Serialize};
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ControllerConfig {
+    pub ts: f64,
+    pub algorithm: i32,
+    pub lin: [f64; 3],
+    pub param_set: i32,
+    pub coeffs: [f64; 6],
+    pub tanh_lambda: f64,
+    pub surface: i32,
+    pub c: [f64; 3],
+    pub q: [f64; 3],
+    pub smc_kc: f64,
+    pub smc_psi_c: f64,
+    pub beta: f64,
+    pub mu: f64,
+    pub dsmc_kc: f64,
+    pub phi_sigma: f64,
+    pub phi_eps: f64,
+    pub gain_feedforward: i32,
+    pub vsf_y: f64,
+    pub vsf_w: [f64; 3],
+    pub vsf_v: f64,
+    pub vsf_psi: f64,
+    pub svsf_gamma: [f64; 3],
+    pub svsf_psi: [f64; 3],
+    pub svsf_revised: bool,
+    pub ekf_p0: f64,
+    pub ekf_q: [f64; 3],
+    pub ekf_r: [f64; 2],
+    pub pid: [f64; 4],
+    pub spc: [f64; 3],
+    pub velocity_source: i32,
+    pub reference: i32,
+    pub ref_amplitude: f64,
+    pub ref_period: f64,
+    pub xhat0: [f64; 3],
+}
+
+impl Default for ControllerConfig {
+    fn default() -> Self {
+        let lin = LinearEha::SEED;
+        ControllerConfig {
+            ts: 1e-3,
+            algorithm: 2,
+            lin: [lin.omega_n2, lin.two_zeta_omega_n, lin.gain],
+            param_set: 1,
+            coeffs: ParameterSet::Thesis.coefficients(),
+            tanh_lambda: 100.0,
+            surface: 0,
+            c: [35.0, 370.0, 1.0],
+            q: [100.0, 10.0, 1.0],
+            smc_kc: 10.0,
+            smc_psi_c: 10.0,
+            beta: 1.0,
+            mu: 0.5,
+            dsmc_kc: 6.0,
+            phi_sigma: 4.0,
+            phi_eps: 1.0,
+            gain_feedforward: 0,
+            vsf_y: 1.9,
+            vsf_w: [1e-3; 3],
+            vsf_v: 1e-3,
+            vsf_psi: 0.0,
+            svsf_gamma: [0.1; 3],
+            svsf_psi: [1e-6, 1e-3, 10.0],
+            svsf_revised: true,
+            ekf_p0: 1.0,
+            ekf_q: [1e-4, 1e-7, 1e-11],
+            ekf_r: [1e-9, 1e-9],
+            pid: [20000.0, 0.0, 0.0, 2.25],
+            spc: [Spc::CASE_I.p_far, Spc::CASE_I.p_near, Spc::CASE_I.threshold],
+            velocity_source: 1,
+            reference: 1,
+            ref_amplitude: 0.01,
+            ref_period: 4.0,
+            xhat0: [0.0; 3],
+        }
+    }
+}
+
+impl ControllerConfig {
+    pub fn pid_gains(&self) -> PidGains {
+        PidGains { kp: self.pid[0], ki: self.pid[1], kd: self.pid[2], filter_hz: self.pid[3] }
+    }
+
+    pub fn spc_law(&self) -> Spc {
+        Spc { p_far: self.spc[0], p_near: self.spc[1], threshold: self.spc[2] }
+    }
+}
+
+crate::param_table!(ControllerConfig {
+    real "Ts" ["s"] fixed ts "Controller sample period";
+    int "algorithm" [""] fixed algorithm "1 SMCF (SMC + VSF, A), 2 SSMCF (Misawa DSMC + SVSF, E), 3 SMC + Kalman filter, 4 DSMC + EKF (B/D), 5 PID, 6 SPC (B Fig. 3)";
+    real "lin_omega_n2" ["1/s2"] fixed lin(0) "Internal linear model omega_n^2 (algorithms 1, 3), A(47)";
+    real "lin_two_zeta_omega_n" ["1/s"] fixed lin(1) "Internal linear model 2 zeta omega_n, A(47)";
+    real "lin_gain" [""] fixed lin(2) "Internal linear model input gain, A(47)";
+    int "param_set" [""] fixed param_set "Internal nonlinear model (algorithms 2, 4): 0 custom (a3..b), 1 thesis, 2 svsf-example, 3 ssmcf-voltage, 4 ssmcf-perturbed";
+    real "a3" ["1/s"] fixed coeffs(0) "Internal nonlinear a3 (param_set = 0)";
+    real "a2" ["1/s2"] fixed coeffs(1) "Internal nonlinear a2 (param_set = 0)";
+    real "a11" ["1/m"] fixed coeffs(2) "Internal nonlinear a11 (param_set = 0)";
+    real "a12" ["1/m2"] fixed coeffs(3) "Internal nonlinear a12 (param_set = 0)";
+    real "a13" ["m/s3"] fixed coeffs(4) "Internal nonlinear a13 (param_set = 0)";
+    real "b" [""] fixed coeffs(5) "Internal nonlinear input gain b (param_set = 0)";
+    real "tanh_lambda" ["s/m"] fixed tanh_lambda "Smoothing tanh(lambda x2) of the internal model, C(35)";
+    int "surface" [""] fixed surface "Sliding surface: 0 C as given (c_pos, c_vel, c_acc), 1 LQ design from q_pos, q_vel, q_acc by the DARE, B(20)-(35)";
+    real "c_pos" ["1/s2"] tunable c(0) "Switching-function coefficient C1 (surface = 0)";
+    real "c_vel" ["1/s"] tunable c(1) "Switching-function coefficient C2 (surface = 0)";
+    real "c_acc" [""] tunable c(2) "Switching-function coefficient C3 (surface = 0)";
+    real "q_pos" [""] fixed q(0) "LQ weight on position error (surface = 1)";
+    real "q_vel" [""] fixed q(1) "LQ weight on velocity error (surface = 1)";
+    real "q_acc" [""] fixed q(2) "LQ weight on acceleration error (surface = 1)";
+    real "smc_kc" [""] tunable smc_kc "Linear SMC sliding gain Kc, A(23)";
+    real "smc_psi_c" [""] tunable smc_psi_c "Linear SMC boundary layer psi_c, A(23); 1 - Kc/psi_c must lie in (-1, 1)";
+    real "beta" [""] tunable beta "DSMC input-gain uncertainty bound beta >= 1, E(3)";
+    real "mu" [""] tunable mu "DSMC boundary-layer adjusting gain 0 < mu < 1, E(27)";
+    real "dsmc_kc" ["1/s"] tunable dsmc_kc "DSMC sliding gain Kc >= Sigma + 2 eps, E(26)";
+    real "phi_sigma" ["1/s"] tunable phi_sigma "DSMC uncertainty bound Sigma of E(26)-(27)";
+    real "phi_eps" ["1/s"] tunable phi_eps "DSMC margin epsilon > 0 of E(26)-(27)";
+    int "gain_feedforward" [""] fixed gain_feedforward "K_{k+1} in E(25): 0 none, 1 the latest filter gain K_k";
+    real "vsf_y" [""] fixed vsf_y "VSF Y = y I, y >= 1, A(31)";
+    real "vsf_w_pos" ["m"] fixed vsf_w(0) "VSF design bound W_max on position, A(31)";
+    real "vsf_w_vel" ["m/s"] fixed vsf_w(1) "VSF design bound W_max on velocity";
+    real "vsf_w_acc" ["m/s2"] fixed vsf_w(2) "VSF design bound W_max on acceleration";
+    real "vsf_v" ["m"] fixed vsf_v "VSF design bound V_max on the position measurement";
+    real "vsf_psi" ["m"] fixed vsf_psi "VSF output boundary layer psi_f (0: the e-independent part of |H Phi| F_k)";
+    real "svsf_gamma_pos" [""] fixed svsf_gamma(0) "SVSF gamma for position, 0 <= gamma < 1, C(17)";
+    real "svsf_gamma_vel" [""] fixed svsf_gamma(1) "SVSF gamma for velocity";
+    real "svsf_gamma_acc" [""] fixed svsf_gamma(2) "SVSF gamma for acceleration (revised gain), C(29)";
+    real "svsf_psi_pos" ["m"] fixed svsf_psi(0) "SVSF boundary layer psi_z for position, C(32)";
+    real "svsf_psi_vel" ["m/s"] fixed svsf_psi(1) "SVSF boundary layer psi_z for velocity";
+    real "svsf_psi_acc" ["m/s2"] fixed svsf_psi(2) "SVSF boundary layer psi_y for acceleration";
+    bool "svsf_revised" [""] fixed svsf_revised "Use the revised SVSF gain for acceleration, C(18)-(33)";
+    real "ekf_p0" [""] fixed ekf_p0 "EKF initial covariance P0 = p0 I, D section 4";
+    real "ekf_q_pos" ["m2"] fixed ekf_q(0) "EKF process covariance Q on position";
+    real "ekf_q_vel" ["m2/s2"] fixed ekf_q(1) "EKF process covariance Q on velocity";
+    real "ekf_q_acc" ["m2/s4"] fixed ekf_q(2) "EKF process covariance Q on acceleration";
+    real "ekf_r_pos" ["m2"] fixed ekf_r(0) "EKF measurement covariance R on position";
+    real "ekf_r_vel" ["m2/s2"] fixed ekf_r(1) "EKF measurement covariance R on velocity (algorithm 4)";
+    real "pid_kp" ["rad/(s.m)"] tunable pid(0) "PID proportional gain";
+    real "pid_ki" ["rad/(s2.m)"] tunable pid(1) "PID integral gain";
+    real "pid_kd" ["rad/m"] tunable pid(2) "PID derivative gain";
+    real "pid_filter_hz" ["Hz"] tunable pid(3) "PID second-order derivative-filter cut-off (A: 2.25 Hz)";
+    real "spc_p_far" ["rad/(s.m)"] tunable spc(0) "SPC gain when |e| > threshold (B case I: 6980)";
+    real "spc_p_near" ["rad/(s.m)"] tunable spc(1) "SPC gain when |e| <= threshold (B case I: 42800)";
+    real "spc_threshold" ["m"] tunable spc(2) "SPC switching threshold (B: 5e-4 m)";
+    int "velocity_source" [""] fixed velocity_source "Velocity fed to SSMCF / EKF: 0 none (position difference), 1 measured (z_vel), 2 model reference (E Fig. 1)";
+    int "reference" [""] fixed reference "Reference: 0 external (xd_* inputs), 1 periodic, 2 sine, 3 quasi-step, 4 constant";
+    real "ref_amplitude" ["m"] fixed ref_amplitude "Reference peak position (constant: its value)";
+    real "ref_period" ["s"] fixed ref_period "Reference period (periodic, sine) or rise time (quasi-step)";
+    real "xhat0_pos" ["m"] fixed xhat0(0) "Initial estimate of position";
+    real "xhat0_vel" ["m/s"] fixed xhat0(1) "Initial estimate of velocity";
+    real "xhat0_acc" ["m/s2"] fixed xhat0(2) "Initial estimate of acceleration";
+});

@@ -1,0 +1,36 @@
+//! Sliding Mode Controller and Filter, A section 4.3. The six steps, per
+//! sample k:
+//!   1. a priori x^_{k|k-1} = Phi^ x^_{k-1|k-1} + G^ u_{k-1}             A(40)-(41)
+//!   2. filter gain K_k from e_{z,k|k-1}                                  A(31)
+//!   3. switching function on the posterior, S_k = C (x_{d,k} - x^_{k|k})  A(34)
+//!   4. u_k by A(37) with u_eq = (C G)^-1 C (x_{d,k+1} - Phi^ x^_{k|k})     A(38)
+//!   5. a posteriori x^_{k|k} = x^_{k|k-1} + K_k                           A(42)
+//!   6. repeat.
+//! A(34), A(37) and A(38) print x^_{k|k-1} - K_k: a sign typo for the
+//! posterior x^_{k|k-1} + K_k (compare A(27), A(42)); the posterior is used.
+//! The same pipeline with a Kalman filter in place of the VSF is the
+//! "SMC + KF" baseline.
+
+use crate::control::smc::LinearSmc;
+use crate::control::ControlOutput;
+use crate::estimators::{Correction, Estimator};
+use crate::models::State;
+use nalgebra::Vector2;
+use serde::{Deserialize, Serialize};
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Smcf<E> {
+    pub estimator: E,
+    pub smc: LinearSmc,
+}
+
+impl<E: Estimator> Smcf<E> {
+    pub fn step(&mut self, first: bool, u_prev: f64, z: &Vector2<f64>, xd: &State, xd_next: &State) -> (ControlOutput, Correction) {
+        if !first {
+            self.estimator.predict(u_prev); // step 1
+        }
+        let correction = self.estimator.correct(z); // steps 2 and 5
+        let out = self.smc.control(&self.estimator.posterior(), xd, xd_next); // steps 3 and 4
+        (out, correction)
+    }
+}

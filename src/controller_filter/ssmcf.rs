@@ -1,0 +1,46 @@
+//! Smooth Sliding Mode Controller and Filter, E section 2 and Fig. 1: the
+//! revised SVSF (E(8)-(13), C(18)-(33)) feeds Misawa's discrete nonlinear SMC
+//! (E(24)-(28)), both built on the same Euler model of the EHA. Per sample:
+//!   1. a priori x^_{k|k-1} from the model, E(8)
+//!   2. SVSF gain K_k and posterior x^_{k|k} = x^_{k|k-1} + K_k, E(10)-(11)
+//!   3. S_k = C (x_{d,k} - x^_{k|k}), E(15); p^_k, E(25); phi_k, B(40); u_k, E(24)
+//! K_{k+1} in E(25) is not known at step k (SPEC 4). `Feedforward::Latest`
+//! uses K_k, `Feedforward::None` uses zero; the default is chosen per
+//! estimator by measurement (see the closing table in docs and the tests).
+//! The same pipeline with an EKF is the "DSMC + EKF" pairing of B and D.
+
+use crate::control::misawa::Misawa;
+use crate::control::ControlOutput;
+use crate::estimators::{Correction, Estimator};
+use crate::models::nonlinear::NonlinearEuler;
+use crate::models::State;
+use nalgebra::Vector2;
+use serde::{Deserialize, Serialize};
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Feedforward {
+    None,
+    Latest,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Ssmcf<E> {
+    pub estimator: E,
+    pub law: Misawa<NonlinearEuler>,
+    pub feedforward: Feedforward,
+}
+
+impl<E: Estimator> Ssmcf<E> {
+    pub fn step(&mut self, first: bool, u_prev: f64, z: &Vector2<f64>, xd: &State, xd_next: &State) -> (ControlOutput, Correction) {
+        if !first {
+            self.estimator.predict(u_prev);
+        }
+        let correction = self.estimator.correct(z);
+        let k_next = match self.feedforward {
+            Feedforward::None => State::zeros(),
+            Feedforward::Latest => self.estimator.gain(),
+        };
+        let out = self.law.control(&self.estimator.posterior(), xd, xd_next, &k_next);
+        (out, correction)
+    }
+}

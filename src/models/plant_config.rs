@@ -1,0 +1,234 @@
+//! The plant's named parameters (the EhaPlant FMU's parameter table) and
+//! their validation into a `PlantSpec`.
+
+use super::linear::LinearEha;
+use super::noise::NoiseKind;
+use super::nonlinear::{Friction, NonlinearEha, ParameterSet};
+use super::physical::PhysicalEha;
+use super::plant::{Integration, PlantKind, PlantSpec};
+use crate::params::ConfigError;
+use serde::{Deserialize, Serialize};
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PlantConfig {
+    pub ts: f64,
+    pub model: i32,
+    pub integration: i32,
+    pub substeps: i32,
+    pub seed: i32,
+    pub lin: [f64; 3],
+    pub param_set: i32,
+    pub coeffs: [f64; 6],
+    pub friction: i32,
+    pub tanh_lambda: f64,
+    pub phys: [f64; 9],
+    pub stiction: bool,
+    pub process_noise: i32,
+    pub w_max: [f64; 3],
+    pub measurement_noise: i32,
+    pub v_max: [f64; 2],
+    pub quantum: f64,
+    pub u_max: f64,
+    pub x0: [f64; 3],
+}
+
+impl Default for PlantConfig {
+    /// SPEC 5.1 defaults: nonlinear reduced thesis plant, faithful
+    /// integration, the realistic "low" noise of SPEC 2.4.
+    fn default() -> Self {
+        let p = PhysicalEha::THESIS;
+        PlantConfig {
+            ts: 1e-3,
+            model: 2,
+            integration: 1,
+            substeps: 10,
+            seed: 1,
+            lin: [LinearEha::SEED.omega_n2, LinearEha::SEED.two_zeta_omega_n, LinearEha::SEED.gain],
+            param_set: 1,
+            coeffs: ParameterSet::Thesis.coefficients(),
+            friction: 0,
+            tanh_lambda: 100.0,
+            phys: [p.mass, p.area, p.displacement, p.volume, p.bulk_modulus, p.leakage, p.a1f, p.a2f, p.a3f],
+            stiction: false,
+            process_noise: 1,
+            w_max: [1e-8, 1e-6, 1e-3],
+            measurement_noise: 1,
+            v_max: [1e-7, 1e-4],
+            quantum: 5e-8,
+            u_max: 1e4,
+            x0: [0.0; 3],
+        }
+    }
+}
+
+crate::param_table!(PlantConfig {
+    real "Ts" ["s"] fixed ts "Sample period: process noise enters and sensors are read once per Ts";
+    int "model" [""] fixed model "Plant model: 1 linear (2.1), 2 nonlinear reduced (2.3), 3 physical (SPEC 2.3)";
+    int "integration" [""] fixed integration "1 faithful continuous time (exact ZOH / RK4 substeps), 2 the seed's forward-Euler map at Ts";
+    int "substeps" [""] fixed substeps "RK4 substeps per Ts (faithful integration)";
+    int "seed" [""] fixed seed "Seed of the noise generator";
+    real "lin_omega_n2" ["1/s2"] fixed lin(0) "Linear model omega_n^2, A(47)";
+    real "lin_two_zeta_omega_n" ["1/s"] fixed lin(1) "Linear model 2 zeta omega_n, A(47)";
+    real "lin_gain" [""] fixed lin(2) "Linear model input gain, A(47)";
+    int "param_set" [""] fixed param_set "Nonlinear coefficients: 0 custom (a3..b below), 1 thesis (2.3), 2 svsf-example (C), 3 ssmcf-voltage E(46), 4 ssmcf-perturbed (E, +20 %)";
+    real "a3" ["1/s"] fixed coeffs(0) "Nonlinear a3 (param_set = 0)";
+    real "a2" ["1/s2"] fixed coeffs(1) "Nonlinear a2 (param_set = 0)";
+    real "a11" ["1/m"] fixed coeffs(2) "Nonlinear a11 (param_set = 0)";
+    real "a12" ["1/m2"] fixed coeffs(3) "Nonlinear a12 (param_set = 0)";
+    real "a13" ["m/s3"] fixed coeffs(4) "Nonlinear a13 (param_set = 0)";
+    real "b" [""] fixed coeffs(5) "Nonlinear input gain b (param_set = 0)";
+    int "friction" [""] fixed friction "Coulomb term of the reduced model: 0 sign (plant truth), 1 tanh(lambda x2)";
+    real "tanh_lambda" ["s/m"] fixed tanh_lambda "lambda of tanh(lambda x2), C(35)";
+    real "mass" ["kg"] fixed phys(0) "Physical model: load mass M";
+    real "area" ["m2"] fixed phys(1) "Physical model: piston area A";
+    real "displacement" ["m3/rad"] fixed phys(2) "Physical model: pump displacement Dp";
+    real "volume" ["m3"] fixed phys(3) "Physical model: chamber volume V0";
+    real "bulk_modulus" ["Pa"] fixed phys(4) "Physical model: effective bulk modulus beta_e";
+    real "leakage" ["m3/(s.Pa)"] fixed phys(5) "Physical model: leakage coefficient xi + L/2";
+    real "a1f" ["N.s2/m2"] fixed phys(6) "Physical model: friction fit a1f";
+    real "a2f" ["N.s/m"] fixed phys(7) "Physical model: friction fit a2f (negative: Stribeck slope)";
+    real "a3f" ["N"] fixed phys(8) "Physical model: Coulomb friction a3f (also the breakaway force)";
+    bool "stiction" [""] fixed stiction "Physical model: stick while |v| < 1e-6 m/s and |A dP| <= a3f";
+    int "process_noise" [""] fixed process_noise "Process noise: 0 none, 1 uniform, 2 Gaussian (sigma = bound/3, clipped)";
+    real "w_pos" ["m"] fixed w_max(0) "Process-noise bound on position per sample";
+    real "w_vel" ["m/s"] fixed w_max(1) "Process-noise bound on velocity per sample";
+    real "w_acc" ["m/s2"] fixed w_max(2) "Process-noise bound on acceleration per sample";
+    int "measurement_noise" [""] fixed measurement_noise "Sensor noise: 0 none, 1 uniform, 2 Gaussian (sigma = bound/3, clipped)";
+    real "v_pos" ["m"] fixed v_max(0) "Position-sensor noise bound";
+    real "v_vel" ["m/s"] fixed v_max(1) "Velocity-sensor noise bound";
+    real "quantum" ["m"] fixed quantum "Encoder resolution (0: none; the seed's rig: 50 nm)";
+    real "u_max" ["rad/s"] tunable u_max "Pump-speed saturation |u| <= u_max";
+    real "x0_pos" ["m"] fixed x0(0) "Initial position";
+    real "x0_vel" ["m/s"] fixed x0(1) "Initial velocity";
+    real "x0_acc" ["m/s2"] fixed x0(2) "Initial acceleration";
+});
+
+fn positive(name: &'static str, v: f64) -> Result<f64, ConfigError> {
+    if v > 0.0 && v.is_finite() {
+        Ok(v)
+    } else {
+        Err(ConfigError::new(name, format!("{v} must be > 0")))
+    }
+}
+
+fn non_negative(name: &'static str, v: f64) -> Result<f64, ConfigError> {
+    if v >= 0.0 && v.is_finite() {
+        Ok(v)
+    } else {
+        Err(ConfigError::new(name, format!("{v} must be >= 0")))
+    }
+}
+
+impl PlantConfig {
+    pub fn nonlinear(&self, friction: Friction) -> Result<NonlinearEha, ConfigError> {
+        let c = match self.param_set {
+            0 => self.coeffs,
+            code => ParameterSet::from_code(code).ok_or_else(|| ConfigError::new("param_set", format!("{code} is not 0..4")))?.coefficients(),
+        };
+        let [a3, a2, a11, a12, a13, b] = c;
+        if b == 0.0 {
+            return Err(ConfigError::new("b", "input gain b = 0: the plant cannot be controlled"));
+        }
+        Ok(NonlinearEha { a3, a2, a11, a12, a13, b, friction })
+    }
+
+    pub fn build(&self) -> Result<PlantSpec, ConfigError> {
+        let ts = positive("Ts", self.ts)?;
+        if ts > 1.0 {
+            return Err(ConfigError::new("Ts", format!("{ts} s is not a sample period of this actuator (> 1 s)")));
+        }
+        let kind = match self.model {
+            1 => PlantKind::Linear,
+            2 => PlantKind::NonlinearReduced,
+            3 => PlantKind::Physical,
+            m => return Err(ConfigError::new("model", format!("{m} is not 1, 2 or 3"))),
+        };
+        let integration = match self.integration {
+            1 => Integration::Faithful,
+            2 => Integration::SeedEuler,
+            m => return Err(ConfigError::new("integration", format!("{m} is not 1 or 2"))),
+        };
+        if !(1..=1000).contains(&self.substeps) {
+            return Err(ConfigError::new("substeps", format!("{} is not in 1..1000", self.substeps)));
+        }
+        let friction = match self.friction {
+            0 => Friction::Sign,
+            1 => Friction::Tanh { lambda: positive("tanh_lambda", self.tanh_lambda)? },
+            f => return Err(ConfigError::new("friction", format!("{f} is not 0 or 1"))),
+        };
+        let [wn2, tzw, gain] = self.lin;
+        positive("lin_omega_n2", wn2)?;
+        non_negative("lin_two_zeta_omega_n", tzw)?;
+        if gain == 0.0 {
+            return Err(ConfigError::new("lin_gain", "input gain 0: the plant cannot be controlled"));
+        }
+        let names = ["mass", "area", "displacement", "volume", "bulk_modulus"];
+        for (i, n) in names.iter().enumerate() {
+            positive(n, self.phys[i])?;
+        }
+        non_negative("leakage", self.phys[5])?;
+        non_negative("a3f", self.phys[8])?;
+        let noise = |name: &'static str, code: i32| NoiseKind::from_code(code).ok_or_else(|| ConfigError::new(name, format!("{code} is not 0, 1 or 2")));
+        let w_names = ["w_pos", "w_vel", "w_acc"];
+        for (i, n) in w_names.iter().enumerate() {
+            non_negative(n, self.w_max[i])?;
+        }
+        non_negative("v_pos", self.v_max[0])?;
+        non_negative("v_vel", self.v_max[1])?;
+        non_negative("quantum", self.quantum)?;
+        positive("u_max", self.u_max)?;
+        if self.seed < 0 {
+            return Err(ConfigError::new("seed", "must be >= 0"));
+        }
+        let [m, a, dp, v0, be, l, a1f, a2f, a3f] = self.phys;
+        Ok(PlantSpec {
+            kind,
+            integration,
+            ts,
+            substeps: self.substeps as u32,
+            linear: LinearEha { omega_n2: wn2, two_zeta_omega_n: tzw, gain },
+            nonlinear: self.nonlinear(friction)?,
+            physical: PhysicalEha { mass: m, area: a, displacement: dp, volume: v0, bulk_modulus: be, leakage: l, a1f, a2f, a3f, stiction: self.stiction, stick_velocity: 1e-6 },
+            process_noise: noise("process_noise", self.process_noise)?,
+            w_max: self.w_max,
+            measurement_noise: noise("measurement_noise", self.measurement_noise)?,
+            v_max: self.v_max,
+            quantum: self.quantum,
+            u_max: self.u_max,
+            x0: self.x0,
+            seed: self.seed as u64,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::params::{ParamTable, ParamValue};
+
+    #[test]
+    fn defaults_build_and_names_are_unique() {
+        PlantConfig::default().build().unwrap();
+        let specs = PlantConfig::specs();
+        for (i, a) in specs.iter().enumerate() {
+            assert!(specs[i + 1..].iter().all(|b| b.name != a.name), "{}", a.name);
+            assert!(PlantConfig::default().get(i).is_some());
+        }
+    }
+
+    #[test]
+    fn bad_values_name_the_parameter() {
+        let mut c = PlantConfig::default();
+        assert_eq!(c.set_by_name("Ts", ParamValue::Real(f64::NAN)).unwrap_err(), "parameter 'Ts': NaN is not a finite number");
+        c.set_by_name("Ts", ParamValue::Real(-1.0)).unwrap();
+        assert_eq!(c.build().unwrap_err().param, "Ts");
+        let mut c = PlantConfig::default();
+        c.set_by_name("model", ParamValue::Integer(7)).unwrap();
+        assert_eq!(c.build().unwrap_err().param, "model");
+        let mut c = PlantConfig::default();
+        assert!(c.set_by_name("model", ParamValue::Real(1.0)).is_err());
+        c.param_set = 0;
+        c.coeffs[5] = 0.0;
+        assert_eq!(c.build().unwrap_err().param, "b");
+    }
+}
