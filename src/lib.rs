@@ -24,3 +24,4 @@ pub mod params;
 pub mod reference;
 pub mod surface;
 pub mod controller_filter;
+pub mod simulation;

@@ -34,6 +34,7 @@ pub struct ControllerConfig {
     pub svsf_gamma: [f64; 3],
     pub svsf_psi: [f64; 3],
     pub svsf_revised: bool,
+    pub svsf_acc_scale: f64,
     pub ekf_p0: f64,
     pub ekf_q: [f64; 3],
     pub ekf_r: [f64; 2],
@@ -63,17 +64,18 @@ impl Default for ControllerConfig {
             smc_psi_c: 10.0,
             beta: 1.0,
             mu: 0.5,
-            dsmc_kc: 6.0,
-            phi_sigma: 4.0,
-            phi_eps: 1.0,
+            dsmc_kc: 20.0,
+            phi_sigma: 16.0,
+            phi_eps: 2.0,
             gain_feedforward: 0,
             vsf_y: 1.9,
             vsf_w: [1e-3; 3],
             vsf_v: 1e-3,
             vsf_psi: 0.0,
             svsf_gamma: [0.1; 3],
-            svsf_psi: [1e-6, 1e-3, 10.0],
+            svsf_psi: [2e-7, 2e-4, 0.1],
             svsf_revised: true,
+            svsf_acc_scale: 1.0,
             ekf_p0: 1.0,
             ekf_q: [1e-4, 1e-7, 1e-11],
             ekf_r: [1e-9, 1e-9],
@@ -140,6 +142,7 @@ crate::param_table!(ControllerConfig {
     real "svsf_psi_vel" ["m/s"] fixed svsf_psi(1) "SVSF boundary layer psi_z for velocity";
     real "svsf_psi_acc" ["m/s2"] fixed svsf_psi(2) "SVSF boundary layer psi_y for acceleration";
     bool "svsf_revised" [""] fixed svsf_revised "Use the revised SVSF gain for acceleration, C(18)-(33)";
+    real "svsf_acc_scale" [""] fixed svsf_acc_scale "Scale of the revised gain C(29) (0: the seed's Ts; a3 < 0 needs more than Ts a3)";
     real "ekf_p0" [""] fixed ekf_p0 "EKF initial covariance P0 = p0 I, D section 4";
     real "ekf_q_pos" ["m2"] fixed ekf_q(0) "EKF process covariance Q on position";
     real "ekf_q_vel" ["m2/s2"] fixed ekf_q(1) "EKF process covariance Q on velocity";

@@ -158,7 +158,9 @@ fn svsf_design(cfg: &ControllerConfig) -> Result<SvsfDesign, ConfigError> {
         check(gn[i], (0.0..1.0).contains(&cfg.svsf_gamma[i]), format!("{} must be in [0, 1) (C(17))", cfg.svsf_gamma[i]))?;
         check(pn[i], cfg.svsf_psi[i] > 0.0, format!("{} must be > 0", cfg.svsf_psi[i]))?;
     }
-    Ok(SvsfDesign { gamma: cfg.svsf_gamma, psi: cfg.svsf_psi, revised: cfg.svsf_revised })
+    check("svsf_acc_scale", (0.0..=1.0).contains(&cfg.svsf_acc_scale), format!("{} must be in [0, 1] (0: Ts)", cfg.svsf_acc_scale))?;
+    let unmeasured_scale = (cfg.svsf_acc_scale > 0.0).then_some(cfg.svsf_acc_scale);
+    Ok(SvsfDesign { gamma: cfg.svsf_gamma, psi: cfg.svsf_psi, revised: cfg.svsf_revised, unmeasured_scale })
 }
 
 fn ekf_params(cfg: &ControllerConfig) -> Result<(), ConfigError> {

@@ -30,6 +30,11 @@ pub struct SvsfDesign {
     pub psi: [f64; 3],
     /// Use the revised gain C(18)-(33) for the acceleration row.
     pub revised: bool,
+    /// Scale of the revised gain of the unmeasured row. C(29) uses Ts; with
+    /// a3 < 0 the acceleration row of the model grows by (1 - Ts a3) per
+    /// step, so a correction of only Ts (1 + gamma) of the error per step
+    /// cannot hold it (SPEC 2.2). `None` keeps the seed's Ts.
+    pub unmeasured_scale: Option<f64>,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -99,7 +104,8 @@ impl<M: DiscreteModel + Clone> Estimator for Svsf<M> {
         };
         if let Some(y) = pseudo {
             let e = y - self.x_prior[2]; // C(27)
-            k[2] = self.model.ts() * (e.abs() + d.gamma[2] * self.e_post[2].abs()) * sat(e, d.psi[2]);
+            let scale = d.unmeasured_scale.unwrap_or(self.model.ts());
+            k[2] = scale * (e.abs() + d.gamma[2] * self.e_post[2].abs()) * sat(e, d.psi[2]);
             self.pseudo = y;
         }
         self.k = k;
@@ -139,7 +145,7 @@ mod tests {
     }
 
     fn design() -> SvsfDesign {
-        SvsfDesign { gamma: [0.1; 3], psi: [1e-3, 1e-2, 1.0], revised: true }
+        SvsfDesign { gamma: [0.1; 3], psi: [1e-3, 1e-2, 1.0], revised: true, unmeasured_scale: None }
     }
 
     #[test]

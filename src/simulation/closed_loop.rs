@@ -1,0 +1,116 @@
+//! The native closed loop, in the master order of SPEC 5 with h = Ts:
+//! at t_k the plant's held measurement z_k goes to the controller, which
+//! executes sample k and outputs u_k; the plant integrates [t_k, t_k+1) with
+//! u_k held. An FMU co-simulation in the same order must match this to the
+//! last bit. Row k of the trace holds the plant outputs at t_k and the
+//! controller outputs of sample k.
+
+use super::scenario::Scenario;
+use crate::controller_filter::ControllerFilter;
+use crate::models::plant::Plant;
+use crate::models::State;
+
+pub const COLUMNS: [&str; 19] = [
+    "time", "u", "x_pos", "x_vel", "x_acc", "z_pos", "z_vel", "xhat_pos", "xhat_vel", "xhat_acc", "ref_pos", "ref_vel", "ref_acc", "s", "k_pos", "k_vel", "k_acc", "u_applied", "sample",
+];
+
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Trace {
+    /// Row-major, COLUMNS.len() values per row.
+    pub data: Vec<f64>,
+}
+
+impl Trace {
+    pub fn rows(&self) -> usize {
+        self.data.len() / COLUMNS.len()
+    }
+    pub fn row(&self, k: usize) -> &[f64] {
+        &self.data[k * COLUMNS.len()..(k + 1) * COLUMNS.len()]
+    }
+    pub fn column(&self, name: &str) -> Vec<f64> {
+        let c = COLUMNS.iter().position(|n| *n == name).expect("known column");
+        (0..self.rows()).map(|k| self.row(k)[c]).collect()
+    }
+
+    pub fn write_csv(&self, path: &std::path::Path) -> std::io::Result<()> {
+        use std::io::Write;
+        let mut w = std::io::BufWriter::new(std::fs::File::create(path)?);
+        writeln!(w, "{}", COLUMNS.join(","))?;
+        for k in 0..self.rows() {
+            let line: Vec<String> = self.row(k).iter().map(|v| format!("{v:e}")).collect();
+            writeln!(w, "{}", line.join(","))?;
+        }
+        w.flush()
+    }
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum RunError {
+    Config(String),
+    /// The loop diverged at this sample; the trace up to it is kept.
+    Diverged { sample: usize, message: String, trace: Trace },
+}
+
+impl std::fmt::Display for RunError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            RunError::Config(e) => write!(f, "{e}"),
+            RunError::Diverged { sample, message, .. } => write!(f, "closed loop diverged at sample {sample}: {message}"),
+        }
+    }
+}
+
+/// The two halves of a loop, built and validated from a scenario.
+pub struct Loop {
+    pub controller: ControllerFilter,
+    pub plant: Plant,
+    pub ts: f64,
+}
+
+impl Loop {
+    pub fn new(s: &Scenario) -> Result<Loop, RunError> {
+        let controller = ControllerFilter::new(&s.controller).map_err(|e| RunError::Config(format!("controller {e}")))?;
+        let plant = Plant::new(s.plant.build().map_err(|e| RunError::Config(format!("plant {e}")))?);
+        Ok(Loop { controller, plant, ts: s.controller.ts })
+    }
+
+    /// One closed-loop sample; returns false on divergence.
+    #[inline]
+    pub fn step(&mut self) -> Result<(), String> {
+        let z = self.plant.measurement();
+        let u = self.controller.step(z[0], z[1], &State::zeros()).map_err(|e| format!("{e:?}"))?.u;
+        if !self.plant.advance(u, self.ts) {
+            return Err("plant state is no longer finite".into());
+        }
+        Ok(())
+    }
+}
+
+/// Run a scenario natively; `progress` is called with the fraction done.
+pub fn run(s: &Scenario, mut progress: impl FnMut(f64)) -> Result<Trace, RunError> {
+    let mut lp = Loop::new(s)?;
+    let n = s.samples();
+    let mut trace = Trace { data: Vec::with_capacity(n * COLUMNS.len()) };
+    let every = (n / 20).max(1);
+    for k in 0..n {
+        let x = lp.plant.true_state();
+        let z = lp.plant.measurement();
+        let t = k as f64 * lp.ts;
+        let out = match lp.controller.step(z[0], z[1], &State::zeros()) {
+            Ok(o) => *o,
+            Err(e) => return Err(RunError::Diverged { sample: k, message: format!("{e:?}"), trace }),
+        };
+        if !lp.plant.advance(out.u, lp.ts) {
+            return Err(RunError::Diverged { sample: k, message: "plant state is no longer finite".into(), trace });
+        }
+        trace.data.extend_from_slice(&[
+            t, out.u, x[0], x[1], x[2], z[0], z[1], out.xhat[0], out.xhat[1], out.xhat[2], out.xd[0], out.xd[1], out.xd[2], out.s, out.k[0], out.k[1], out.k[2],
+            lp.plant.applied_input(), k as f64,
+        ]);
+        if k % every == 0 {
+            progress(k as f64 / n as f64);
+        }
+    }
+    progress(1.0);
+    Ok(trace)
+}

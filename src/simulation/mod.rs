@@ -1,0 +1,5 @@
+//! Native closed loop (SPEC 5 master order with h = Ts), scenarios and metrics.
+
+pub mod closed_loop;
+pub mod metrics;
+pub mod scenario;
