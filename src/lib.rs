@@ -14,7 +14,8 @@ pub mod fmi2;
 
 /// The models this library exports; fmi2Instantiate picks one by GUID.
 pub fn exported_models() -> &'static [&'static fmi2::model::ModelInfo] {
-    &[]
+    static MODELS: [&fmi2::model::ModelInfo; 2] = [&fmus::controller::INFO, &fmus::plant::INFO];
+    &MODELS
 }
 
 pub mod estimators;
@@ -25,3 +26,4 @@ pub mod reference;
 pub mod surface;
 pub mod controller_filter;
 pub mod simulation;
+pub mod fmus;

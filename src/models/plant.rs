@@ -114,6 +114,11 @@ impl Plant {
         self.u_applied
     }
 
+    /// Change the pump-speed limit between steps (the one tunable parameter).
+    pub fn set_u_max(&mut self, u_max: f64) {
+        self.spec.u_max = u_max;
+    }
+
     /// Time since the start, s.
     pub fn time(&self) -> f64 {
         self.substep as f64 * self.dt + self.offset

@@ -1,0 +1,273 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="2.0" modelName="EhaPlant" guid="{e5dad985-e691-8aba-ba43-002aa8e14139}" description="Electrohydraulic actuator: linear, nonlinear reduced or physical model with noise, encoder quantisation and pump saturation" generationTool="eha_fmu 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+  <CoSimulation modelIdentifier="EhaPlant" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
+  <UnitDefinitions>
+    <Unit name="1/m">
+      <BaseUnit m="-1"/>
+    </Unit>
+    <Unit name="1/m2">
+      <BaseUnit m="-2"/>
+    </Unit>
+    <Unit name="1/s">
+      <BaseUnit s="-1"/>
+    </Unit>
+    <Unit name="1/s2">
+      <BaseUnit s="-2"/>
+    </Unit>
+    <Unit name="N">
+      <BaseUnit kg="1" m="1" s="-2"/>
+    </Unit>
+    <Unit name="N.s/m">
+      <BaseUnit kg="1" s="-1"/>
+    </Unit>
+    <Unit name="N.s2/m2">
+      <BaseUnit kg="1" m="-1"/>
+    </Unit>
+    <Unit name="Pa">
+      <BaseUnit kg="1" m="-1" s="-2"/>
+    </Unit>
+    <Unit name="kg">
+      <BaseUnit kg="1"/>
+    </Unit>
+    <Unit name="m">
+      <BaseUnit m="1"/>
+    </Unit>
+    <Unit name="m/s">
+      <BaseUnit m="1" s="-1"/>
+    </Unit>
+    <Unit name="m/s2">
+      <BaseUnit m="1" s="-2"/>
+    </Unit>
+    <Unit name="m/s3">
+      <BaseUnit m="1" s="-3"/>
+    </Unit>
+    <Unit name="m2">
+      <BaseUnit m="2"/>
+    </Unit>
+    <Unit name="m3">
+      <BaseUnit m="3"/>
+    </Unit>
+    <Unit name="m3/(s.Pa)">
+      <BaseUnit kg="-1" m="4" s="1"/>
+    </Unit>
+    <Unit name="m3/rad">
+      <BaseUnit m="3" rad="-1"/>
+    </Unit>
+    <Unit name="rad/s">
+      <BaseUnit s="-1" rad="1"/>
+    </Unit>
+    <Unit name="s">
+      <BaseUnit s="1"/>
+    </Unit>
+    <Unit name="s/m">
+      <BaseUnit m="-1" s="1"/>
+    </Unit>
+  </UnitDefinitions>
+  <LogCategories>
+    <Category name="logEvents" description="Life cycle: instantiation, initialization, termination, reset, FMU state operations"/>
+    <Category name="logStatusWarning" description="Messages with status fmi2Warning (on by default)"/>
+    <Category name="logStatusDiscard" description="Messages with status fmi2Discard, e.g. why a step was discarded (on by default)"/>
+    <Category name="logStatusError" description="Messages with status fmi2Error (always reported)"/>
+    <Category name="logStatusFatal" description="Messages with status fmi2Fatal (always reported)"/>
+    <Category name="logAll" description="Trace of every FMI function call (verbose)"/>
+  </LogCategories>
+  <DefaultExperiment startTime="0.0" stopTime="8.0" stepSize="0.001"/>
+  <ModelVariables>
+    <!-- index 1 -->
+    <ScalarVariable name="u" valueReference="1" description="Pump-speed command" causality="input" variability="continuous">
+      <Real unit="rad/s" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 2 -->
+    <ScalarVariable name="x_pos" valueReference="10" description="True position" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <!-- index 3 -->
+    <ScalarVariable name="x_vel" valueReference="11" description="True velocity" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <!-- index 4 -->
+    <ScalarVariable name="x_acc" valueReference="12" description="True acceleration" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s2"/>
+    </ScalarVariable>
+    <!-- index 5 -->
+    <ScalarVariable name="z_pos" valueReference="13" description="Measured position (noise, encoder quantisation), held between samples" causality="output" variability="discrete" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <!-- index 6 -->
+    <ScalarVariable name="z_vel" valueReference="14" description="Measured velocity (noise), held between samples" causality="output" variability="discrete" initial="calculated">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <!-- index 7 -->
+    <ScalarVariable name="Ts" valueReference="100" description="Sample period: process noise enters and sensors are read once per Ts" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" start="0.001"/>
+    </ScalarVariable>
+    <!-- index 8 -->
+    <ScalarVariable name="model" valueReference="101" description="Plant model: 1 linear (2.1), 2 nonlinear reduced (2.3), 3 physical (SPEC 2.3)" causality="parameter" variability="fixed" initial="exact">
+      <Integer start="2"/>
+    </ScalarVariable>
+    <!-- index 9 -->
+    <ScalarVariable name="integration" valueReference="102" description="1 faithful continuous time (exact ZOH / RK4 substeps), 2 the seed&apos;s forward-Euler map at Ts" causality="parameter" variability="fixed" initial="exact">
+      <Integer start="1"/>
+    </ScalarVariable>
+    <!-- index 10 -->
+    <ScalarVariable name="substeps" valueReference="103" description="RK4 substeps per Ts (faithful integration)" causality="parameter" variability="fixed" initial="exact">
+      <Integer start="10"/>
+    </ScalarVariable>
+    <!-- index 11 -->
+    <ScalarVariable name="seed" valueReference="104" description="Seed of the noise generator" causality="parameter" variability="fixed" initial="exact">
+      <Integer start="1"/>
+    </ScalarVariable>
+    <!-- index 12 -->
+    <ScalarVariable name="lin_omega_n2" valueReference="105" description="Linear model omega_n^2, A(47)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1/s2" start="39165.0"/>
+    </ScalarVariable>
+    <!-- index 13 -->
+    <ScalarVariable name="lin_two_zeta_omega_n" valueReference="106" description="Linear model 2 zeta omega_n, A(47)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1/s" start="39.53"/>
+    </ScalarVariable>
+    <!-- index 14 -->
+    <ScalarVariable name="lin_gain" valueReference="107" description="Linear model input gain, A(47)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="13.1"/>
+    </ScalarVariable>
+    <!-- index 15 -->
+    <ScalarVariable name="param_set" valueReference="108" description="Nonlinear coefficients: 0 custom (a3..b below), 1 thesis (2.3), 2 svsf-example (C), 3 ssmcf-voltage E(46), 4 ssmcf-perturbed (E, +20 %)" causality="parameter" variability="fixed" initial="exact">
+      <Integer start="1"/>
+    </ScalarVariable>
+    <!-- index 16 -->
+    <ScalarVariable name="a3" valueReference="109" description="Nonlinear a3 (param_set = 0)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1/s" start="-71.0"/>
+    </ScalarVariable>
+    <!-- index 17 -->
+    <ScalarVariable name="a2" valueReference="110" description="Nonlinear a2 (param_set = 0)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1/s2" start="39000.0"/>
+    </ScalarVariable>
+    <!-- index 18 -->
+    <ScalarVariable name="a11" valueReference="111" description="Nonlinear a11 (param_set = 0)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1/m" start="2100.0"/>
+    </ScalarVariable>
+    <!-- index 19 -->
+    <ScalarVariable name="a12" valueReference="112" description="Nonlinear a12 (param_set = 0)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1/m2" start="1610.0"/>
+    </ScalarVariable>
+    <!-- index 20 -->
+    <ScalarVariable name="a13" valueReference="113" description="Nonlinear a13 (param_set = 0)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m/s3" start="3.5"/>
+    </ScalarVariable>
+    <!-- index 21 -->
+    <ScalarVariable name="b" valueReference="114" description="Nonlinear input gain b (param_set = 0)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="13.1"/>
+    </ScalarVariable>
+    <!-- index 22 -->
+    <ScalarVariable name="friction" valueReference="115" description="Coulomb term of the reduced model: 0 sign (plant truth), 1 tanh(lambda x2)" causality="parameter" variability="fixed" initial="exact">
+      <Integer start="0"/>
+    </ScalarVariable>
+    <!-- index 23 -->
+    <ScalarVariable name="tanh_lambda" valueReference="116" description="lambda of tanh(lambda x2), C(35)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s/m" start="100.0"/>
+    </ScalarVariable>
+    <!-- index 24 -->
+    <ScalarVariable name="mass" valueReference="117" description="Physical model: load mass M" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg" start="20.0"/>
+    </ScalarVariable>
+    <!-- index 25 -->
+    <ScalarVariable name="area" valueReference="118" description="Physical model: piston area A" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m2" start="0.0005051"/>
+    </ScalarVariable>
+    <!-- index 26 -->
+    <ScalarVariable name="displacement" valueReference="119" description="Physical model: pump displacement Dp" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m3/rad" start="1.6925e-7"/>
+    </ScalarVariable>
+    <!-- index 27 -->
+    <ScalarVariable name="volume" valueReference="120" description="Physical model: chamber volume V0" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m3" start="6.85e-5"/>
+    </ScalarVariable>
+    <!-- index 28 -->
+    <ScalarVariable name="bulk_modulus" valueReference="121" description="Physical model: effective bulk modulus beta_e" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="Pa" start="210000000.0"/>
+    </ScalarVariable>
+    <!-- index 29 -->
+    <ScalarVariable name="leakage" valueReference="122" description="Physical model: leakage coefficient xi + L/2" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m3/(s.Pa)" start="5e-13"/>
+    </ScalarVariable>
+    <!-- index 30 -->
+    <ScalarVariable name="a1f" valueReference="123" description="Physical model: friction fit a1f" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N.s2/m2" start="21000.0"/>
+    </ScalarVariable>
+    <!-- index 31 -->
+    <ScalarVariable name="a2f" valueReference="124" description="Physical model: friction fit a2f (negative: Stribeck slope)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N.s/m" start="-1450.0"/>
+    </ScalarVariable>
+    <!-- index 32 -->
+    <ScalarVariable name="a3f" valueReference="125" description="Physical model: Coulomb friction a3f (also the breakaway force)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N" start="46.0"/>
+    </ScalarVariable>
+    <!-- index 33 -->
+    <ScalarVariable name="stiction" valueReference="126" description="Physical model: stick while |v| &lt; 1e-6 m/s and |A dP| &lt;= a3f" causality="parameter" variability="fixed" initial="exact">
+      <Boolean start="false"/>
+    </ScalarVariable>
+    <!-- index 34 -->
+    <ScalarVariable name="process_noise" valueReference="127" description="Process noise: 0 none, 1 uniform, 2 Gaussian (sigma = bound/3, clipped)" causality="parameter" variability="fixed" initial="exact">
+      <Integer start="1"/>
+    </ScalarVariable>
+    <!-- index 35 -->
+    <ScalarVariable name="w_pos" valueReference="128" description="Process-noise bound on position per sample" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" start="1e-8"/>
+    </ScalarVariable>
+    <!-- index 36 -->
+    <ScalarVariable name="w_vel" valueReference="129" description="Process-noise bound on velocity per sample" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m/s" start="1e-6"/>
+    </ScalarVariable>
+    <!-- index 37 -->
+    <ScalarVariable name="w_acc" valueReference="130" description="Process-noise bound on acceleration per sample" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m/s2" start="0.001"/>
+    </ScalarVariable>
+    <!-- index 38 -->
+    <ScalarVariable name="measurement_noise" valueReference="131" description="Sensor noise: 0 none, 1 uniform, 2 Gaussian (sigma = bound/3, clipped)" causality="parameter" variability="fixed" initial="exact">
+      <Integer start="1"/>
+    </ScalarVariable>
+    <!-- index 39 -->
+    <ScalarVariable name="v_pos" valueReference="132" description="Position-sensor noise bound" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" start="1e-7"/>
+    </ScalarVariable>
+    <!-- index 40 -->
+    <ScalarVariable name="v_vel" valueReference="133" description="Velocity-sensor noise bound" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m/s" start="0.0001"/>
+    </ScalarVariable>
+    <!-- index 41 -->
+    <ScalarVariable name="quantum" valueReference="134" description="Encoder resolution (0: none; the seed&apos;s rig: 50 nm)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" start="5e-8"/>
+    </ScalarVariable>
+    <!-- index 42 -->
+    <ScalarVariable name="u_max" valueReference="135" description="Pump-speed saturation |u| &lt;= u_max" causality="parameter" variability="tunable" initial="exact">
+      <Real unit="rad/s" start="10000.0"/>
+    </ScalarVariable>
+    <!-- index 43 -->
+    <ScalarVariable name="x0_pos" valueReference="136" description="Initial position" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 44 -->
+    <ScalarVariable name="x0_vel" valueReference="137" description="Initial velocity" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m/s" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 45 -->
+    <ScalarVariable name="x0_acc" valueReference="138" description="Initial acceleration" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m/s2" start="0.0"/>
+    </ScalarVariable>
+  </ModelVariables>
+  <ModelStructure>
+    <Outputs>
+      <Unknown index="2" dependencies="" dependenciesKind=""/>
+      <Unknown index="3" dependencies="" dependenciesKind=""/>
+      <Unknown index="4" dependencies="" dependenciesKind=""/>
+      <Unknown index="5" dependencies="" dependenciesKind=""/>
+      <Unknown index="6" dependencies="" dependenciesKind=""/>
+    </Outputs>
+    <InitialUnknowns>
+      <Unknown index="2" dependencies="" dependenciesKind=""/>
+      <Unknown index="3" dependencies="" dependenciesKind=""/>
+      <Unknown index="4" dependencies="" dependenciesKind=""/>
+      <Unknown index="5" dependencies="" dependenciesKind=""/>
+      <Unknown index="6" dependencies="" dependenciesKind=""/>
+    </InitialUnknowns>
+  </ModelStructure>
+</fmiModelDescription>

@@ -1,0 +1,651 @@
+//! Every FMI 2.0 common and Co-Simulation function, with the standard's
+//! names and signatures (fmi2FunctionTypes.h). Each one
+//! * refuses a NULL or foreign component with fmi2Error (nothing to log to),
+//! * turns C pointers into slices only after checking them (nvr == 0 is
+//!   fmi2OK before any pointer check),
+//! * runs inside `catch_unwind`: a panic becomes fmi2Fatal (NULL from
+//!   fmi2Instantiate) with a logged message, and the instance goes to Fatal,
+//! * moves the instance to the Error state when it returns fmi2Error.
+//!
+//! Functions this FMU does not provide (directional derivatives, input and
+//! output derivatives, asynchronous stepping) are exported too, because
+//! importers such as fmpy resolve every symbol at load time; they log why
+//! and return fmi2Error.
+//!
+//! # Safety
+//! Every export has the contract FMI 2.0 gives it: pointers are NULL or
+//! valid for the documented length, and a component is only used by one
+//! thread at a time. NULL pointers are checked; dangling ones cannot be.
+#![allow(non_snake_case, clippy::missing_safety_doc)]
+
+use std::any::Any;
+use std::ffi::{CStr, CString};
+use std::os::raw::c_void;
+use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::ptr;
+
+use super::guid::guid;
+use super::instance::{Instance, INSTANCE_MAGIC};
+use super::logging::Logger;
+use super::model::ModelInfo;
+use super::resource::path_from_file_uri;
+use super::state_machine::{self as sm, FmiState, States};
+use super::types::*;
+use super::variables::VrIndex;
+
+// ----- helpers --------------------------------------------------------------
+
+/// The instance behind a component pointer, if it looks like one of ours.
+unsafe fn instance_ptr(c: fmi2Component) -> Option<*mut Instance> {
+    if c.is_null() {
+        return None;
+    }
+    let p = c as *mut Instance;
+    if !p.is_aligned() || (*p).magic() != INSTANCE_MAGIC {
+        return None;
+    }
+    Some(p)
+}
+
+fn panic_message(payload: &(dyn Any + Send)) -> String {
+    if let Some(s) = payload.downcast_ref::<&str>() {
+        (*s).to_string()
+    } else if let Some(s) = payload.downcast_ref::<String>() {
+        s.clone()
+    } else {
+        "unknown panic payload".to_string()
+    }
+}
+
+/// Run `f` on the instance behind `c` with the error and panic policy of
+/// this module.
+unsafe fn with_instance(
+    c: fmi2Component,
+    func: &'static str,
+    f: impl FnOnce(&mut Instance) -> fmi2Status,
+) -> fmi2Status {
+    let Some(p) = instance_ptr(c) else { return fmi2Error };
+    let result = catch_unwind(AssertUnwindSafe(|| f(&mut *p)));
+    // The closure's borrow has ended, whether it returned or unwound.
+    let inst = &mut *p;
+    match result {
+        Ok(status) => {
+            if status == fmi2Error && !matches!(inst.fields.state, FmiState::Fatal | FmiState::StartAndEnd) {
+                inst.fields.state = FmiState::Error;
+            }
+            status
+        }
+        Err(payload) => {
+            inst.fields.state = FmiState::Fatal;
+            let msg = panic_message(payload.as_ref());
+            let _ = catch_unwind(AssertUnwindSafe(|| {
+                inst.log.log(
+                    fmi2Fatal,
+                    &format!("{func}: internal error (Rust panic: {msg}); the instance is unusable, only fmi2FreeInstance is allowed"),
+                );
+                drop(payload);
+            }));
+            fmi2Fatal
+        }
+    }
+}
+
+/// A C array the importer passes in, as a slice.
+unsafe fn slice_in<'a, T>(inst: &Instance, func: &str, what: &str, p: *const T, n: usize) -> Result<&'a [T], fmi2Status> {
+    if p.is_null() {
+        return Err(inst.error(func, &format!("{what} must not be NULL (nvr = {n})")));
+    }
+    if !p.is_aligned() || n > isize::MAX as usize / std::mem::size_of::<T>().max(1) {
+        return Err(inst.error(func, &format!("{what} is not a valid array of {n} elements")));
+    }
+    Ok(std::slice::from_raw_parts(p, n))
+}
+
+/// A C array the FMU writes into, as a slice.
+unsafe fn slice_out<'a, T>(inst: &Instance, func: &str, what: &str, p: *mut T, n: usize) -> Result<&'a mut [T], fmi2Status> {
+    slice_in(inst, func, what, p as *const T, n)?;
+    Ok(std::slice::from_raw_parts_mut(p, n))
+}
+
+/// A single out-parameter: None if NULL or misaligned.
+unsafe fn opt_mut<'a, T>(p: *mut T) -> Option<&'a mut T> {
+    if p.is_null() || !p.is_aligned() {
+        None
+    } else {
+        Some(&mut *p)
+    }
+}
+
+unsafe fn get_values<T>(
+    c: fmi2Component,
+    func: &'static str,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut T,
+    get: fn(&mut Instance, &[u32], &mut [T]) -> fmi2Status,
+) -> fmi2Status {
+    with_instance(c, func, |inst| {
+        if let Err(s) = inst.check(func, sm::GET_VALUES) {
+            return s;
+        }
+        if nvr == 0 {
+            return fmi2OK;
+        }
+        let vrs = match slice_in(inst, func, "vr", vr, nvr) {
+            Ok(v) => v,
+            Err(s) => return s,
+        };
+        let out = match slice_out(inst, func, "value", value, nvr) {
+            Ok(v) => v,
+            Err(s) => return s,
+        };
+        get(inst, vrs, out)
+    })
+}
+
+unsafe fn set_values<T>(
+    c: fmi2Component,
+    func: &'static str,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const T,
+    set: fn(&mut Instance, &[u32], &[T]) -> fmi2Status,
+) -> fmi2Status {
+    with_instance(c, func, |inst| {
+        if let Err(s) = inst.check(func, sm::SET_VALUES) {
+            return s;
+        }
+        if nvr == 0 {
+            return fmi2OK;
+        }
+        let vrs = match slice_in(inst, func, "vr", vr, nvr) {
+            Ok(v) => v,
+            Err(s) => return s,
+        };
+        let values = match slice_in(inst, func, "value", value, nvr) {
+            Ok(v) => v,
+            Err(s) => return s,
+        };
+        set(inst, vrs, values)
+    })
+}
+
+/// The reference arrays of String access are checked like the others even
+/// though no String variable exists.
+unsafe fn string_values(
+    c: fmi2Component,
+    func: &'static str,
+    allowed: States,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value_is_null: bool,
+    access: fn(&mut Instance, &[u32]) -> fmi2Status,
+) -> fmi2Status {
+    with_instance(c, func, |inst| {
+        if let Err(s) = inst.check(func, allowed) {
+            return s;
+        }
+        if nvr == 0 {
+            return fmi2OK;
+        }
+        let vrs = match slice_in(inst, func, "vr", vr, nvr) {
+            Ok(v) => v,
+            Err(s) => return s,
+        };
+        if value_is_null {
+            return inst.error(func, &format!("value must not be NULL (nvr = {nvr})"));
+        }
+        access(inst, vrs)
+    })
+}
+
+// ----- inquire, logging, life cycle -----------------------------------------
+
+#[no_mangle]
+pub extern "C" fn fmi2GetTypesPlatform() -> *const fmi2Char {
+    c"default".as_ptr()
+}
+
+#[no_mangle]
+pub extern "C" fn fmi2GetVersion() -> *const fmi2Char {
+    c"2.0".as_ptr()
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetDebugLogging(
+    c: fmi2Component,
+    loggingOn: fmi2Boolean,
+    nCategories: usize,
+    categories: *const fmi2String,
+) -> fmi2Status {
+    const F: &str = "fmi2SetDebugLogging";
+    with_instance(c, F, |inst| {
+        let names: &[fmi2String] = if nCategories == 0 {
+            &[]
+        } else {
+            match slice_in(inst, F, "categories", categories, nCategories) {
+                Ok(v) => v,
+                Err(s) => return s,
+            }
+        };
+        let names: Vec<Option<&CStr>> =
+            names.iter().map(|&p| if p.is_null() { None } else { Some(CStr::from_ptr(p)) }).collect();
+        inst.set_debug_logging(loggingOn != fmi2False, &names)
+    })
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2Instantiate(
+    instanceName: fmi2String,
+    fmuType: fmi2Type,
+    fmuGUID: fmi2String,
+    fmuResourceLocation: fmi2String,
+    functions: *const fmi2CallbackFunctions,
+    visible: fmi2Boolean,
+    loggingOn: fmi2Boolean,
+) -> fmi2Component {
+    // The model list is only touched inside the panic guard.
+    let models = catch_unwind(crate::exported_models).unwrap_or(&[]);
+    instantiate_from(models, instanceName, fmuType, fmuGUID, fmuResourceLocation, functions, visible, loggingOn)
+}
+
+/// fmi2Instantiate for a given list of models, chosen by GUID. Returns NULL
+/// (after logging why, when there is a logger) for NULL callbacks or logger,
+/// a NULL or empty instance name, an fmuType other than fmi2CoSimulation, or
+/// a NULL or unknown GUID.
+///
+/// # Safety
+/// The pointer arguments must be NULL or valid as fmi2Instantiate requires.
+#[allow(clippy::too_many_arguments)]
+pub unsafe fn instantiate_from(
+    models: &[&'static ModelInfo],
+    instance_name: fmi2String,
+    fmu_type: fmi2Type,
+    fmu_guid: fmi2String,
+    resource_location: fmi2String,
+    functions: *const fmi2CallbackFunctions,
+    _visible: fmi2Boolean,
+    logging_on: fmi2Boolean,
+) -> fmi2Component {
+    if functions.is_null() || !functions.is_aligned() {
+        return ptr::null_mut();
+    }
+    let callbacks = ptr::read(functions);
+    if callbacks.logger.is_none() {
+        return ptr::null_mut();
+    }
+    let name = if instance_name.is_null() { CString::default() } else { CStr::from_ptr(instance_name).to_owned() };
+    let log = Logger::new(callbacks, name.clone(), logging_on != fmi2False);
+    let result = catch_unwind(AssertUnwindSafe(|| instantiate_checked(models, log, fmu_type, fmu_guid, resource_location)));
+    match result {
+        Ok(Some(inst)) => Box::into_raw(Box::new(inst)) as *mut c_void,
+        Ok(None) => ptr::null_mut(),
+        Err(payload) => {
+            let msg = panic_message(payload.as_ref());
+            let _ = catch_unwind(AssertUnwindSafe(|| {
+                let log = Logger::new(callbacks, name, false);
+                log.log(fmi2Fatal, &format!("fmi2Instantiate: internal error (Rust panic: {msg})"));
+                drop(payload);
+            }));
+            ptr::null_mut()
+        }
+    }
+}
+
+unsafe fn instantiate_checked(
+    models: &[&'static ModelInfo],
+    log: Logger,
+    fmu_type: fmi2Type,
+    fmu_guid: fmi2String,
+    resource_location: fmi2String,
+) -> Option<Instance> {
+    const F: &str = "fmi2Instantiate";
+    let fail = |msg: String| {
+        log.log(fmi2Error, &format!("{F}: {msg}"));
+        None
+    };
+    if log.instance_name().is_empty() {
+        return fail("instanceName must not be NULL or empty".into());
+    }
+    if fmu_type != fmi2CoSimulation {
+        let kind = if fmu_type == fmi2ModelExchange { " (fmi2ModelExchange)" } else { "" };
+        return fail(format!(
+            "this FMU implements Co-Simulation only (fmuType = fmi2CoSimulation = 1), not fmuType = {}{kind}",
+            fmu_type.0
+        ));
+    }
+    if fmu_guid.is_null() {
+        return fail("fmuGUID must not be NULL".into());
+    }
+    let wanted = CStr::from_ptr(fmu_guid).to_bytes();
+    let Some(&info) = models.iter().find(|m| guid(m).as_bytes() == wanted) else {
+        let offered: Vec<String> = models.iter().map(|m| format!("{} {}", m.model_identifier, guid(m))).collect();
+        return fail(format!(
+            "unknown fmuGUID \"{}\": it does not match the modelDescription.xml this binary was built with (this binary provides: {})",
+            String::from_utf8_lossy(wanted),
+            if offered.is_empty() { "no models".to_string() } else { offered.join(", ") }
+        ));
+    };
+    let (uri, path) = if resource_location.is_null() {
+        (None, None)
+    } else {
+        let uri = CStr::from_ptr(resource_location).to_string_lossy().into_owned();
+        let path = path_from_file_uri(&uri);
+        if path.is_none() && !uri.is_empty() {
+            log.log(
+                fmi2Warning,
+                &format!("{F}: fmuResourceLocation \"{uri}\" is not a local file URI; it is kept, but no resource path is available"),
+            );
+        }
+        (Some(uri), path)
+    };
+    let index = match VrIndex::build((info.variables)()) {
+        Ok(i) => i,
+        Err(msg) => return fail(format!("the variable table of {} is inconsistent: {msg}", info.model_identifier)),
+    };
+    let model = (info.instantiate)();
+    log.event(|| format!("{F}: instance of {} created (GUID {})", info.model_identifier, guid(info)));
+    Some(Instance::new(info, guid(info), index, log, uri, path, model))
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
+    let Some(p) = instance_ptr(c) else { return };
+    let _ = catch_unwind(AssertUnwindSafe(|| {
+        (*p).log.event(|| "fmi2FreeInstance: instance freed".to_string());
+        (*p).invalidate();
+        drop(Box::from_raw(p));
+    }));
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetupExperiment(
+    c: fmi2Component,
+    toleranceDefined: fmi2Boolean,
+    tolerance: fmi2Real,
+    startTime: fmi2Real,
+    stopTimeDefined: fmi2Boolean,
+    stopTime: fmi2Real,
+) -> fmi2Status {
+    with_instance(c, "fmi2SetupExperiment", |inst| {
+        inst.setup_experiment(
+            (toleranceDefined != fmi2False).then_some(tolerance),
+            startTime,
+            (stopTimeDefined != fmi2False).then_some(stopTime),
+        )
+    })
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2EnterInitializationMode(c: fmi2Component) -> fmi2Status {
+    with_instance(c, "fmi2EnterInitializationMode", |inst| inst.enter_initialization_mode())
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Status {
+    with_instance(c, "fmi2ExitInitializationMode", |inst| inst.exit_initialization_mode())
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2Terminate(c: fmi2Component) -> fmi2Status {
+    with_instance(c, "fmi2Terminate", |inst| inst.terminate())
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2Reset(c: fmi2Component) -> fmi2Status {
+    with_instance(c, "fmi2Reset", |inst| inst.reset())
+}
+
+// ----- values ---------------------------------------------------------------
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetReal(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2Real,
+) -> fmi2Status {
+    get_values(c, "fmi2GetReal", vr, nvr, value, Instance::get_real)
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetInteger(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2Integer,
+) -> fmi2Status {
+    get_values(c, "fmi2GetInteger", vr, nvr, value, Instance::get_integer)
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetBoolean(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2Boolean,
+) -> fmi2Status {
+    get_values(c, "fmi2GetBoolean", vr, nvr, value, Instance::get_boolean)
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetString(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2String,
+) -> fmi2Status {
+    string_values(c, "fmi2GetString", sm::GET_VALUES, vr, nvr, value.is_null(), Instance::get_string)
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetReal(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2Real,
+) -> fmi2Status {
+    set_values(c, "fmi2SetReal", vr, nvr, value, Instance::set_real)
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetInteger(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2Integer,
+) -> fmi2Status {
+    set_values(c, "fmi2SetInteger", vr, nvr, value, Instance::set_integer)
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetBoolean(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2Boolean,
+) -> fmi2Status {
+    set_values(c, "fmi2SetBoolean", vr, nvr, value, Instance::set_boolean)
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetString(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2String,
+) -> fmi2Status {
+    string_values(c, "fmi2SetString", sm::SET_VALUES, vr, nvr, value.is_null(), Instance::set_string)
+}
+
+// ----- FMU state --------------------------------------------------------------
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetFMUstate(c: fmi2Component, FMUstate: *mut fmi2FMUstate) -> fmi2Status {
+    with_instance(c, "fmi2GetFMUstate", |inst| inst.get_fmu_state(opt_mut(FMUstate)))
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, FMUstate: fmi2FMUstate) -> fmi2Status {
+    with_instance(c, "fmi2SetFMUstate", |inst| inst.set_fmu_state(FMUstate))
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2FreeFMUstate(c: fmi2Component, FMUstate: *mut fmi2FMUstate) -> fmi2Status {
+    with_instance(c, "fmi2FreeFMUstate", |inst| inst.free_fmu_state(opt_mut(FMUstate)))
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
+    c: fmi2Component,
+    FMUstate: fmi2FMUstate,
+    size: *mut usize,
+) -> fmi2Status {
+    with_instance(c, "fmi2SerializedFMUstateSize", |inst| inst.serialized_fmu_state_size(FMUstate, opt_mut(size)))
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SerializeFMUstate(
+    c: fmi2Component,
+    FMUstate: fmi2FMUstate,
+    serializedState: *mut fmi2Byte,
+    size: usize,
+) -> fmi2Status {
+    const F: &str = "fmi2SerializeFMUstate";
+    with_instance(c, F, |inst| {
+        let buf = if serializedState.is_null() {
+            None
+        } else {
+            match slice_out(inst, F, "serializedState", serializedState as *mut u8, size) {
+                Ok(b) => Some(b),
+                Err(s) => return s,
+            }
+        };
+        inst.serialize_fmu_state(FMUstate, buf)
+    })
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
+    c: fmi2Component,
+    serializedState: *const fmi2Byte,
+    size: usize,
+    FMUstate: *mut fmi2FMUstate,
+) -> fmi2Status {
+    const F: &str = "fmi2DeSerializeFMUstate";
+    with_instance(c, F, |inst| {
+        let bytes = if serializedState.is_null() {
+            None
+        } else {
+            match slice_in(inst, F, "serializedState", serializedState as *const u8, size) {
+                Ok(b) => Some(b),
+                Err(s) => return s,
+            }
+        };
+        inst.deserialize_fmu_state(bytes, opt_mut(FMUstate))
+    })
+}
+
+// ----- not provided -------------------------------------------------------------
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
+    c: fmi2Component,
+    _vUnknown_ref: *const fmi2ValueReference,
+    _nUnknown: usize,
+    _vKnown_ref: *const fmi2ValueReference,
+    _nKnown: usize,
+    _dvKnown: *const fmi2Real,
+    _dvUnknown: *mut fmi2Real,
+) -> fmi2Status {
+    const F: &str = "fmi2GetDirectionalDerivative";
+    with_instance(c, F, |inst| {
+        inst.unsupported(F, sm::GET_DIRECTIONAL_DERIVATIVE, "directional derivatives are not provided (providesDirectionalDerivative=\"false\")")
+    })
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
+    c: fmi2Component,
+    _vr: *const fmi2ValueReference,
+    _nvr: usize,
+    _order: *const fmi2Integer,
+    _value: *const fmi2Real,
+) -> fmi2Status {
+    const F: &str = "fmi2SetRealInputDerivatives";
+    with_instance(c, F, |inst| {
+        inst.unsupported(F, sm::SET_REAL_INPUT_DERIVATIVES, "inputs are held constant over a step and cannot be interpolated (canInterpolateInputs=\"false\")")
+    })
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
+    c: fmi2Component,
+    _vr: *const fmi2ValueReference,
+    _nvr: usize,
+    _order: *const fmi2Integer,
+    _value: *mut fmi2Real,
+) -> fmi2Status {
+    const F: &str = "fmi2GetRealOutputDerivatives";
+    with_instance(c, F, |inst| {
+        inst.unsupported(F, sm::GET_REAL_OUTPUT_DERIVATIVES, "output derivatives are not provided (maxOutputDerivativeOrder=\"0\")")
+    })
+}
+
+// ----- stepping and status ------------------------------------------------------
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2DoStep(
+    c: fmi2Component,
+    currentCommunicationPoint: fmi2Real,
+    communicationStepSize: fmi2Real,
+    _noSetFMUStatePriorToCurrentPoint: fmi2Boolean,
+) -> fmi2Status {
+    with_instance(c, "fmi2DoStep", |inst| inst.do_step(currentCommunicationPoint, communicationStepSize))
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2CancelStep(c: fmi2Component) -> fmi2Status {
+    with_instance(c, "fmi2CancelStep", |inst| inst.cancel_step())
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetStatus(c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2Status) -> fmi2Status {
+    with_instance(c, "fmi2GetStatus", |inst| inst.get_status(s, opt_mut(value)))
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetRealStatus(c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2Real) -> fmi2Status {
+    with_instance(c, "fmi2GetRealStatus", |inst| inst.get_real_status(s, opt_mut(value)))
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetIntegerStatus(
+    c: fmi2Component,
+    s: fmi2StatusKind,
+    value: *mut fmi2Integer,
+) -> fmi2Status {
+    with_instance(c, "fmi2GetIntegerStatus", |inst| inst.get_integer_status(s, opt_mut(value)))
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetBooleanStatus(
+    c: fmi2Component,
+    s: fmi2StatusKind,
+    value: *mut fmi2Boolean,
+) -> fmi2Status {
+    with_instance(c, "fmi2GetBooleanStatus", |inst| inst.get_boolean_status(s, opt_mut(value)))
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetStringStatus(
+    c: fmi2Component,
+    s: fmi2StatusKind,
+    value: *mut fmi2String,
+) -> fmi2Status {
+    with_instance(c, "fmi2GetStringStatus", |inst| inst.get_string_status(s, opt_mut(value)))
+}
+
+#[cfg(test)]
+#[path = "exports_tests.rs"]
+mod tests;

@@ -1,0 +1,285 @@
+//! Messages to the importer's logger and the log categories of
+//! fmi2SetDebugLogging (FMI 2.0 sections 2.1.5 and 2.2.4).
+//!
+//! Policy (documented in the LogCategories descriptions too):
+//! * fmi2Error and fmi2Fatal messages are always delivered: FMI 2.0 section
+//!   2.1.3 says the logger has been called with the reason whenever a function
+//!   returns them, so no category can switch them off.
+//! * fmi2Warning and fmi2Discard messages are on by default (a simulation that
+//!   stops silently helps nobody) and can be switched off by category.
+//! * logEvents (life cycle) and logAll (a trace of every call) follow
+//!   `loggingOn`. Their text is formatted only when the category is on, so the
+//!   Get/Set/DoStep success paths never allocate.
+
+use std::ffi::{CStr, CString};
+
+use super::types::*;
+
+/// One declared log category.
+pub struct CategoryInfo {
+    pub name: &'static str,
+    pub c_name: &'static CStr,
+    pub description: &'static str,
+}
+
+/// The categories in the order they appear in modelDescription.xml.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Category {
+    Events = 0,
+    StatusWarning = 1,
+    StatusDiscard = 2,
+    StatusError = 3,
+    StatusFatal = 4,
+    All = 5,
+}
+
+pub const CATEGORY_COUNT: usize = 6;
+
+pub const CATEGORIES: [CategoryInfo; CATEGORY_COUNT] = [
+    CategoryInfo {
+        name: "logEvents",
+        c_name: c"logEvents",
+        description: "Life cycle: instantiation, initialization, termination, reset, FMU state operations",
+    },
+    CategoryInfo {
+        name: "logStatusWarning",
+        c_name: c"logStatusWarning",
+        description: "Messages with status fmi2Warning (on by default)",
+    },
+    CategoryInfo {
+        name: "logStatusDiscard",
+        c_name: c"logStatusDiscard",
+        description: "Messages with status fmi2Discard, e.g. why a step was discarded (on by default)",
+    },
+    CategoryInfo {
+        name: "logStatusError",
+        c_name: c"logStatusError",
+        description: "Messages with status fmi2Error (always reported)",
+    },
+    CategoryInfo {
+        name: "logStatusFatal",
+        c_name: c"logStatusFatal",
+        description: "Messages with status fmi2Fatal (always reported)",
+    },
+    CategoryInfo {
+        name: "logAll",
+        c_name: c"logAll",
+        description: "Trace of every FMI function call (verbose)",
+    },
+];
+
+impl Category {
+    pub fn for_status(status: fmi2Status) -> Category {
+        match status {
+            fmi2OK | fmi2Pending => Category::Events,
+            fmi2Warning => Category::StatusWarning,
+            fmi2Discard => Category::StatusDiscard,
+            fmi2Error => Category::StatusError,
+            fmi2Fatal => Category::StatusFatal,
+        }
+    }
+
+    fn info(self) -> &'static CategoryInfo {
+        &CATEGORIES[self as usize]
+    }
+
+    fn from_name(name: &[u8]) -> Option<Category> {
+        const ALL: [Category; CATEGORY_COUNT] = [
+            Category::Events,
+            Category::StatusWarning,
+            Category::StatusDiscard,
+            Category::StatusError,
+            Category::StatusFatal,
+            Category::All,
+        ];
+        ALL.into_iter().find(|c| c.info().name.as_bytes() == name)
+    }
+}
+
+/// Make `msg` safe as a printf format string: importers pass the message to
+/// vsnprintf, so a bare '%' would read non-existent arguments, and FMI gives
+/// '#' a meaning of its own ("#r12#" names a variable, "##" is a literal '#').
+/// NUL bytes would truncate the C string and are dropped.
+pub fn escape_message(msg: &str) -> CString {
+    let mut out = Vec::with_capacity(msg.len() + 8);
+    for &b in msg.as_bytes() {
+        match b {
+            b'%' => out.extend_from_slice(b"%%"),
+            b'#' => out.extend_from_slice(b"##"),
+            0 => {}
+            _ => out.push(b),
+        }
+    }
+    // No NUL is left, so this cannot fail; stay panic-free regardless.
+    CString::new(out).unwrap_or_default()
+}
+
+/// Call the importer's logger once. Does nothing without a logger.
+///
+/// # Safety
+/// `callbacks.logger`, if set, must be a valid fmi2CallbackLogger.
+pub unsafe fn call_logger(
+    callbacks: &fmi2CallbackFunctions,
+    instance_name: &CStr,
+    status: fmi2Status,
+    category: Category,
+    msg: &str,
+) {
+    if let Some(logger) = callbacks.logger {
+        let text = escape_message(msg);
+        logger(
+            callbacks.componentEnvironment,
+            instance_name.as_ptr(),
+            status,
+            category.info().c_name.as_ptr(),
+            text.as_ptr(),
+        );
+    }
+}
+
+/// The logging side of an instance: callbacks, name and enabled categories.
+pub struct Logger {
+    callbacks: fmi2CallbackFunctions,
+    instance_name: CString,
+    enabled: [bool; CATEGORY_COUNT],
+}
+
+impl Logger {
+    pub fn new(callbacks: fmi2CallbackFunctions, instance_name: CString, logging_on: bool) -> Logger {
+        let mut enabled = [logging_on; CATEGORY_COUNT];
+        enabled[Category::StatusWarning as usize] = true;
+        enabled[Category::StatusDiscard as usize] = true;
+        enabled[Category::StatusError as usize] = true;
+        enabled[Category::StatusFatal as usize] = true;
+        Logger { callbacks, instance_name, enabled }
+    }
+
+    pub fn instance_name(&self) -> &CStr {
+        &self.instance_name
+    }
+
+    pub fn callbacks(&self) -> &fmi2CallbackFunctions {
+        &self.callbacks
+    }
+
+    /// Whether a message of this category reaches the logger.
+    pub fn is_enabled(&self, category: Category) -> bool {
+        matches!(category, Category::StatusError | Category::StatusFatal) || self.enabled[category as usize]
+    }
+
+    /// Log `msg` in the category that belongs to `status`.
+    pub fn log(&self, status: fmi2Status, msg: &str) {
+        self.log_in(status, Category::for_status(status), msg);
+    }
+
+    pub fn log_in(&self, status: fmi2Status, category: Category, msg: &str) {
+        if self.is_enabled(category) {
+            // SAFETY: the callbacks were checked and copied at fmi2Instantiate.
+            unsafe { call_logger(&self.callbacks, &self.instance_name, status, category, msg) }
+        }
+    }
+
+    /// A life-cycle message, formatted only when logEvents is on.
+    pub fn event(&self, make: impl FnOnce() -> String) {
+        if self.is_enabled(Category::Events) {
+            self.log_in(fmi2OK, Category::Events, &make());
+        }
+    }
+
+    /// A call trace, formatted only when logAll is on.
+    pub fn trace(&self, make: impl FnOnce() -> String) {
+        if self.is_enabled(Category::All) {
+            self.log_in(fmi2OK, Category::All, &make());
+        }
+    }
+
+    /// fmi2SetDebugLogging semantics (FMI 2.0 section 2.1.5):
+    /// * nCategories == 0: every category on (loggingOn) or off;
+    /// * loggingOn with categories: exactly those categories on;
+    /// * !loggingOn with categories: those off, the others unchanged.
+    ///
+    /// All names are checked before anything changes, so a bad name leaves
+    /// the settings as they were. (Error and Fatal stay delivered anyway.)
+    pub fn set_debug_logging(&mut self, logging_on: bool, names: &[Option<&CStr>]) -> Result<(), String> {
+        let mut selected = [false; CATEGORY_COUNT];
+        for (i, name) in names.iter().enumerate() {
+            let name = name.ok_or_else(|| format!("categories[{i}] is NULL"))?;
+            match Category::from_name(name.to_bytes()) {
+                Some(c) => selected[c as usize] = true,
+                None => {
+                    let known: Vec<&str> = CATEGORIES.iter().map(|c| c.name).collect();
+                    return Err(format!(
+                        "unknown log category \"{}\" (this FMU declares: {})",
+                        name.to_string_lossy(),
+                        known.join(", ")
+                    ));
+                }
+            }
+        }
+        if names.is_empty() {
+            self.enabled = [logging_on; CATEGORY_COUNT];
+        } else if logging_on {
+            self.enabled = selected;
+        } else {
+            for (on, sel) in self.enabled.iter_mut().zip(selected) {
+                if sel {
+                    *on = false;
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn percent_and_hash_are_escaped() {
+        assert_eq!(escape_message("100% #r1# ok").as_bytes(), b"100%% ##r1## ok");
+        assert_eq!(escape_message("a\0b").as_bytes(), b"ab");
+        assert_eq!(escape_message("%s%n").as_bytes(), b"%%s%%n");
+    }
+
+    fn quiet_logger() -> Logger {
+        let cb = fmi2CallbackFunctions {
+            logger: None,
+            allocateMemory: None,
+            freeMemory: None,
+            stepFinished: None,
+            componentEnvironment: std::ptr::null_mut(),
+        };
+        Logger::new(cb, CString::new("x").unwrap_or_default(), false)
+    }
+
+    #[test]
+    fn debug_logging_rules() {
+        let mut l = quiet_logger();
+        assert!(!l.is_enabled(Category::Events));
+        assert!(l.is_enabled(Category::StatusDiscard));
+        assert!(l.is_enabled(Category::StatusError));
+
+        l.set_debug_logging(true, &[]).unwrap();
+        assert!(l.is_enabled(Category::All) && l.is_enabled(Category::Events));
+
+        l.set_debug_logging(true, &[Some(c"logEvents")]).unwrap();
+        assert!(l.is_enabled(Category::Events));
+        assert!(!l.is_enabled(Category::All));
+        assert!(!l.is_enabled(Category::StatusWarning));
+        assert!(l.is_enabled(Category::StatusError), "errors are always delivered");
+
+        l.set_debug_logging(false, &[Some(c"logEvents")]).unwrap();
+        assert!(!l.is_enabled(Category::Events));
+
+        l.set_debug_logging(true, &[]).unwrap();
+        let err = l.set_debug_logging(false, &[Some(c"logAll"), Some(c"nonsense")]).unwrap_err();
+        assert!(err.contains("nonsense"), "{err}");
+        assert!(l.is_enabled(Category::All), "a bad name must not change anything");
+        assert!(l.set_debug_logging(true, &[None]).is_err());
+
+        l.set_debug_logging(false, &[]).unwrap();
+        assert!(!l.is_enabled(Category::StatusWarning));
+        assert!(l.is_enabled(Category::StatusFatal));
+    }
+}

@@ -1,0 +1,166 @@
+//! EhaController.fmu: the integrated controller-filter (SPEC 5.1).
+//!
+//! One sample per Ts: doStep(t, h) executes every sample instant
+//! start + n Ts in [t, t + h) with the inputs held as set before the call;
+//! the outputs are those of the last executed sample (SPEC 5).
+
+use super::{bool_of, decode, encode, int_of, param_index, real_of, variable_table, Signal};
+use crate::controller_filter::config::ControllerConfig;
+use crate::controller_filter::{ControllerFilter, StepFault};
+use crate::fmi2::{Causality, Model, ModelInfo, StepError, Variability, Variable};
+use crate::models::State;
+use crate::params::{ParamTable, ParamValue};
+use serde::{Deserialize, Serialize};
+use std::sync::OnceLock;
+
+const INPUTS: [&str; 5] = ["z_pos", "z_vel", "xd_pos", "xd_vel", "xd_acc"];
+
+const SIGNALS: &[Signal] = &[
+    Signal { name: "z_pos", vr: 1, causality: Causality::Input, variability: Variability::Continuous, unit: "m", description: "Measured position" },
+    Signal { name: "z_vel", vr: 2, causality: Causality::Input, variability: Variability::Continuous, unit: "m/s", description: "Measured velocity (used when velocity_source = 1)" },
+    Signal { name: "xd_pos", vr: 3, causality: Causality::Input, variability: Variability::Continuous, unit: "m", description: "External reference position (reference = 0)" },
+    Signal { name: "xd_vel", vr: 4, causality: Causality::Input, variability: Variability::Continuous, unit: "m/s", description: "External reference velocity (reference = 0)" },
+    Signal { name: "xd_acc", vr: 5, causality: Causality::Input, variability: Variability::Continuous, unit: "m/s2", description: "External reference acceleration (reference = 0)" },
+    Signal { name: "u", vr: 10, causality: Causality::Output, variability: Variability::Discrete, unit: "rad/s", description: "Pump-speed command u_k" },
+    Signal { name: "xhat_pos", vr: 11, causality: Causality::Output, variability: Variability::Discrete, unit: "m", description: "Estimated position x^_{k|k}" },
+    Signal { name: "xhat_vel", vr: 12, causality: Causality::Output, variability: Variability::Discrete, unit: "m/s", description: "Estimated velocity x^_{k|k}" },
+    Signal { name: "xhat_acc", vr: 13, causality: Causality::Output, variability: Variability::Discrete, unit: "m/s2", description: "Estimated acceleration x^_{k|k}" },
+    Signal { name: "ref_pos", vr: 14, causality: Causality::Output, variability: Variability::Discrete, unit: "m", description: "Reference position in use x_{d,k}" },
+    Signal { name: "ref_vel", vr: 15, causality: Causality::Output, variability: Variability::Discrete, unit: "m/s", description: "Reference velocity in use" },
+    Signal { name: "ref_acc", vr: 16, causality: Causality::Output, variability: Variability::Discrete, unit: "m/s2", description: "Reference acceleration in use" },
+    Signal { name: "s", vr: 17, causality: Causality::Output, variability: Variability::Discrete, unit: "", description: "Switching function S_k = C (x_d - x^)" },
+    Signal { name: "k_pos", vr: 18, causality: Causality::Output, variability: Variability::Discrete, unit: "m", description: "Filter correction K_k, position" },
+    Signal { name: "k_vel", vr: 19, causality: Causality::Output, variability: Variability::Discrete, unit: "m/s", description: "Filter correction K_k, velocity" },
+    Signal { name: "k_acc", vr: 20, causality: Causality::Output, variability: Variability::Discrete, unit: "m/s2", description: "Filter correction K_k, acceleration" },
+];
+
+fn variables() -> &'static [Variable] {
+    static TABLE: OnceLock<Vec<Variable>> = OnceLock::new();
+    TABLE.get_or_init(|| variable_table(SIGNALS, ControllerConfig::specs()))
+}
+
+fn instantiate() -> Box<dyn Model> {
+    Box::new(EhaController::default())
+}
+
+pub static INFO: ModelInfo = ModelInfo {
+    model_identifier: "EhaController",
+    model_name: "EhaController",
+    description: "Sliding-mode controller-filters for an electrohydraulic actuator: SMCF, SSMCF and baselines (EKF, PID, SPC)",
+    variables,
+    instantiate,
+    default_step_size: 1e-3,
+    default_stop_time: 8.0,
+};
+
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+pub struct EhaController {
+    cfg: ControllerConfig,
+    inputs: [f64; 5],
+    core: Option<ControllerFilter>,
+    start_time: f64,
+}
+
+impl EhaController {
+    fn output(&self, vr: u32) -> f64 {
+        let (o, xhat0) = match &self.core {
+            Some(c) => (*c.outputs(), State::zeros()),
+            None => return if (11..=13).contains(&vr) { self.cfg.xhat0[(vr - 11) as usize] } else { 0.0 },
+        };
+        let _ = xhat0;
+        match vr {
+            10 => o.u,
+            11..=13 => o.xhat[(vr - 11) as usize],
+            14..=16 => o.xd[(vr - 14) as usize],
+            17 => o.s,
+            18..=20 => o.k[(vr - 18) as usize],
+            _ => f64::NAN,
+        }
+    }
+
+    fn set_param(&mut self, vr: u32, value: ParamValue) -> Result<(), String> {
+        let i = param_index(vr).ok_or_else(|| format!("value reference {vr} is not a parameter"))?;
+        let before = self.cfg.clone();
+        self.cfg.set(i, value).map_err(|e| e.to_string())?;
+        // A tunable parameter set between steps takes effect at the next sample.
+        if let Some(core) = &mut self.core {
+            if let Err(e) = core.retune(&self.cfg) {
+                self.cfg = before;
+                return Err(e.to_string());
+            }
+        }
+        Ok(())
+    }
+}
+
+impl Model for EhaController {
+    fn get_real(&self, vr: u32) -> f64 {
+        match vr {
+            1..=5 => self.inputs[(vr - 1) as usize],
+            10..=20 => self.output(vr),
+            _ => param_index(vr).map_or(f64::NAN, |i| real_of(self.cfg.get(i))),
+        }
+    }
+
+    fn get_integer(&self, vr: u32) -> i32 {
+        param_index(vr).map_or(0, |i| int_of(self.cfg.get(i)))
+    }
+
+    fn get_boolean(&self, vr: u32) -> bool {
+        param_index(vr).is_some_and(|i| bool_of(self.cfg.get(i)))
+    }
+
+    fn set_real(&mut self, vr: u32, value: f64) -> Result<(), String> {
+        if (1..=5).contains(&vr) {
+            if !value.is_finite() {
+                return Err(format!("input '{}' = {value}: inputs must be finite", INPUTS[(vr - 1) as usize]));
+            }
+            self.inputs[(vr - 1) as usize] = value;
+            return Ok(());
+        }
+        self.set_param(vr, ParamValue::Real(value))
+    }
+
+    fn set_integer(&mut self, vr: u32, value: i32) -> Result<(), String> {
+        self.set_param(vr, ParamValue::Integer(value))
+    }
+
+    fn set_boolean(&mut self, vr: u32, value: bool) -> Result<(), String> {
+        self.set_param(vr, ParamValue::Boolean(value))
+    }
+
+    fn exit_initialization(&mut self, start_time: f64) -> Result<(), String> {
+        let core = ControllerFilter::new(&self.cfg).map_err(|e| e.to_string())?;
+        self.core = Some(core);
+        self.start_time = start_time;
+        Ok(())
+    }
+
+    fn do_step(&mut self, t: f64, h: f64) -> Result<(), StepError> {
+        let Some(core) = &mut self.core else { return Err(StepError::Error("not initialized".into())) };
+        let ts = self.cfg.ts;
+        let end = t + h - self.start_time;
+        let xd = State::new(self.inputs[2], self.inputs[3], self.inputs[4]);
+        // Sample n lies at start + n Ts; execute those in [t, t + h). A
+        // relative tolerance keeps n Ts = t + h out of this step.
+        while (core.samples() as f64) * ts < end - 1e-9 * ts {
+            if let Err(StepFault::Diverged(msg)) = core.step(self.inputs[0], self.inputs[1], &xd) {
+                return Err(StepError::Discard(format!("controller diverged: {msg}")));
+            }
+        }
+        Ok(())
+    }
+
+    fn clone_box(&self) -> Box<dyn Model> {
+        Box::new(self.clone())
+    }
+
+    fn serialize(&self, out: &mut Vec<u8>) -> Result<(), String> {
+        encode(self, out)
+    }
+
+    fn deserialize(&mut self, bytes: &[u8]) -> Result<(), String> {
+        *self = decode(bytes)?;
+        Ok(())
+    }
+}

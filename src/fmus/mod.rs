@@ -1,0 +1,81 @@
+//! The two FMUs: thin adapters between the numerical core and the generic
+//! FMI 2.0 layer. Each has one variable table — its inputs and outputs
+//! listed here, its parameters taken from the core's parameter table — from
+//! which its modelDescription.xml is generated.
+//!
+//! Value references: inputs from 1, outputs from 10, parameters from 100 in
+//! the order of the core's table.
+
+pub mod controller;
+pub mod plant;
+
+use crate::fmi2::{Causality, VarType, Variability, Variable};
+use crate::params::{ParamSpec, ParamType, ParamValue};
+
+pub const PARAM_VR0: u32 = 100;
+
+/// One fixed row of an adapter's own table (an input or an output).
+pub struct Signal {
+    pub name: &'static str,
+    pub vr: u32,
+    pub causality: Causality,
+    pub variability: Variability,
+    pub unit: &'static str,
+    pub description: &'static str,
+}
+
+/// The table: the adapter's signals followed by the core's parameters.
+pub fn variable_table(signals: &[Signal], params: &[ParamSpec]) -> Vec<Variable> {
+    let mut v: Vec<Variable> = signals
+        .iter()
+        .map(|s| Variable { name: s.name.into(), vr: s.vr, ty: VarType::Real, causality: s.causality, variability: s.variability, unit: s.unit, description: s.description.into() })
+        .collect();
+    v.extend(params.iter().enumerate().map(|(i, p)| Variable {
+        name: p.name.into(),
+        vr: PARAM_VR0 + i as u32,
+        ty: match p.ty {
+            ParamType::Real => VarType::Real,
+            ParamType::Integer => VarType::Integer,
+            ParamType::Boolean => VarType::Boolean,
+        },
+        causality: Causality::Parameter,
+        variability: if p.tunable { Variability::Tunable } else { Variability::Fixed },
+        unit: p.unit,
+        description: p.description.into(),
+    }));
+    v
+}
+
+/// Index into the core's parameter table for a parameter value reference.
+pub fn param_index(vr: u32) -> Option<usize> {
+    vr.checked_sub(PARAM_VR0).map(|i| i as usize)
+}
+
+pub fn real_of(v: Option<ParamValue>) -> f64 {
+    match v {
+        Some(ParamValue::Real(x)) => x,
+        _ => f64::NAN,
+    }
+}
+
+pub fn int_of(v: Option<ParamValue>) -> i32 {
+    match v {
+        Some(ParamValue::Integer(x)) => x,
+        _ => 0,
+    }
+}
+
+pub fn bool_of(v: Option<ParamValue>) -> bool {
+    matches!(v, Some(ParamValue::Boolean(true)))
+}
+
+/// Serialize any serde value for the FMU state payload.
+pub fn encode<T: serde::Serialize>(value: &T, out: &mut Vec<u8>) -> Result<(), String> {
+    let bytes = postcard::to_allocvec(value).map_err(|e| format!("cannot serialize the model state: {e}"))?;
+    out.extend_from_slice(&bytes);
+    Ok(())
+}
+
+pub fn decode<T: serde::de::DeserializeOwned>(bytes: &[u8]) -> Result<T, String> {
+    postcard::from_bytes(bytes).map_err(|e| format!("the serialized model state is not valid: {e}"))
+}

@@ -1,0 +1,143 @@
+//! EhaPlant.fmu: the simulated electrohydraulic actuator (SPEC 5.1).
+//! doStep(t, h) integrates [t, t + h) with u held; sensors are sampled and
+//! process noise enters at the sample instants start + n Ts (models::plant).
+
+use super::{bool_of, decode, encode, int_of, param_index, real_of, variable_table, Signal};
+use crate::fmi2::{Causality, Model, ModelInfo, StepError, Variability, Variable};
+use crate::models::plant::Plant;
+use crate::models::plant_config::PlantConfig;
+use crate::params::{ParamTable, ParamValue};
+use serde::{Deserialize, Serialize};
+use std::sync::OnceLock;
+
+const SIGNALS: &[Signal] = &[
+    Signal { name: "u", vr: 1, causality: Causality::Input, variability: Variability::Continuous, unit: "rad/s", description: "Pump-speed command" },
+    Signal { name: "x_pos", vr: 10, causality: Causality::Output, variability: Variability::Continuous, unit: "m", description: "True position" },
+    Signal { name: "x_vel", vr: 11, causality: Causality::Output, variability: Variability::Continuous, unit: "m/s", description: "True velocity" },
+    Signal { name: "x_acc", vr: 12, causality: Causality::Output, variability: Variability::Continuous, unit: "m/s2", description: "True acceleration" },
+    Signal { name: "z_pos", vr: 13, causality: Causality::Output, variability: Variability::Discrete, unit: "m", description: "Measured position (noise, encoder quantisation), held between samples" },
+    Signal { name: "z_vel", vr: 14, causality: Causality::Output, variability: Variability::Discrete, unit: "m/s", description: "Measured velocity (noise), held between samples" },
+];
+
+fn variables() -> &'static [Variable] {
+    static TABLE: OnceLock<Vec<Variable>> = OnceLock::new();
+    TABLE.get_or_init(|| variable_table(SIGNALS, PlantConfig::specs()))
+}
+
+fn instantiate() -> Box<dyn Model> {
+    Box::new(EhaPlant::default())
+}
+
+pub static INFO: ModelInfo = ModelInfo {
+    model_identifier: "EhaPlant",
+    model_name: "EhaPlant",
+    description: "Electrohydraulic actuator: linear, nonlinear reduced or physical model with noise, encoder quantisation and pump saturation",
+    variables,
+    instantiate,
+    default_step_size: 1e-3,
+    default_stop_time: 8.0,
+};
+
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+pub struct EhaPlant {
+    cfg: PlantConfig,
+    u: f64,
+    plant: Option<Plant>,
+}
+
+impl EhaPlant {
+    fn output(&self, vr: u32) -> f64 {
+        let Some(p) = &self.plant else {
+            return match vr {
+                10..=12 => self.cfg.x0[(vr - 10) as usize],
+                13 => self.cfg.x0[0],
+                _ => self.cfg.x0[1],
+            };
+        };
+        match vr {
+            10..=12 => p.true_state()[(vr - 10) as usize],
+            13 => p.measurement()[0],
+            _ => p.measurement()[1],
+        }
+    }
+
+    fn set_param(&mut self, vr: u32, value: ParamValue) -> Result<(), String> {
+        let i = param_index(vr).ok_or_else(|| format!("value reference {vr} is not a parameter"))?;
+        let before = self.cfg.clone();
+        self.cfg.set(i, value).map_err(|e| e.to_string())?;
+        if let Some(p) = &mut self.plant {
+            // The only tunable plant parameter is u_max.
+            match self.cfg.build() {
+                Ok(spec) => p.set_u_max(spec.u_max),
+                Err(e) => {
+                    self.cfg = before;
+                    return Err(e.to_string());
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+impl Model for EhaPlant {
+    fn get_real(&self, vr: u32) -> f64 {
+        match vr {
+            1 => self.u,
+            10..=14 => self.output(vr),
+            _ => param_index(vr).map_or(f64::NAN, |i| real_of(self.cfg.get(i))),
+        }
+    }
+
+    fn get_integer(&self, vr: u32) -> i32 {
+        param_index(vr).map_or(0, |i| int_of(self.cfg.get(i)))
+    }
+
+    fn get_boolean(&self, vr: u32) -> bool {
+        param_index(vr).is_some_and(|i| bool_of(self.cfg.get(i)))
+    }
+
+    fn set_real(&mut self, vr: u32, value: f64) -> Result<(), String> {
+        if vr == 1 {
+            if !value.is_finite() {
+                return Err(format!("input 'u' = {value}: inputs must be finite"));
+            }
+            self.u = value;
+            return Ok(());
+        }
+        self.set_param(vr, ParamValue::Real(value))
+    }
+
+    fn set_integer(&mut self, vr: u32, value: i32) -> Result<(), String> {
+        self.set_param(vr, ParamValue::Integer(value))
+    }
+
+    fn set_boolean(&mut self, vr: u32, value: bool) -> Result<(), String> {
+        self.set_param(vr, ParamValue::Boolean(value))
+    }
+
+    fn exit_initialization(&mut self, _start_time: f64) -> Result<(), String> {
+        self.plant = Some(Plant::new(self.cfg.build().map_err(|e| e.to_string())?));
+        Ok(())
+    }
+
+    fn do_step(&mut self, _t: f64, h: f64) -> Result<(), StepError> {
+        let Some(p) = &mut self.plant else { return Err(StepError::Error("not initialized".into())) };
+        if !p.advance(self.u, h) {
+            return Err(StepError::Discard(format!("plant state diverged (no longer finite) after t = {}", p.time())));
+        }
+        Ok(())
+    }
+
+    fn clone_box(&self) -> Box<dyn Model> {
+        Box::new(self.clone())
+    }
+
+    fn serialize(&self, out: &mut Vec<u8>) -> Result<(), String> {
+        encode(self, out)
+    }
+
+    fn deserialize(&mut self, bytes: &[u8]) -> Result<(), String> {
+        *self = decode(bytes)?;
+        Ok(())
+    }
+}
