@@ -13,7 +13,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 fn usage() -> ExitCode {
-    eprintln!("usage: eha run [SCENARIO.toml] [--out DIR] [--set controller.NAME=VALUE ...]\n       eha params");
+    eprintln!("usage: eha run [SCENARIO.toml] [--out DIR] [--set controller.NAME=VALUE ...]\n       eha params\n       eha surface TS Q_POS Q_VEL Q_ACC");
     ExitCode::from(2)
 }
 
@@ -31,6 +31,25 @@ fn main() -> ExitCode {
             print_params::<ControllerConfig>("EhaController parameters");
             print_params::<PlantConfig>("EhaPlant parameters");
             ExitCode::SUCCESS
+        }
+        // LQ surface for diag(Q) at Ts, printed for cross-checks (scipy).
+        Some("surface") if args.len() == 5 => {
+            let v: Vec<f64> = match args[1..].iter().map(|a| a.parse()).collect() {
+                Ok(v) => v,
+                Err(_) => return usage(),
+            };
+            let q = nalgebra::Matrix3::from_diagonal(&nalgebra::Vector3::new(v[1], v[2], v[3]));
+            match eha_fmu::surface::design(v[0], &q) {
+                Ok(d) => {
+                    println!("c {:?} {:?} {:?}", d.c[0], d.c[1], d.c[2]);
+                    println!("p {:?} {:?} {:?} {:?}", d.p[(0, 0)], d.p[(0, 1)], d.p[(1, 0)], d.p[(1, 1)]);
+                    ExitCode::SUCCESS
+                }
+                Err(e) => {
+                    eprintln!("error: {e:?}");
+                    ExitCode::from(1)
+                }
+            }
         }
         Some("run") => {
             let mut scenario_path = None;

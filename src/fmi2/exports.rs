@@ -41,7 +41,9 @@ unsafe fn instance_ptr(c: fmi2Component) -> Option<*mut Instance> {
         return None;
     }
     let p = c as *mut Instance;
-    if !p.is_aligned() || (*p).magic() != INSTANCE_MAGIC {
+    // Read only the first word (`Instance` is repr(C), the magic comes
+    // first): no reference to a whole `Instance` exists before it checks out.
+    if !p.is_aligned() || ptr::read(c as *const u64) != INSTANCE_MAGIC {
         return None;
     }
     Some(p)
@@ -64,13 +66,17 @@ unsafe fn with_instance(
     func: &'static str,
     f: impl FnOnce(&mut Instance) -> fmi2Status,
 ) -> fmi2Status {
-    let Some(p) = instance_ptr(c) else { return fmi2Error };
+    let Some(p) = instance_ptr(c) else {
+        return fmi2Error;
+    };
     let result = catch_unwind(AssertUnwindSafe(|| f(&mut *p)));
     // The closure's borrow has ended, whether it returned or unwound.
     let inst = &mut *p;
     match result {
         Ok(status) => {
-            if status == fmi2Error && !matches!(inst.fields.state, FmiState::Fatal | FmiState::StartAndEnd) {
+            if status == fmi2Error
+                && !matches!(inst.fields.state, FmiState::Fatal | FmiState::StartAndEnd)
+            {
                 inst.fields.state = FmiState::Error;
             }
             status
@@ -91,18 +97,33 @@ unsafe fn with_instance(
 }
 
 /// A C array the importer passes in, as a slice.
-unsafe fn slice_in<'a, T>(inst: &Instance, func: &str, what: &str, p: *const T, n: usize) -> Result<&'a [T], fmi2Status> {
+unsafe fn slice_in<'a, T>(
+    inst: &Instance,
+    func: &str,
+    what: &str,
+    p: *const T,
+    n: usize,
+) -> Result<&'a [T], fmi2Status> {
     if p.is_null() {
-        return Err(inst.error(func, &format!("{what} must not be NULL (nvr = {n})")));
+        return Err(inst.error(func, &format!("{what} must not be NULL (length {n})")));
     }
     if !p.is_aligned() || n > isize::MAX as usize / std::mem::size_of::<T>().max(1) {
-        return Err(inst.error(func, &format!("{what} is not a valid array of {n} elements")));
+        return Err(inst.error(
+            func,
+            &format!("{what} is not a valid array of {n} elements"),
+        ));
     }
     Ok(std::slice::from_raw_parts(p, n))
 }
 
 /// A C array the FMU writes into, as a slice.
-unsafe fn slice_out<'a, T>(inst: &Instance, func: &str, what: &str, p: *mut T, n: usize) -> Result<&'a mut [T], fmi2Status> {
+unsafe fn slice_out<'a, T>(
+    inst: &Instance,
+    func: &str,
+    what: &str,
+    p: *mut T,
+    n: usize,
+) -> Result<&'a mut [T], fmi2Status> {
     slice_in(inst, func, what, p as *const T, n)?;
     Ok(std::slice::from_raw_parts_mut(p, n))
 }
@@ -228,8 +249,16 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
                 Err(s) => return s,
             }
         };
-        let names: Vec<Option<&CStr>> =
-            names.iter().map(|&p| if p.is_null() { None } else { Some(CStr::from_ptr(p)) }).collect();
+        let names: Vec<Option<&CStr>> = names
+            .iter()
+            .map(|&p| {
+                if p.is_null() {
+                    None
+                } else {
+                    Some(CStr::from_ptr(p))
+                }
+            })
+            .collect();
         inst.set_debug_logging(loggingOn != fmi2False, &names)
     })
 }
@@ -246,7 +275,16 @@ pub unsafe extern "C" fn fmi2Instantiate(
 ) -> fmi2Component {
     // The model list is only touched inside the panic guard.
     let models = catch_unwind(crate::exported_models).unwrap_or(&[]);
-    instantiate_from(models, instanceName, fmuType, fmuGUID, fmuResourceLocation, functions, visible, loggingOn)
+    instantiate_from(
+        models,
+        instanceName,
+        fmuType,
+        fmuGUID,
+        fmuResourceLocation,
+        functions,
+        visible,
+        loggingOn,
+    )
 }
 
 /// fmi2Instantiate for a given list of models, chosen by GUID. Returns NULL
@@ -274,9 +312,15 @@ pub unsafe fn instantiate_from(
     if callbacks.logger.is_none() {
         return ptr::null_mut();
     }
-    let name = if instance_name.is_null() { CString::default() } else { CStr::from_ptr(instance_name).to_owned() };
+    let name = if instance_name.is_null() {
+        CString::default()
+    } else {
+        CStr::from_ptr(instance_name).to_owned()
+    };
     let log = Logger::new(callbacks, name.clone(), logging_on != fmi2False);
-    let result = catch_unwind(AssertUnwindSafe(|| instantiate_checked(models, log, fmu_type, fmu_guid, resource_location)));
+    let result = catch_unwind(AssertUnwindSafe(|| {
+        instantiate_checked(models, log, fmu_type, fmu_guid, resource_location)
+    }));
     match result {
         Ok(Some(inst)) => Box::into_raw(Box::new(inst)) as *mut c_void,
         Ok(None) => ptr::null_mut(),
@@ -284,7 +328,10 @@ pub unsafe fn instantiate_from(
             let msg = panic_message(payload.as_ref());
             let _ = catch_unwind(AssertUnwindSafe(|| {
                 let log = Logger::new(callbacks, name, false);
-                log.log(fmi2Fatal, &format!("fmi2Instantiate: internal error (Rust panic: {msg})"));
+                log.log(
+                    fmi2Fatal,
+                    &format!("fmi2Instantiate: internal error (Rust panic: {msg})"),
+                );
                 drop(payload);
             }));
             ptr::null_mut()
@@ -308,7 +355,11 @@ unsafe fn instantiate_checked(
         return fail("instanceName must not be NULL or empty".into());
     }
     if fmu_type != fmi2CoSimulation {
-        let kind = if fmu_type == fmi2ModelExchange { " (fmi2ModelExchange)" } else { "" };
+        let kind = if fmu_type == fmi2ModelExchange {
+            " (fmi2ModelExchange)"
+        } else {
+            ""
+        };
         return fail(format!(
             "this FMU implements Co-Simulation only (fmuType = fmi2CoSimulation = 1), not fmuType = {}{kind}",
             fmu_type.0
@@ -319,7 +370,10 @@ unsafe fn instantiate_checked(
     }
     let wanted = CStr::from_ptr(fmu_guid).to_bytes();
     let Some(&info) = models.iter().find(|m| guid(m).as_bytes() == wanted) else {
-        let offered: Vec<String> = models.iter().map(|m| format!("{} {}", m.model_identifier, guid(m))).collect();
+        let offered: Vec<String> = models
+            .iter()
+            .map(|m| format!("{} {}", m.model_identifier, guid(m)))
+            .collect();
         return fail(format!(
             "unknown fmuGUID \"{}\": it does not match the modelDescription.xml this binary was built with (this binary provides: {})",
             String::from_utf8_lossy(wanted),
@@ -329,7 +383,9 @@ unsafe fn instantiate_checked(
     let (uri, path) = if resource_location.is_null() {
         (None, None)
     } else {
-        let uri = CStr::from_ptr(resource_location).to_string_lossy().into_owned();
+        let uri = CStr::from_ptr(resource_location)
+            .to_string_lossy()
+            .into_owned();
         let path = path_from_file_uri(&uri);
         if path.is_none() && !uri.is_empty() {
             log.log(
@@ -341,18 +397,38 @@ unsafe fn instantiate_checked(
     };
     let index = match VrIndex::build((info.variables)()) {
         Ok(i) => i,
-        Err(msg) => return fail(format!("the variable table of {} is inconsistent: {msg}", info.model_identifier)),
+        Err(msg) => {
+            return fail(format!(
+                "the variable table of {} is inconsistent: {msg}",
+                info.model_identifier
+            ))
+        }
     };
     let model = (info.instantiate)();
-    log.event(|| format!("{F}: instance of {} created (GUID {})", info.model_identifier, guid(info)));
-    Some(Instance::new(info, guid(info), index, log, uri, path, model))
+    log.event(|| {
+        format!(
+            "{F}: instance of {} created (GUID {})",
+            info.model_identifier,
+            guid(info)
+        )
+    });
+    Some(Instance::new(
+        info,
+        guid(info),
+        index,
+        log,
+        uri,
+        path,
+        model,
+    ))
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
     let Some(p) = instance_ptr(c) else { return };
     let _ = catch_unwind(AssertUnwindSafe(|| {
-        (*p).log.event(|| "fmi2FreeInstance: instance freed".to_string());
+        (*p).log
+            .event(|| "fmi2FreeInstance: instance freed".to_string());
         (*p).invalidate();
         drop(Box::from_raw(p));
     }));
@@ -378,12 +454,16 @@ pub unsafe extern "C" fn fmi2SetupExperiment(
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2EnterInitializationMode(c: fmi2Component) -> fmi2Status {
-    with_instance(c, "fmi2EnterInitializationMode", |inst| inst.enter_initialization_mode())
+    with_instance(c, "fmi2EnterInitializationMode", |inst| {
+        inst.enter_initialization_mode()
+    })
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Status {
-    with_instance(c, "fmi2ExitInitializationMode", |inst| inst.exit_initialization_mode())
+    with_instance(c, "fmi2ExitInitializationMode", |inst| {
+        inst.exit_initialization_mode()
+    })
 }
 
 #[no_mangle]
@@ -435,7 +515,15 @@ pub unsafe extern "C" fn fmi2GetString(
     nvr: usize,
     value: *mut fmi2String,
 ) -> fmi2Status {
-    string_values(c, "fmi2GetString", sm::GET_VALUES, vr, nvr, value.is_null(), Instance::get_string)
+    string_values(
+        c,
+        "fmi2GetString",
+        sm::GET_VALUES,
+        vr,
+        nvr,
+        value.is_null(),
+        Instance::get_string,
+    )
 }
 
 #[no_mangle]
@@ -475,14 +563,27 @@ pub unsafe extern "C" fn fmi2SetString(
     nvr: usize,
     value: *const fmi2String,
 ) -> fmi2Status {
-    string_values(c, "fmi2SetString", sm::SET_VALUES, vr, nvr, value.is_null(), Instance::set_string)
+    string_values(
+        c,
+        "fmi2SetString",
+        sm::SET_VALUES,
+        vr,
+        nvr,
+        value.is_null(),
+        Instance::set_string,
+    )
 }
 
 // ----- FMU state --------------------------------------------------------------
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetFMUstate(c: fmi2Component, FMUstate: *mut fmi2FMUstate) -> fmi2Status {
-    with_instance(c, "fmi2GetFMUstate", |inst| inst.get_fmu_state(opt_mut(FMUstate)))
+pub unsafe extern "C" fn fmi2GetFMUstate(
+    c: fmi2Component,
+    FMUstate: *mut fmi2FMUstate,
+) -> fmi2Status {
+    with_instance(c, "fmi2GetFMUstate", |inst| {
+        inst.get_fmu_state(opt_mut(FMUstate))
+    })
 }
 
 #[no_mangle]
@@ -491,8 +592,13 @@ pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, FMUstate: fmi2FMUstat
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2FreeFMUstate(c: fmi2Component, FMUstate: *mut fmi2FMUstate) -> fmi2Status {
-    with_instance(c, "fmi2FreeFMUstate", |inst| inst.free_fmu_state(opt_mut(FMUstate)))
+pub unsafe extern "C" fn fmi2FreeFMUstate(
+    c: fmi2Component,
+    FMUstate: *mut fmi2FMUstate,
+) -> fmi2Status {
+    with_instance(c, "fmi2FreeFMUstate", |inst| {
+        inst.free_fmu_state(opt_mut(FMUstate))
+    })
 }
 
 #[no_mangle]
@@ -501,7 +607,9 @@ pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
     FMUstate: fmi2FMUstate,
     size: *mut usize,
 ) -> fmi2Status {
-    with_instance(c, "fmi2SerializedFMUstateSize", |inst| inst.serialized_fmu_state_size(FMUstate, opt_mut(size)))
+    with_instance(c, "fmi2SerializedFMUstateSize", |inst| {
+        inst.serialized_fmu_state_size(FMUstate, opt_mut(size))
+    })
 }
 
 #[no_mangle]
@@ -537,7 +645,13 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
         let bytes = if serializedState.is_null() {
             None
         } else {
-            match slice_in(inst, F, "serializedState", serializedState as *const u8, size) {
+            match slice_in(
+                inst,
+                F,
+                "serializedState",
+                serializedState as *const u8,
+                size,
+            ) {
                 Ok(b) => Some(b),
                 Err(s) => return s,
             }
@@ -560,7 +674,11 @@ pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
 ) -> fmi2Status {
     const F: &str = "fmi2GetDirectionalDerivative";
     with_instance(c, F, |inst| {
-        inst.unsupported(F, sm::GET_DIRECTIONAL_DERIVATIVE, "directional derivatives are not provided (providesDirectionalDerivative=\"false\")")
+        inst.unsupported(
+            F,
+            sm::GET_DIRECTIONAL_DERIVATIVE,
+            "directional derivatives are not provided (providesDirectionalDerivative=\"false\")",
+        )
     })
 }
 
@@ -588,7 +706,11 @@ pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
 ) -> fmi2Status {
     const F: &str = "fmi2GetRealOutputDerivatives";
     with_instance(c, F, |inst| {
-        inst.unsupported(F, sm::GET_REAL_OUTPUT_DERIVATIVES, "output derivatives are not provided (maxOutputDerivativeOrder=\"0\")")
+        inst.unsupported(
+            F,
+            sm::GET_REAL_OUTPUT_DERIVATIVES,
+            "output derivatives are not provided (maxOutputDerivativeOrder=\"0\")",
+        )
     })
 }
 
@@ -601,7 +723,9 @@ pub unsafe extern "C" fn fmi2DoStep(
     communicationStepSize: fmi2Real,
     _noSetFMUStatePriorToCurrentPoint: fmi2Boolean,
 ) -> fmi2Status {
-    with_instance(c, "fmi2DoStep", |inst| inst.do_step(currentCommunicationPoint, communicationStepSize))
+    with_instance(c, "fmi2DoStep", |inst| {
+        inst.do_step(currentCommunicationPoint, communicationStepSize)
+    })
 }
 
 #[no_mangle]
@@ -610,13 +734,25 @@ pub unsafe extern "C" fn fmi2CancelStep(c: fmi2Component) -> fmi2Status {
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetStatus(c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2Status) -> fmi2Status {
-    with_instance(c, "fmi2GetStatus", |inst| inst.get_status(s, opt_mut(value)))
+pub unsafe extern "C" fn fmi2GetStatus(
+    c: fmi2Component,
+    s: fmi2StatusKind,
+    value: *mut fmi2Status,
+) -> fmi2Status {
+    with_instance(c, "fmi2GetStatus", |inst| {
+        inst.get_status(s, opt_mut(value))
+    })
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetRealStatus(c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2Real) -> fmi2Status {
-    with_instance(c, "fmi2GetRealStatus", |inst| inst.get_real_status(s, opt_mut(value)))
+pub unsafe extern "C" fn fmi2GetRealStatus(
+    c: fmi2Component,
+    s: fmi2StatusKind,
+    value: *mut fmi2Real,
+) -> fmi2Status {
+    with_instance(c, "fmi2GetRealStatus", |inst| {
+        inst.get_real_status(s, opt_mut(value))
+    })
 }
 
 #[no_mangle]
@@ -625,7 +761,9 @@ pub unsafe extern "C" fn fmi2GetIntegerStatus(
     s: fmi2StatusKind,
     value: *mut fmi2Integer,
 ) -> fmi2Status {
-    with_instance(c, "fmi2GetIntegerStatus", |inst| inst.get_integer_status(s, opt_mut(value)))
+    with_instance(c, "fmi2GetIntegerStatus", |inst| {
+        inst.get_integer_status(s, opt_mut(value))
+    })
 }
 
 #[no_mangle]
@@ -634,7 +772,9 @@ pub unsafe extern "C" fn fmi2GetBooleanStatus(
     s: fmi2StatusKind,
     value: *mut fmi2Boolean,
 ) -> fmi2Status {
-    with_instance(c, "fmi2GetBooleanStatus", |inst| inst.get_boolean_status(s, opt_mut(value)))
+    with_instance(c, "fmi2GetBooleanStatus", |inst| {
+        inst.get_boolean_status(s, opt_mut(value))
+    })
 }
 
 #[no_mangle]
@@ -643,7 +783,9 @@ pub unsafe extern "C" fn fmi2GetStringStatus(
     s: fmi2StatusKind,
     value: *mut fmi2String,
 ) -> fmi2Status {
-    with_instance(c, "fmi2GetStringStatus", |inst| inst.get_string_status(s, opt_mut(value)))
+    with_instance(c, "fmi2GetStringStatus", |inst| {
+        inst.get_string_status(s, opt_mut(value))
+    })
 }
 
 #[cfg(test)]

@@ -16,7 +16,10 @@ fn guid_c(info: &'static ModelInfo) -> CString {
 fn fmi2_version_and_platform() {
     unsafe {
         assert_eq!(CStr::from_ptr(fmi2GetVersion()).to_str().unwrap(), "2.0");
-        assert_eq!(CStr::from_ptr(fmi2GetTypesPlatform()).to_str().unwrap(), "default");
+        assert_eq!(
+            CStr::from_ptr(fmi2GetTypesPlatform()).to_str().unwrap(),
+            "default"
+        );
     }
 }
 
@@ -24,48 +27,86 @@ fn fmi2_version_and_platform() {
 fn fmi2_whole_legal_sequence() {
     let f = Fmu::new(&COUNTER_INFO);
     assert_eq!(f.state(), FmiState::Instantiated);
-    assert_eq!(f.set_real(VR_GAIN, 3.0), fmi2OK, "parameters can be set when instantiated");
+    assert_eq!(
+        f.set_real(VR_GAIN, 3.0),
+        fmi2OK,
+        "parameters can be set when instantiated"
+    );
     assert_eq!(f.setup(0.0, Some(1.0)), fmi2OK);
     assert_eq!(f.enter(), fmi2OK);
     assert_eq!(f.set_integer(VR_N_MAX, 1000), fmi2OK);
     assert_eq!(f.set_boolean(VR_ENABLED, true), fmi2OK);
     assert_eq!(f.set_real(VR_U, 1.0), fmi2OK);
-    assert_eq!(f.get_real(VR_Y), (fmi2OK, 0.0), "outputs can be read in initialization mode");
+    assert_eq!(
+        f.get_real(VR_Y),
+        (fmi2OK, 0.0),
+        "outputs can be read in initialization mode"
+    );
     assert_eq!(f.exit(), fmi2OK);
     assert_eq!(f.state(), FmiState::StepComplete);
 
     let h = 0.01;
     for k in 0..100 {
         // Drift-free communication points, as a careful master computes them.
-        assert_eq!(f.step(k as f64 * h, h), fmi2OK, "step {k}: {:?}", f.cap.take());
+        assert_eq!(
+            f.step(k as f64 * h, h),
+            fmi2OK,
+            "step {k}: {:?}",
+            f.cap.take()
+        );
         if k == 49 {
-            assert_eq!(f.set_real(VR_GAIN, 1.0), fmi2OK, "tunable parameter between steps");
+            assert_eq!(
+                f.set_real(VR_GAIN, 1.0),
+                fmi2OK,
+                "tunable parameter between steps"
+            );
             assert_eq!(f.set_boolean(VR_HOLD, false), fmi2OK, "input between steps");
         }
     }
     let (s, y) = f.get_real(VR_Y);
     assert_eq!(s, fmi2OK);
-    assert!((y - (50.0 * 3.0 * h + 50.0 * 1.0 * h)).abs() < 1e-12, "y = {y}");
+    assert!(
+        (y - (50.0 * 3.0 * h + 50.0 * 1.0 * h)).abs() < 1e-12,
+        "y = {y}"
+    );
     assert_eq!(f.get_integer(VR_COUNT), (fmi2OK, 100));
     assert_eq!(f.get_boolean(VR_ENABLED), (fmi2OK, fmi2True));
 
     // Several references at once, in any order.
     let vrs = [VR_Y, VR_GAIN, VR_U];
     let mut out = [0.0; 3];
-    assert_eq!(unsafe { fmi2GetReal(f.c, vrs.as_ptr(), 3, out.as_mut_ptr()) }, fmi2OK);
+    assert_eq!(
+        unsafe { fmi2GetReal(f.c, vrs.as_ptr(), 3, out.as_mut_ptr()) },
+        fmi2OK
+    );
     assert_eq!(out[1..], [1.0, 1.0]);
 
     let mut t = 0.0;
-    assert_eq!(unsafe { fmi2GetRealStatus(f.c, fmi2LastSuccessfulTime, &mut t) }, fmi2OK);
+    assert_eq!(
+        unsafe { fmi2GetRealStatus(f.c, fmi2LastSuccessfulTime, &mut t) },
+        fmi2OK
+    );
     assert!((t - 1.0).abs() < 1e-12);
     let mut term = -1;
-    assert_eq!(unsafe { fmi2GetBooleanStatus(f.c, fmi2Terminated, &mut term) }, fmi2OK);
+    assert_eq!(
+        unsafe { fmi2GetBooleanStatus(f.c, fmi2Terminated, &mut term) },
+        fmi2OK
+    );
     assert_eq!(term, fmi2False);
 
     assert_eq!(f.terminate(), fmi2OK);
     assert_eq!(f.state(), FmiState::Terminated);
-    assert_eq!(f.get_real(VR_Y).0, fmi2OK, "values can be read after terminate");
-    let errors: Vec<_> = f.cap.take().into_iter().filter(|m| m.status != fmi2OK).collect();
+    assert_eq!(
+        f.get_real(VR_Y).0,
+        fmi2OK,
+        "values can be read after terminate"
+    );
+    let errors: Vec<_> = f
+        .cap
+        .take()
+        .into_iter()
+        .filter(|m| m.status != fmi2OK)
+        .collect();
     assert!(errors.is_empty(), "{errors:?}");
 }
 
@@ -74,17 +115,30 @@ fn fmi2_illegal_calls_name_function_and_state() {
     // Instantiated
     let f = Fmu::new(&COUNTER_INFO);
     assert_eq!(f.step(0.0, 0.1), fmi2Error);
-    assert!(f.last().contains("fmi2DoStep: illegal call sequence in state Instantiated"), "{}", f.last());
-    assert_eq!(f.state(), FmiState::Error, "after fmi2Error only reset/terminate/free");
+    assert!(
+        f.last()
+            .contains("fmi2DoStep: illegal call sequence in state Instantiated"),
+        "{}",
+        f.last()
+    );
+    assert_eq!(
+        f.state(),
+        FmiState::Error,
+        "after fmi2Error only reset/terminate/free"
+    );
     assert_eq!(f.step(0.0, 0.1), fmi2Error);
     assert!(f.last().contains("in state Error"));
     assert_eq!(f.reset(), fmi2OK);
     assert_eq!(f.state(), FmiState::Instantiated);
     assert_eq!(f.get_real(VR_Y).0, fmi2Error);
-    assert!(f.last().contains("fmi2GetReal: illegal call sequence in state Instantiated"));
+    assert!(f
+        .last()
+        .contains("fmi2GetReal: illegal call sequence in state Instantiated"));
     assert_eq!(f.reset(), fmi2OK);
     assert_eq!(f.exit(), fmi2Error);
-    assert!(f.last().contains("fmi2ExitInitializationMode: illegal call sequence in state Instantiated"));
+    assert!(f
+        .last()
+        .contains("fmi2ExitInitializationMode: illegal call sequence in state Instantiated"));
     assert_eq!(f.reset(), fmi2OK);
     assert_eq!(f.terminate(), fmi2Error);
 
@@ -92,7 +146,9 @@ fn fmi2_illegal_calls_name_function_and_state() {
     let f = Fmu::new(&COUNTER_INFO);
     assert_eq!(f.enter(), fmi2OK);
     assert_eq!(f.setup(0.0, None), fmi2Error);
-    assert!(f.last().contains("fmi2SetupExperiment: illegal call sequence in state InitializationMode"));
+    assert!(f
+        .last()
+        .contains("fmi2SetupExperiment: illegal call sequence in state InitializationMode"));
     assert_eq!(f.reset(), fmi2OK);
     assert_eq!(f.enter(), fmi2OK);
     assert_eq!(f.step(0.0, 0.1), fmi2Error);
@@ -102,7 +158,9 @@ fn fmi2_illegal_calls_name_function_and_state() {
     let f = Fmu::new(&COUNTER_INFO);
     f.initialize();
     assert_eq!(f.enter(), fmi2Error);
-    assert!(f.last().contains("fmi2EnterInitializationMode: illegal call sequence in state StepComplete"));
+    assert!(f
+        .last()
+        .contains("fmi2EnterInitializationMode: illegal call sequence in state StepComplete"));
     assert_eq!(f.reset(), fmi2OK);
     f.initialize();
     assert_eq!(f.exit(), fmi2Error);
@@ -112,7 +170,9 @@ fn fmi2_illegal_calls_name_function_and_state() {
     f.initialize();
     assert_eq!(f.terminate(), fmi2OK);
     assert_eq!(f.set_real(VR_U, 1.0), fmi2Error);
-    assert!(f.last().contains("fmi2SetReal: illegal call sequence in state Terminated"));
+    assert!(f
+        .last()
+        .contains("fmi2SetReal: illegal call sequence in state Terminated"));
     assert_eq!(f.reset(), fmi2OK);
     f.initialize();
     assert_eq!(f.terminate(), fmi2OK);
@@ -129,7 +189,12 @@ fn fmi2_illegal_calls_name_function_and_state() {
     assert_eq!(f.state(), FmiState::Terminated);
 
     // Messages go to the logger with the instance name and the error category.
-    let m = f.cap.take().into_iter().find(|m| m.status == fmi2Error).unwrap();
+    let m = f
+        .cap
+        .take()
+        .into_iter()
+        .find(|m| m.status == fmi2Error)
+        .unwrap();
     assert_eq!(m.instance, "inst");
     assert_eq!(m.category, "logStatusError");
 }
@@ -168,7 +233,10 @@ fn fmi2_instantiate_refuses_bad_arguments() {
     let cb = callbacks(&cap);
     let g = guid_c(&COUNTER_INFO);
     let res = c"file:///tmp".as_ptr();
-    let inst = |name: fmi2String, ty: fmi2Type, guid: fmi2String, cb: *const fmi2CallbackFunctions| unsafe {
+    let inst = |name: fmi2String,
+                ty: fmi2Type,
+                guid: fmi2String,
+                cb: *const fmi2CallbackFunctions| unsafe {
         instantiate_from(&MODELS, name, ty, guid, res, cb, 0, 0)
     };
     assert!(inst(c"a".as_ptr(), fmi2CoSimulation, g.as_ptr(), ptr::null()).is_null());
@@ -176,12 +244,18 @@ fn fmi2_instantiate_refuses_bad_arguments() {
     assert!(inst(c"a".as_ptr(), fmi2CoSimulation, g.as_ptr(), &no_logger).is_null());
 
     assert!(inst(ptr::null(), fmi2CoSimulation, g.as_ptr(), &cb).is_null());
-    assert!(cap.last_text().contains("instanceName must not be NULL or empty"));
+    assert!(cap
+        .last_text()
+        .contains("instanceName must not be NULL or empty"));
     assert!(inst(c"".as_ptr(), fmi2CoSimulation, g.as_ptr(), &cb).is_null());
     assert!(cap.last_text().contains("instanceName"));
 
     assert!(inst(c"a".as_ptr(), fmi2ModelExchange, g.as_ptr(), &cb).is_null());
-    assert!(cap.last_text().contains("Co-Simulation only"), "{}", cap.last_text());
+    assert!(
+        cap.last_text().contains("Co-Simulation only"),
+        "{}",
+        cap.last_text()
+    );
     assert!(inst(c"a".as_ptr(), fmi2Type(7), g.as_ptr(), &cb).is_null());
 
     assert!(inst(c"a".as_ptr(), fmi2CoSimulation, ptr::null(), &cb).is_null());
@@ -190,8 +264,14 @@ fn fmi2_instantiate_refuses_bad_arguments() {
     assert!(inst(c"a".as_ptr(), fmi2CoSimulation, c"{%s%n#r1#}".as_ptr(), &cb).is_null());
     let t = cap.last_text();
     assert!(t.contains("unknown fmuGUID \"{%%s%%n##r1##}\""), "{t}");
-    assert!(t.contains("TestCounter"), "the message lists what this binary provides: {t}");
-    assert!(cap.take().iter().all(|m| m.status == fmi2Error && m.instance != "<NULL>"));
+    assert!(
+        t.contains("TestCounter"),
+        "the message lists what this binary provides: {t}"
+    );
+    assert!(cap
+        .take()
+        .iter()
+        .all(|m| m.status == fmi2Error && m.instance != "<NULL>"));
 
     // The GUID selects the model.
     let go = guid_c(&OTHER_INFO);
@@ -210,13 +290,27 @@ fn fmi2_instance_copies_its_strings() {
     let name = CString::new("temporary name").unwrap();
     let g = guid_c(&COUNTER_INFO);
     let res = CString::new("file:///tmp/my%20fmu/resources").unwrap();
-    let c = unsafe { instantiate_from(&MODELS, name.as_ptr(), fmi2CoSimulation, g.as_ptr(), res.as_ptr(), &cb, 0, 0) };
+    let c = unsafe {
+        instantiate_from(
+            &MODELS,
+            name.as_ptr(),
+            fmi2CoSimulation,
+            g.as_ptr(),
+            res.as_ptr(),
+            &cb,
+            0,
+            0,
+        )
+    };
     assert!(!c.is_null());
     drop((name, res, g)); // the importer frees its strings
     unsafe {
         let inst = &*(c as *const Instance);
         assert_eq!(inst.resource_path.as_deref(), Some("/tmp/my fmu/resources"));
-        assert_eq!(inst.resource_location.as_deref(), Some("file:///tmp/my%20fmu/resources"));
+        assert_eq!(
+            inst.resource_location.as_deref(),
+            Some("file:///tmp/my%20fmu/resources")
+        );
         assert_eq!(fmi2DoStep(c, 0.0, 1.0, 0), fmi2Error);
         fmi2FreeInstance(c);
     }
@@ -224,7 +318,18 @@ fn fmi2_instance_copies_its_strings() {
 
     // A NULL resource location is fine.
     let g = guid_c(&COUNTER_INFO);
-    let c = unsafe { instantiate_from(&MODELS, c"x".as_ptr(), fmi2CoSimulation, g.as_ptr(), ptr::null(), &cb, 0, 0) };
+    let c = unsafe {
+        instantiate_from(
+            &MODELS,
+            c"x".as_ptr(),
+            fmi2CoSimulation,
+            g.as_ptr(),
+            ptr::null(),
+            &cb,
+            0,
+            0,
+        )
+    };
     assert!(!c.is_null());
     unsafe { fmi2FreeInstance(c) };
 }
@@ -242,7 +347,12 @@ fn fmi2_value_arrays_are_checked() {
         let vr = VR_Y;
         let mut x = 0.0;
         assert_eq!(fmi2GetReal(f.c, ptr::null(), 1, &mut x), fmi2Error);
-        assert!(f.last().contains("fmi2GetReal: vr must not be NULL"), "{}", f.last());
+        assert!(
+            f.last()
+                .contains("fmi2GetReal: vr must not be NULL (length 1)"),
+            "{}",
+            f.last()
+        );
         assert_eq!(f.reset(), fmi2OK);
         f.initialize();
         assert_eq!(fmi2GetReal(f.c, &vr, 1, ptr::null_mut()), fmi2Error);
@@ -260,18 +370,43 @@ fn fmi2_references_types_and_causalities() {
     f.initialize();
     let check = |status: fmi2Status, needle: &str| {
         assert_eq!(status, fmi2Error);
-        assert!(f.last().contains(needle), "expected {needle:?} in {:?}", f.last());
+        assert!(
+            f.last().contains(needle),
+            "expected {needle:?} in {:?}",
+            f.last()
+        );
         assert_eq!(f.reset(), fmi2OK);
         f.initialize();
     };
     check(f.get_real(99).0, "fmi2GetReal: unknown value reference 99");
-    check(f.set_real(99, 1.0), "fmi2SetReal: unknown value reference 99");
-    check(f.get_real(VR_N_MAX).0, "variable \"n_max\" (vr=3) is Integer, not Real");
-    check(f.get_integer(VR_Y).0, "variable \"y\" (vr=2) is Real, not Integer");
-    check(f.set_boolean(VR_GAIN, true), "variable \"gain\" (vr=0) is Real, not Boolean");
-    check(f.set_real(VR_Y, 1.0), "cannot set \"y\" (vr=2) in state StepComplete: it is an output");
-    check(f.set_integer(VR_N_MAX, 5), "cannot set \"n_max\" (vr=3) in state StepComplete: it is a fixed parameter");
-    check(f.set_real(VR_GAIN, -1.0), "fmi2SetReal: gain must be >= 0, got -1");
+    check(
+        f.set_real(99, 1.0),
+        "fmi2SetReal: unknown value reference 99",
+    );
+    check(
+        f.get_real(VR_N_MAX).0,
+        "variable \"n_max\" (vr=3) is Integer, not Real",
+    );
+    check(
+        f.get_integer(VR_Y).0,
+        "variable \"y\" (vr=2) is Real, not Integer",
+    );
+    check(
+        f.set_boolean(VR_GAIN, true),
+        "variable \"gain\" (vr=0) is Real, not Boolean",
+    );
+    check(
+        f.set_real(VR_Y, 1.0),
+        "cannot set \"y\" (vr=2) in state StepComplete: it is an output",
+    );
+    check(
+        f.set_integer(VR_N_MAX, 5),
+        "cannot set \"n_max\" (vr=3) in state StepComplete: it is a fixed parameter",
+    );
+    check(
+        f.set_real(VR_GAIN, -1.0),
+        "fmi2SetReal: gain must be >= 0, got -1",
+    );
 
     // Outputs cannot be set before initialisation either.
     let g = Fmu::new(&COUNTER_INFO);
@@ -283,7 +418,10 @@ fn fmi2_references_types_and_causalities() {
     f.initialize();
     let vrs = [VR_U, VR_Y];
     let vals = [5.0, 6.0];
-    assert_eq!(unsafe { fmi2SetReal(f.c, vrs.as_ptr(), 2, vals.as_ptr()) }, fmi2Error);
+    assert_eq!(
+        unsafe { fmi2SetReal(f.c, vrs.as_ptr(), 2, vals.as_ptr()) },
+        fmi2Error
+    );
     unsafe { (*(f.c as *mut Instance)).fields.state = FmiState::StepComplete };
     assert_eq!(f.get_real(VR_U), (fmi2OK, 0.0));
 
@@ -293,7 +431,9 @@ fn fmi2_references_types_and_causalities() {
     let mut s: fmi2String = ptr::null();
     let vr = 42u32;
     assert_eq!(unsafe { fmi2GetString(f.c, &vr, 1, &mut s) }, fmi2Error);
-    assert!(f.last().contains("unknown value reference 42 (this FMU has no String variables)"));
+    assert!(f
+        .last()
+        .contains("unknown value reference 42 (this FMU has no String variables)"));
     assert_eq!(f.reset(), fmi2OK);
     f.initialize();
     let vr = VR_GAIN;
@@ -318,13 +458,23 @@ fn fmi2_initialization_errors_from_the_model() {
     assert_eq!(f.enter(), fmi2OK);
     assert_eq!(f.set_integer(VR_N_MAX, -1), fmi2OK);
     assert_eq!(f.exit(), fmi2Error);
-    assert!(f.last().contains("fmi2ExitInitializationMode: n_max must be >= 0, got -1"));
+    assert!(f
+        .last()
+        .contains("fmi2ExitInitializationMode: n_max must be >= 0, got -1"));
     assert_eq!(f.state(), FmiState::Error);
     assert_eq!(f.reset(), fmi2OK);
-    assert_eq!(f.get_integer(VR_N_MAX).0, fmi2Error, "not readable when instantiated");
+    assert_eq!(
+        f.get_integer(VR_N_MAX).0,
+        fmi2Error,
+        "not readable when instantiated"
+    );
     assert_eq!(f.reset(), fmi2OK);
     assert_eq!(f.enter(), fmi2OK);
-    assert_eq!(f.get_integer(VR_N_MAX), (fmi2OK, 100), "reset restored the start value");
+    assert_eq!(
+        f.get_integer(VR_N_MAX),
+        (fmi2OK, 100),
+        "reset restored the start value"
+    );
 }
 
 #[test]
@@ -359,7 +509,9 @@ fn fmi2_do_step_checks_time() {
     again(&f);
     for h in [0.0, -0.1, f64::NAN, f64::INFINITY] {
         assert_eq!(f.step(0.0, h), fmi2Error, "h = {h}");
-        assert!(f.last().contains("communicationStepSize must be > 0 and finite"));
+        assert!(f
+            .last()
+            .contains("communicationStepSize must be > 0 and finite"));
         again(&f);
     }
     assert_eq!(f.step(f64::NAN, 0.1), fmi2Error);
@@ -367,7 +519,11 @@ fn fmi2_do_step_checks_time() {
     // Gap or overlap between steps.
     assert_eq!(f.step(0.0, 0.1), fmi2OK);
     assert_eq!(f.step(0.2, 0.1), fmi2Error);
-    assert!(f.last().contains("does not match the FMU's time 0.1"), "{}", f.last());
+    assert!(
+        f.last().contains("does not match the FMU's time 0.1"),
+        "{}",
+        f.last()
+    );
     again(&f);
     // Tiny steps: a relative check, no absolute 1e-5 that would hide a gap.
     assert_eq!(f.step(0.0, 1e-9), fmi2OK);
@@ -406,19 +562,28 @@ fn fmi2_discard_terminates_with_status() {
     let m = f.cap.take().pop().unwrap();
     assert_eq!(m.status, fmi2Discard);
     assert_eq!(m.category, "logStatusDiscard");
-    assert!(m.text.contains("(100%% done)"), "'%' is escaped for printf: {}", m.text);
+    assert!(
+        m.text.contains("(100%% done)"),
+        "'%' is escaped for printf: {}",
+        m.text
+    );
 
     let mut term = 0;
     let mut t = 0.0;
     unsafe {
         assert_eq!(fmi2GetBooleanStatus(f.c, fmi2Terminated, &mut term), fmi2OK);
-        assert_eq!(fmi2GetRealStatus(f.c, fmi2LastSuccessfulTime, &mut t), fmi2OK);
+        assert_eq!(
+            fmi2GetRealStatus(f.c, fmi2LastSuccessfulTime, &mut t),
+            fmi2OK
+        );
     }
     assert_eq!(term, fmi2True);
     assert_eq!(t, 1.5);
     assert_eq!(f.get_integer(VR_COUNT), (fmi2OK, 3), "values stay readable");
     assert_eq!(f.step(1.5, h), fmi2Error, "no further step after a discard");
-    assert!(f.last().contains("illegal call sequence in state StepFailed"));
+    assert!(f
+        .last()
+        .contains("illegal call sequence in state StepFailed"));
 
     // From StepFailed terminate is legal.
     let g = Fmu::new(&COUNTER_INFO);
@@ -430,7 +595,10 @@ fn fmi2_discard_terminates_with_status() {
     // Discard messages can be switched off by category; errors cannot.
     let g = Fmu::new(&COUNTER_INFO);
     let cat = [c"logStatusDiscard".as_ptr()];
-    assert_eq!(unsafe { fmi2SetDebugLogging(g.c, fmi2False, 1, cat.as_ptr()) }, fmi2OK);
+    assert_eq!(
+        unsafe { fmi2SetDebugLogging(g.c, fmi2False, 1, cat.as_ptr()) },
+        fmi2OK
+    );
     assert_eq!(g.enter(), fmi2OK);
     assert_eq!(g.set_integer(VR_N_MAX, 0), fmi2OK);
     assert_eq!(g.exit(), fmi2OK);
@@ -456,7 +624,12 @@ fn fmi2_panic_becomes_fatal() {
     assert_eq!(f.step(0.0, 0.1), fmi2Fatal);
     let m = f.cap.take().pop().unwrap();
     assert_eq!(m.status, fmi2Fatal);
-    assert!(m.text.contains("fmi2DoStep: internal error (Rust panic: Counter: the input is 666)"), "{}", m.text);
+    assert!(
+        m.text
+            .contains("fmi2DoStep: internal error (Rust panic: Counter: the input is 666)"),
+        "{}",
+        m.text
+    );
     assert_eq!(f.state(), FmiState::Fatal);
     // Only fmi2FreeInstance is left.
     assert_eq!(f.get_real(VR_Y).0, fmi2Fatal);
@@ -498,17 +671,30 @@ fn fmi2_debug_logging() {
         f.initialize();
         assert_eq!(f.step(0.0, 0.1), fmi2OK);
         let msgs = f.cap.take();
-        assert!(msgs.iter().any(|m| m.category == "logAll" && m.text.contains("fmi2DoStep(")), "{msgs:?}");
+        assert!(
+            msgs.iter()
+                .any(|m| m.category == "logAll" && m.text.contains("fmi2DoStep(")),
+            "{msgs:?}"
+        );
         assert!(msgs.iter().any(|m| m.category == "logEvents"));
 
         let bad = [c"logAll".as_ptr(), c"logNonsense".as_ptr()];
-        assert_eq!(fmi2SetDebugLogging(f.c, fmi2True, 2, bad.as_ptr()), fmi2Error);
+        assert_eq!(
+            fmi2SetDebugLogging(f.c, fmi2True, 2, bad.as_ptr()),
+            fmi2Error
+        );
         assert!(f.last().contains("unknown log category \"logNonsense\""));
         assert_eq!(f.reset(), fmi2OK);
-        assert_eq!(fmi2SetDebugLogging(f.c, fmi2True, 1, ptr::null()), fmi2Error);
+        assert_eq!(
+            fmi2SetDebugLogging(f.c, fmi2True, 1, ptr::null()),
+            fmi2Error
+        );
         assert_eq!(f.reset(), fmi2OK);
         let null_entry = [ptr::null()];
-        assert_eq!(fmi2SetDebugLogging(f.c, fmi2True, 1, null_entry.as_ptr()), fmi2Error);
+        assert_eq!(
+            fmi2SetDebugLogging(f.c, fmi2True, 1, null_entry.as_ptr()),
+            fmi2Error
+        );
         assert_eq!(f.reset(), fmi2OK);
 
         assert_eq!(fmi2SetDebugLogging(f.c, fmi2False, 0, ptr::null()), fmi2OK);
@@ -524,22 +710,44 @@ fn fmi2_status_queries() {
     let f = Fmu::new(&COUNTER_INFO);
     unsafe {
         let mut st = fmi2OK;
-        assert_eq!(fmi2GetStatus(f.c, fmi2DoStepStatus, &mut st), fmi2Error, "illegal before init");
+        assert_eq!(
+            fmi2GetStatus(f.c, fmi2DoStepStatus, &mut st),
+            fmi2Error,
+            "illegal before init"
+        );
         assert_eq!(f.reset(), fmi2OK);
         f.initialize();
         assert_eq!(fmi2GetStatus(f.c, fmi2DoStepStatus, &mut st), fmi2Discard);
         assert!(f.last().contains("never returns fmi2Pending"));
         let mut n = 0;
-        assert_eq!(fmi2GetIntegerStatus(f.c, fmi2LastSuccessfulTime, &mut n), fmi2Discard);
+        assert_eq!(
+            fmi2GetIntegerStatus(f.c, fmi2LastSuccessfulTime, &mut n),
+            fmi2Discard
+        );
         let mut s: fmi2String = ptr::null();
-        assert_eq!(fmi2GetStringStatus(f.c, fmi2PendingStatus, &mut s), fmi2Discard);
+        assert_eq!(
+            fmi2GetStringStatus(f.c, fmi2PendingStatus, &mut s),
+            fmi2Discard
+        );
         let mut x = 0.0;
         assert_eq!(fmi2GetRealStatus(f.c, fmi2Terminated, &mut x), fmi2Discard);
         let mut b = 0;
-        assert_eq!(fmi2GetBooleanStatus(f.c, fmi2StatusKind(99), &mut b), fmi2Discard);
-        assert_eq!(f.state(), FmiState::StepComplete, "a status query does not end the instance");
-        assert_eq!(fmi2GetRealStatus(f.c, fmi2LastSuccessfulTime, ptr::null_mut()), fmi2Error);
-        assert!(f.last().contains("fmi2GetRealStatus: value must not be NULL"));
+        assert_eq!(
+            fmi2GetBooleanStatus(f.c, fmi2StatusKind(99), &mut b),
+            fmi2Discard
+        );
+        assert_eq!(
+            f.state(),
+            FmiState::StepComplete,
+            "a status query does not end the instance"
+        );
+        assert_eq!(
+            fmi2GetRealStatus(f.c, fmi2LastSuccessfulTime, ptr::null_mut()),
+            fmi2Error
+        );
+        assert!(f
+            .last()
+            .contains("fmi2GetRealStatus: value must not be NULL"));
     }
 }
 
@@ -548,20 +756,41 @@ fn fmi2_unsupported_functions() {
     let f = Fmu::new(&COUNTER_INFO);
     f.initialize();
     unsafe {
-        assert_eq!(fmi2GetDirectionalDerivative(f.c, ptr::null(), 0, ptr::null(), 0, ptr::null(), ptr::null_mut()), fmi2Error);
-        assert!(f.last().contains("fmi2GetDirectionalDerivative: directional derivatives are not provided"));
+        assert_eq!(
+            fmi2GetDirectionalDerivative(
+                f.c,
+                ptr::null(),
+                0,
+                ptr::null(),
+                0,
+                ptr::null(),
+                ptr::null_mut()
+            ),
+            fmi2Error
+        );
+        assert!(f
+            .last()
+            .contains("fmi2GetDirectionalDerivative: directional derivatives are not provided"));
         assert_eq!(f.reset(), fmi2OK);
         f.initialize();
-        assert_eq!(fmi2SetRealInputDerivatives(f.c, ptr::null(), 0, ptr::null(), ptr::null()), fmi2Error);
+        assert_eq!(
+            fmi2SetRealInputDerivatives(f.c, ptr::null(), 0, ptr::null(), ptr::null()),
+            fmi2Error
+        );
         assert!(f.last().contains("canInterpolateInputs"));
         assert_eq!(f.reset(), fmi2OK);
         f.initialize();
-        assert_eq!(fmi2GetRealOutputDerivatives(f.c, ptr::null(), 0, ptr::null(), ptr::null_mut()), fmi2Error);
+        assert_eq!(
+            fmi2GetRealOutputDerivatives(f.c, ptr::null(), 0, ptr::null(), ptr::null_mut()),
+            fmi2Error
+        );
         assert!(f.last().contains("maxOutputDerivativeOrder"));
         assert_eq!(f.reset(), fmi2OK);
         f.initialize();
         assert_eq!(fmi2CancelStep(f.c), fmi2Error);
-        assert!(f.last().contains("fmi2CancelStep: illegal call sequence in state StepComplete"));
+        assert!(f
+            .last()
+            .contains("fmi2CancelStep: illegal call sequence in state StepComplete"));
     }
 }
 
@@ -625,7 +854,11 @@ fn fmi2_get_set_fmu_state_round_trip() {
 
         assert_eq!(fmi2FreeFMUstate(f.c, &mut s), fmi2OK);
         assert!(s.is_null());
-        assert_eq!(fmi2FreeFMUstate(f.c, &mut s), fmi2OK, "*FMUstate == NULL is accepted");
+        assert_eq!(
+            fmi2FreeFMUstate(f.c, &mut s),
+            fmi2OK,
+            "*FMUstate == NULL is accepted"
+        );
         assert_eq!(fmi2FreeFMUstate(f.c, ptr::null_mut()), fmi2OK);
         assert_eq!(fmi2GetFMUstate(f.c, ptr::null_mut()), fmi2Error);
         assert_eq!(f.reset(), fmi2OK);
@@ -653,18 +886,29 @@ fn fmi2_fmu_state_in_other_states_and_instances() {
         // Refused by an instance of another model, and never freed by it.
         let o = Fmu::new(&OTHER_INFO);
         assert_eq!(fmi2SetFMUstate(o.c, s), fmi2Error);
-        assert!(o.last().contains("belongs to the FMU with GUID"), "{}", o.last());
+        assert!(
+            o.last().contains("belongs to the FMU with GUID"),
+            "{}",
+            o.last()
+        );
         assert_eq!(fmi2Reset(o.c), fmi2OK);
         assert_eq!(fmi2FreeFMUstate(o.c, &mut s), fmi2Error);
         assert!(!s.is_null());
         assert_eq!(fmi2Reset(o.c), fmi2OK);
         let mut os: fmi2FMUstate = ptr::null_mut();
         assert_eq!(fmi2GetFMUstate(o.c, &mut os), fmi2OK);
-        assert_eq!(fmi2GetFMUstate(f.c, &mut os), fmi2Error, "a foreign non-NULL *FMUstate is not overwritten");
+        assert_eq!(
+            fmi2GetFMUstate(f.c, &mut os),
+            fmi2Error,
+            "a foreign non-NULL *FMUstate is not overwritten"
+        );
         assert_eq!(f.reset(), fmi2OK);
         // Not an FMU state at all.
         let mut junk = [0u64; 32];
-        assert_eq!(fmi2SetFMUstate(f.c, junk.as_mut_ptr() as fmi2FMUstate), fmi2Error);
+        assert_eq!(
+            fmi2SetFMUstate(f.c, junk.as_mut_ptr() as fmi2FMUstate),
+            fmi2Error
+        );
         assert!(f.last().contains("not created by this FMU"));
         assert_eq!(fmi2FreeFMUstate(o.c, &mut os), fmi2OK);
         assert_eq!(fmi2FreeFMUstate(f.c, &mut s), fmi2OK);
@@ -675,7 +919,10 @@ unsafe fn serialize(f: &Fmu, s: fmi2FMUstate) -> Vec<u8> {
     let mut n = 0usize;
     assert_eq!(fmi2SerializedFMUstateSize(f.c, s, &mut n), fmi2OK);
     let mut buf = vec![0u8; n];
-    assert_eq!(fmi2SerializeFMUstate(f.c, s, buf.as_mut_ptr() as *mut fmi2Byte, n), fmi2OK);
+    assert_eq!(
+        fmi2SerializeFMUstate(f.c, s, buf.as_mut_ptr() as *mut fmi2Byte, n),
+        fmi2OK
+    );
     buf
 }
 
@@ -692,7 +939,10 @@ fn fmi2_serialize_into_a_fresh_instance() {
         let bytes = serialize(&f, s);
         // Too small a buffer is refused.
         let mut small = vec![0u8; bytes.len() - 1];
-        assert_eq!(fmi2SerializeFMUstate(f.c, s, small.as_mut_ptr() as *mut fmi2Byte, small.len()), fmi2Error);
+        assert_eq!(
+            fmi2SerializeFMUstate(f.c, s, small.as_mut_ptr() as *mut fmi2Byte, small.len()),
+            fmi2Error
+        );
         assert!(f.last().contains("too small"));
         bytes
         // f and its state are gone: as if in another process.
@@ -707,7 +957,10 @@ fn fmi2_serialize_into_a_fresh_instance() {
     let g = Fmu::new(&COUNTER_INFO);
     unsafe {
         let mut s: fmi2FMUstate = ptr::null_mut();
-        assert_eq!(fmi2DeSerializeFMUstate(g.c, bytes.as_ptr() as *const fmi2Byte, bytes.len(), &mut s), fmi2OK);
+        assert_eq!(
+            fmi2DeSerializeFMUstate(g.c, bytes.as_ptr() as *const fmi2Byte, bytes.len(), &mut s),
+            fmi2OK
+        );
         assert_eq!(fmi2SetFMUstate(g.c, s), fmi2OK);
         assert_eq!(g.state(), FmiState::StepComplete);
         run(&g, 7, 10, h);
@@ -715,7 +968,10 @@ fn fmi2_serialize_into_a_fresh_instance() {
         assert_eq!(g.get_integer(VR_COUNT), (fmi2OK, 10));
         // Deserializing again into the existing state overwrites it.
         let before = s;
-        assert_eq!(fmi2DeSerializeFMUstate(g.c, bytes.as_ptr() as *const fmi2Byte, bytes.len(), &mut s), fmi2OK);
+        assert_eq!(
+            fmi2DeSerializeFMUstate(g.c, bytes.as_ptr() as *const fmi2Byte, bytes.len(), &mut s),
+            fmi2OK
+        );
         assert_eq!(s, before);
         // Serializing the deserialized state gives the same bytes.
         assert_eq!(serialize(&g, s), bytes);
@@ -745,7 +1001,11 @@ fn fmi2_bad_serialized_bytes_are_refused() {
             let st = fmi2DeSerializeFMUstate(g.c, b.as_ptr() as *const fmi2Byte, b.len(), &mut out);
             assert_eq!(st, fmi2Error, "{needle}");
             assert!(out.is_null());
-            assert!(g.last().contains(needle), "expected {needle:?} in {:?}", g.last());
+            assert!(
+                g.last().contains(needle),
+                "expected {needle:?} in {:?}",
+                g.last()
+            );
         };
         try_bytes(&good[..good.len() / 2], "truncated");
         try_bytes(&good[..good.len() - 1], "truncated");
@@ -761,14 +1021,31 @@ fn fmi2_bad_serialized_bytes_are_refused() {
 
         // NULL arguments.
         let mut out: fmi2FMUstate = ptr::null_mut();
-        assert_eq!(fmi2DeSerializeFMUstate(f.c, ptr::null(), 10, &mut out), fmi2Error);
+        assert_eq!(
+            fmi2DeSerializeFMUstate(f.c, ptr::null(), 10, &mut out),
+            fmi2Error
+        );
         assert_eq!(f.reset(), fmi2OK);
-        assert_eq!(fmi2DeSerializeFMUstate(f.c, good.as_ptr() as *const fmi2Byte, good.len(), ptr::null_mut()), fmi2Error);
+        assert_eq!(
+            fmi2DeSerializeFMUstate(
+                f.c,
+                good.as_ptr() as *const fmi2Byte,
+                good.len(),
+                ptr::null_mut()
+            ),
+            fmi2Error
+        );
         assert_eq!(f.reset(), fmi2OK);
         let mut n = 0usize;
-        assert_eq!(fmi2SerializedFMUstateSize(f.c, ptr::null_mut(), &mut n), fmi2Error);
+        assert_eq!(
+            fmi2SerializedFMUstateSize(f.c, ptr::null_mut(), &mut n),
+            fmi2Error
+        );
         assert_eq!(f.reset(), fmi2OK);
-        assert_eq!(fmi2SerializedFMUstateSize(f.c, s, ptr::null_mut()), fmi2Error);
+        assert_eq!(
+            fmi2SerializedFMUstateSize(f.c, s, ptr::null_mut()),
+            fmi2Error
+        );
         assert_eq!(f.reset(), fmi2OK);
         assert_eq!(fmi2FreeFMUstate(f.c, &mut s), fmi2OK);
     }

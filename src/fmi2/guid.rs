@@ -135,9 +135,15 @@ mod tests {
         assert_eq!(g.len(), GUID_LEN);
         assert!(g.starts_with('{') && g.ends_with('}'));
         let parts: Vec<&str> = g[1..g.len() - 1].split('-').collect();
-        assert_eq!(parts.iter().map(|p| p.len()).collect::<Vec<_>>(), [8, 4, 4, 4, 12]);
+        assert_eq!(
+            parts.iter().map(|p| p.len()).collect::<Vec<_>>(),
+            [8, 4, 4, 4, 12]
+        );
         assert!(parts[2].starts_with('8'), "version 8: {g}");
-        assert!(matches!(parts[3].as_bytes()[0], b'8' | b'9' | b'a' | b'b'), "variant: {g}");
+        assert!(
+            matches!(parts[3].as_bytes()[0], b'8' | b'9' | b'a' | b'b'),
+            "variant: {g}"
+        );
         // Cached and recomputed values agree, i.e. the hash is deterministic.
         assert_eq!(g.as_bytes(), &compute(&COUNTER_INFO));
         assert_eq!(guid(&COUNTER_INFO), g);

@@ -52,6 +52,8 @@ impl LayerFields {
     }
 }
 
+/// `repr(C)` so that `magic` is the first word and can be checked through a
+/// raw pointer before the rest is trusted.
 #[repr(C)]
 pub struct Instance {
     magic: u64,
@@ -76,7 +78,9 @@ pub struct Instance {
 /// tiny steps (h = 1e-12) stay checkable.
 pub fn times_match(a: f64, b: f64, h: f64) -> bool {
     let scale = a.abs().max(b.abs());
-    let tol = (1e-9 * scale).min(1e-3 * h).max(16.0 * f64::EPSILON * scale);
+    let tol = (1e-9 * scale)
+        .min(1e-3 * h)
+        .max(16.0 * f64::EPSILON * scale);
     (a - b).abs() <= tol
 }
 
@@ -101,10 +105,6 @@ impl Instance {
             fields: LayerFields::after_instantiate(),
             model,
         }
-    }
-
-    pub fn magic(&self) -> u64 {
-        self.magic
     }
 
     /// Called by fmi2FreeInstance just before the memory is released.
@@ -135,7 +135,10 @@ impl Instance {
         if allowed.contains(state) {
             Ok(())
         } else {
-            Err(self.error(func, &format!("illegal call sequence in state {}", state.name())))
+            Err(self.error(
+                func,
+                &format!("illegal call sequence in state {}", state.name()),
+            ))
         }
     }
 
@@ -144,7 +147,12 @@ impl Instance {
             Some(v) if v.ty == ty => Ok(v),
             Some(v) => Err(self.error(
                 func,
-                &format!("variable \"{}\" (vr={vr}) is {}, not {}", v.name, type_name(v.ty), type_name(ty)),
+                &format!(
+                    "variable \"{}\" (vr={vr}) is {}, not {}",
+                    v.name,
+                    type_name(v.ty),
+                    type_name(ty)
+                ),
             )),
             None => Err(self.error(func, &format!("unknown value reference {vr}"))),
         }
@@ -173,13 +181,23 @@ impl Instance {
         if let Err(s) = self.check(F, sm::SETUP_EXPERIMENT) {
             return s;
         }
-        self.log.trace(|| format!("{F}(tolerance={tolerance:?}, startTime={start_time:?}, stopTime={stop_time:?})"));
+        self.log.trace(|| {
+            let opt = |x: Option<f64>| x.map_or("undefined".to_string(), |v| format!("{v:?}"));
+            format!(
+                "{F}(tolerance={}, startTime={start_time:?}, stopTime={})",
+                opt(tolerance),
+                opt(stop_time)
+            )
+        });
         if !start_time.is_finite() {
             return self.error(F, &format!("startTime {start_time} is not finite"));
         }
         if let Some(stop) = stop_time {
             if !stop.is_finite() || stop < start_time {
-                return self.error(F, &format!("stopTime {stop} must be finite and >= startTime {start_time}"));
+                return self.error(
+                    F,
+                    &format!("stopTime {stop} must be finite and >= startTime {start_time}"),
+                );
             }
         }
         self.fields.tolerance = tolerance;
@@ -197,7 +215,12 @@ impl Instance {
         }
         self.fields.state = FmiState::InitializationMode;
         self.fields.time = self.fields.start_time;
-        self.log.event(|| format!("{F}: entered initialization mode at t = {:?}", self.fields.start_time));
+        self.log.event(|| {
+            format!(
+                "{F}: entered initialization mode at t = {:?}",
+                self.fields.start_time
+            )
+        });
         fmi2OK
     }
 
@@ -226,7 +249,8 @@ impl Instance {
             return s;
         }
         self.fields.state = FmiState::Terminated;
-        self.log.event(|| format!("{F}: terminated at t = {:?}", self.fields.time));
+        self.log
+            .event(|| format!("{F}: terminated at t = {:?}", self.fields.time));
         fmi2OK
     }
 
@@ -285,7 +309,11 @@ impl Instance {
             if let Err(s) = self.lookup(F, vr, VarType::Boolean) {
                 return s;
             }
-            *slot = if self.model.get_boolean(vr) { fmi2True } else { fmi2False };
+            *slot = if self.model.get_boolean(vr) {
+                fmi2True
+            } else {
+                fmi2False
+            };
         }
         self.log.trace(|| format!("{F}(vr={vrs:?}) -> {out:?}"));
         fmi2OK
@@ -305,13 +333,22 @@ impl Instance {
         if let Err(s) = self.check(func, allowed) {
             return s;
         }
-        let Some(&vr) = vrs.first() else { return fmi2OK };
+        let Some(&vr) = vrs.first() else {
+            return fmi2OK;
+        };
         match self.index.get(vr) {
             Some(v) => self.error(
                 func,
-                &format!("variable \"{}\" (vr={vr}) is {}, not String", v.name, type_name(v.ty)),
+                &format!(
+                    "variable \"{}\" (vr={vr}) is {}, not String",
+                    v.name,
+                    type_name(v.ty)
+                ),
             ),
-            None => self.error(func, &format!("unknown value reference {vr} (this FMU has no String variables)")),
+            None => self.error(
+                func,
+                &format!("unknown value reference {vr} (this FMU has no String variables)"),
+            ),
         }
     }
 
@@ -325,7 +362,11 @@ impl Instance {
             if let Err(why) = sm::may_set(var, state) {
                 return Err(self.error(
                     func,
-                    &format!("cannot set \"{}\" (vr={vr}) in state {}: it {why}", var.name, state.name()),
+                    &format!(
+                        "cannot set \"{}\" (vr={vr}) in state {}: it {why}",
+                        var.name,
+                        state.name()
+                    ),
                 ));
             }
         }
@@ -341,7 +382,8 @@ impl Instance {
         if let Err(s) = self.check_settable(F, vrs, VarType::Real) {
             return s;
         }
-        self.log.trace(|| format!("{F}(vr={vrs:?}, value={values:?})"));
+        self.log
+            .trace(|| format!("{F}(vr={vrs:?}, value={values:?})"));
         for (&vr, &x) in vrs.iter().zip(values) {
             let r = self.model.set_real(vr, x);
             if let Err(s) = self.model_result(F, r) {
@@ -356,7 +398,8 @@ impl Instance {
         if let Err(s) = self.check_settable(F, vrs, VarType::Integer) {
             return s;
         }
-        self.log.trace(|| format!("{F}(vr={vrs:?}, value={values:?})"));
+        self.log
+            .trace(|| format!("{F}(vr={vrs:?}, value={values:?})"));
         for (&vr, &x) in vrs.iter().zip(values) {
             let r = self.model.set_integer(vr, x);
             if let Err(s) = self.model_result(F, r) {
@@ -371,7 +414,8 @@ impl Instance {
         if let Err(s) = self.check_settable(F, vrs, VarType::Boolean) {
             return s;
         }
-        self.log.trace(|| format!("{F}(vr={vrs:?}, value={values:?})"));
+        self.log
+            .trace(|| format!("{F}(vr={vrs:?}, value={values:?})"));
         for (&vr, &x) in vrs.iter().zip(values) {
             // C truth: any non-zero int is true.
             let r = self.model.set_boolean(vr, x != fmi2False);
@@ -396,12 +440,16 @@ impl Instance {
         if let Err(s) = self.check(F, sm::DO_STEP) {
             return s;
         }
-        self.log.trace(|| format!("{F}(currentCommunicationPoint={t:?}, communicationStepSize={h:?})"));
+        self.log
+            .trace(|| format!("{F}(currentCommunicationPoint={t:?}, communicationStepSize={h:?})"));
         if !t.is_finite() {
             return self.error(F, &format!("currentCommunicationPoint {t} is not finite"));
         }
         if !(h > 0.0 && h.is_finite()) {
-            return self.error(F, &format!("communicationStepSize must be > 0 and finite, got {h:?}"));
+            return self.error(
+                F,
+                &format!("communicationStepSize must be > 0 and finite, got {h:?}"),
+            );
         }
         let now = self.fields.time;
         if !times_match(t, now, h) {
@@ -416,7 +464,10 @@ impl Instance {
         }
         let end = t + h;
         if end == t {
-            return self.error(F, &format!("communicationStepSize {h:e} is too small to advance the time {t:?}"));
+            return self.error(
+                F,
+                &format!("communicationStepSize {h:e} is too small to advance the time {t:?}"),
+            );
         }
         if let Some(stop) = self.fields.stop_time {
             if end > stop && !times_match(end, stop, h) {
@@ -462,7 +513,10 @@ impl Instance {
             fmi2Terminated => "is a Boolean status; use fmi2GetBooleanStatus",
             _ => "is not a status kind of FMI 2.0",
         };
-        self.log.log(fmi2Discard, &format!("{func}: status kind {} ({}) {why}", kind.name(), kind.0));
+        self.log.log(
+            fmi2Discard,
+            &format!("{func}: status kind {} ({}) {why}", kind.name(), kind.0),
+        );
         fmi2Discard
     }
 
@@ -482,7 +536,9 @@ impl Instance {
         if let Err(s) = self.check(F, sm::GET_STATUS) {
             return s;
         }
-        let Some(out) = out else { return self.error(F, "value must not be NULL") };
+        let Some(out) = out else {
+            return self.error(F, "value must not be NULL");
+        };
         if kind == fmi2LastSuccessfulTime {
             *out = self.fields.last_successful_time;
             fmi2OK
@@ -491,7 +547,11 @@ impl Instance {
         }
     }
 
-    pub fn get_integer_status(&self, kind: fmi2StatusKind, out: Option<&mut fmi2Integer>) -> fmi2Status {
+    pub fn get_integer_status(
+        &self,
+        kind: fmi2StatusKind,
+        out: Option<&mut fmi2Integer>,
+    ) -> fmi2Status {
         const F: &str = "fmi2GetIntegerStatus";
         if let Err(s) = self.check(F, sm::GET_STATUS) {
             return s;
@@ -502,21 +562,35 @@ impl Instance {
         self.status_unavailable(F, kind)
     }
 
-    pub fn get_boolean_status(&self, kind: fmi2StatusKind, out: Option<&mut fmi2Boolean>) -> fmi2Status {
+    pub fn get_boolean_status(
+        &self,
+        kind: fmi2StatusKind,
+        out: Option<&mut fmi2Boolean>,
+    ) -> fmi2Status {
         const F: &str = "fmi2GetBooleanStatus";
         if let Err(s) = self.check(F, sm::GET_STATUS) {
             return s;
         }
-        let Some(out) = out else { return self.error(F, "value must not be NULL") };
+        let Some(out) = out else {
+            return self.error(F, "value must not be NULL");
+        };
         if kind == fmi2Terminated {
-            *out = if self.fields.terminated { fmi2True } else { fmi2False };
+            *out = if self.fields.terminated {
+                fmi2True
+            } else {
+                fmi2False
+            };
             fmi2OK
         } else {
             self.status_unavailable(F, kind)
         }
     }
 
-    pub fn get_string_status(&self, kind: fmi2StatusKind, out: Option<&mut fmi2String>) -> fmi2Status {
+    pub fn get_string_status(
+        &self,
+        kind: fmi2StatusKind,
+        out: Option<&mut fmi2String>,
+    ) -> fmi2Status {
         const F: &str = "fmi2GetStringStatus";
         if let Err(s) = self.check(F, sm::GET_STATUS) {
             return s;
@@ -561,7 +635,10 @@ mod tests {
     #[test]
     fn communication_point_tolerance_is_relative() {
         assert!(times_match(0.0, 0.0, 1e-3));
-        assert!(!times_match(0.0, 1e-300, 1e-3), "no absolute floor at t = 0");
+        assert!(
+            !times_match(0.0, 1e-300, 1e-3),
+            "no absolute floor at t = 0"
+        );
         // Accumulated t += h versus k * h.
         let h = 1e-3;
         let mut acc: f64 = 0.0;
@@ -569,7 +646,10 @@ mod tests {
             acc += h;
         }
         let exact = 100_000.0 * h;
-        assert!((acc - exact).abs() > 0.0, "the test needs a rounding difference");
+        assert!(
+            (acc - exact).abs() > 0.0,
+            "the test needs a rounding difference"
+        );
         assert!(times_match(acc, exact, h));
         // One ulp apart always matches.
         let t = 12345.678;

@@ -39,7 +39,8 @@ pub const CATEGORIES: [CategoryInfo; CATEGORY_COUNT] = [
     CategoryInfo {
         name: "logEvents",
         c_name: c"logEvents",
-        description: "Life cycle: instantiation, initialization, termination, reset, FMU state operations",
+        description:
+            "Life cycle: instantiation, initialization, termination, reset, FMU state operations",
     },
     CategoryInfo {
         name: "logStatusWarning",
@@ -49,7 +50,8 @@ pub const CATEGORIES: [CategoryInfo; CATEGORY_COUNT] = [
     CategoryInfo {
         name: "logStatusDiscard",
         c_name: c"logStatusDiscard",
-        description: "Messages with status fmi2Discard, e.g. why a step was discarded (on by default)",
+        description:
+            "Messages with status fmi2Discard, e.g. why a step was discarded (on by default)",
     },
     CategoryInfo {
         name: "logStatusError",
@@ -145,13 +147,21 @@ pub struct Logger {
 }
 
 impl Logger {
-    pub fn new(callbacks: fmi2CallbackFunctions, instance_name: CString, logging_on: bool) -> Logger {
+    pub fn new(
+        callbacks: fmi2CallbackFunctions,
+        instance_name: CString,
+        logging_on: bool,
+    ) -> Logger {
         let mut enabled = [logging_on; CATEGORY_COUNT];
         enabled[Category::StatusWarning as usize] = true;
         enabled[Category::StatusDiscard as usize] = true;
         enabled[Category::StatusError as usize] = true;
         enabled[Category::StatusFatal as usize] = true;
-        Logger { callbacks, instance_name, enabled }
+        Logger {
+            callbacks,
+            instance_name,
+            enabled,
+        }
     }
 
     pub fn instance_name(&self) -> &CStr {
@@ -164,7 +174,8 @@ impl Logger {
 
     /// Whether a message of this category reaches the logger.
     pub fn is_enabled(&self, category: Category) -> bool {
-        matches!(category, Category::StatusError | Category::StatusFatal) || self.enabled[category as usize]
+        matches!(category, Category::StatusError | Category::StatusFatal)
+            || self.enabled[category as usize]
     }
 
     /// Log `msg` in the category that belongs to `status`.
@@ -200,7 +211,11 @@ impl Logger {
     ///
     /// All names are checked before anything changes, so a bad name leaves
     /// the settings as they were. (Error and Fatal stay delivered anyway.)
-    pub fn set_debug_logging(&mut self, logging_on: bool, names: &[Option<&CStr>]) -> Result<(), String> {
+    pub fn set_debug_logging(
+        &mut self,
+        logging_on: bool,
+        names: &[Option<&CStr>],
+    ) -> Result<(), String> {
         let mut selected = [false; CATEGORY_COUNT];
         for (i, name) in names.iter().enumerate() {
             let name = name.ok_or_else(|| format!("categories[{i}] is NULL"))?;
@@ -237,7 +252,10 @@ mod tests {
 
     #[test]
     fn percent_and_hash_are_escaped() {
-        assert_eq!(escape_message("100% #r1# ok").as_bytes(), b"100%% ##r1## ok");
+        assert_eq!(
+            escape_message("100% #r1# ok").as_bytes(),
+            b"100%% ##r1## ok"
+        );
         assert_eq!(escape_message("a\0b").as_bytes(), b"ab");
         assert_eq!(escape_message("%s%n").as_bytes(), b"%%s%%n");
     }
@@ -267,15 +285,23 @@ mod tests {
         assert!(l.is_enabled(Category::Events));
         assert!(!l.is_enabled(Category::All));
         assert!(!l.is_enabled(Category::StatusWarning));
-        assert!(l.is_enabled(Category::StatusError), "errors are always delivered");
+        assert!(
+            l.is_enabled(Category::StatusError),
+            "errors are always delivered"
+        );
 
         l.set_debug_logging(false, &[Some(c"logEvents")]).unwrap();
         assert!(!l.is_enabled(Category::Events));
 
         l.set_debug_logging(true, &[]).unwrap();
-        let err = l.set_debug_logging(false, &[Some(c"logAll"), Some(c"nonsense")]).unwrap_err();
+        let err = l
+            .set_debug_logging(false, &[Some(c"logAll"), Some(c"nonsense")])
+            .unwrap_err();
         assert!(err.contains("nonsense"), "{err}");
-        assert!(l.is_enabled(Category::All), "a bad name must not change anything");
+        assert!(
+            l.is_enabled(Category::All),
+            "a bad name must not change anything"
+        );
         assert!(l.set_debug_logging(true, &[None]).is_err());
 
         l.set_debug_logging(false, &[]).unwrap();

@@ -57,7 +57,9 @@ fn initial(c: Causality) -> Option<&'static str> {
 type Attrs = Vec<(&'static str, String)>;
 
 fn empty<W: io::Write>(w: &mut Writer<W>, name: &'static str, attrs: &Attrs) -> io::Result<()> {
-    w.create_element(name).with_attributes(attrs.iter().map(|(k, v)| (*k, v.as_str()))).write_empty()?;
+    w.create_element(name)
+        .with_attributes(attrs.iter().map(|(k, v)| (*k, v.as_str())))
+        .write_empty()?;
     Ok(())
 }
 
@@ -78,16 +80,27 @@ pub fn model_description_xml(info: &ModelInfo) -> Result<String, String> {
     let vars = (info.variables)();
     validate_table(vars).map_err(|e| format!("{}: {e}", info.model_identifier))?;
     let model = (info.instantiate)();
-    let starts: Vec<Option<StartValue>> = vars.iter().map(|v| start_value(model.as_ref(), v)).collect();
-    let units: BTreeSet<&str> =
-        vars.iter().filter(|v| v.ty == VarType::Real && !v.unit.is_empty()).map(|v| v.unit).collect();
+    let starts: Vec<Option<StartValue>> = vars
+        .iter()
+        .map(|v| start_value(model.as_ref(), v))
+        .collect();
+    let units: BTreeSet<&str> = vars
+        .iter()
+        .filter(|v| v.ty == VarType::Real && !v.unit.is_empty())
+        .map(|v| v.unit)
+        .collect();
     // 1-based indices into ModelVariables (FMI 2.0 section 2.2.8).
-    let outputs: Vec<usize> =
-        vars.iter().enumerate().filter(|(_, v)| v.causality == Causality::Output).map(|(i, _)| i + 1).collect();
+    let outputs: Vec<usize> = vars
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| v.causality == Causality::Output)
+        .map(|(i, _)| i + 1)
+        .collect();
 
     let mut w = Writer::new_with_indent(Vec::new(), b' ', 2);
     let io_err = |e: io::Error| format!("writing modelDescription.xml: {e}");
-    w.write_event(Event::Decl(BytesDecl::new("1.0", Some("UTF-8"), None))).map_err(io_err)?;
+    w.write_event(Event::Decl(BytesDecl::new("1.0", Some("UTF-8"), None)))
+        .map_err(io_err)?;
 
     let root: Attrs = vec![
         ("fmiVersion", "2.0".into()),
@@ -141,7 +154,14 @@ pub fn model_description_xml(info: &ModelInfo) -> Result<String, String> {
 
         nested(w, "LogCategories", &vec![], |w| {
             for c in &CATEGORIES {
-                empty(w, "Category", &vec![("name", c.name.into()), ("description", c.description.into())])?;
+                empty(
+                    w,
+                    "Category",
+                    &vec![
+                        ("name", c.name.into()),
+                        ("description", c.description.into()),
+                    ],
+                )?;
             }
             Ok(())
         })?;
@@ -155,8 +175,14 @@ pub fn model_description_xml(info: &ModelInfo) -> Result<String, String> {
 
         nested(w, "ModelVariables", &vec![], |w| {
             for (i, (v, start)) in vars.iter().zip(&starts).enumerate() {
-                w.write_event(Event::Comment(BytesText::from_escaped(format!(" index {} ", i + 1))))?;
-                let mut attrs: Attrs = vec![("name", v.name.clone()), ("valueReference", v.vr.to_string())];
+                w.write_event(Event::Comment(BytesText::from_escaped(format!(
+                    " index {} ",
+                    i + 1
+                ))))?;
+                let mut attrs: Attrs = vec![
+                    ("name", v.name.clone()),
+                    ("valueReference", v.vr.to_string()),
+                ];
                 if !v.description.is_empty() {
                     attrs.push(("description", v.description.clone()));
                 }
@@ -195,20 +221,29 @@ pub fn model_description_xml(info: &ModelInfo) -> Result<String, String> {
                 empty(
                     w,
                     "Unknown",
-                    &vec![("index", i.to_string()), ("dependencies", String::new()), ("dependenciesKind", String::new())],
+                    &vec![
+                        ("index", i.to_string()),
+                        ("dependencies", String::new()),
+                        ("dependenciesKind", String::new()),
+                    ],
                 )
             };
             if !outputs.is_empty() {
-                nested(w, "Outputs", &vec![], |w| outputs.iter().try_for_each(|&i| unknown(w, i)))?;
+                nested(w, "Outputs", &vec![], |w| {
+                    outputs.iter().try_for_each(|&i| unknown(w, i))
+                })?;
                 // Outputs are initial="calculated", so they are initial unknowns.
-                nested(w, "InitialUnknowns", &vec![], |w| outputs.iter().try_for_each(|&i| unknown(w, i)))?;
+                nested(w, "InitialUnknowns", &vec![], |w| {
+                    outputs.iter().try_for_each(|&i| unknown(w, i))
+                })?;
             }
             Ok(())
         })
     })
     .map_err(io_err)?;
 
-    let mut xml = String::from_utf8(w.into_inner()).map_err(|e| format!("modelDescription.xml is not UTF-8: {e}"))?;
+    let mut xml = String::from_utf8(w.into_inner())
+        .map_err(|e| format!("modelDescription.xml is not UTF-8: {e}"))?;
     xml.push('\n');
     Ok(xml)
 }
@@ -227,7 +262,9 @@ mod tests {
                 let a = a.expect("well-formed attribute");
                 (
                     a.key.as_ref().to_string(),
-                    a.normalized_value(quick_xml::XmlVersion::Explicit1_0).expect("valid escape").into_owned(),
+                    a.normalized_value(quick_xml::XmlVersion::Explicit1_0)
+                        .expect("valid escape")
+                        .into_owned(),
                 )
             })
             .collect()
@@ -261,13 +298,32 @@ mod tests {
         out
     }
 
-    fn find<'a>(els: &'a [(String, HashMap<String, String>)], path: &str) -> Vec<&'a HashMap<String, String>> {
-        els.iter().filter(|(p, _)| p == path).map(|(_, a)| a).collect()
+    fn find<'a>(
+        els: &'a [(String, HashMap<String, String>)],
+        path: &str,
+    ) -> Vec<&'a HashMap<String, String>> {
+        els.iter()
+            .filter(|(p, _)| p == path)
+            .map(|(_, a)| a)
+            .collect()
     }
 
     #[test]
     fn real_formatting_round_trips() {
-        for x in [0.0, -0.0, 1.0, 0.1, 1e-8, 1.5e5, 39165.0, 1e300, 5e-324, 1.0 / 3.0, -2.5e-12, 123456789.123] {
+        for x in [
+            0.0,
+            -0.0,
+            1.0,
+            0.1,
+            1e-8,
+            1.5e5,
+            39165.0,
+            1e300,
+            5e-324,
+            1.0 / 3.0,
+            -2.5e-12,
+            123456789.123,
+        ] {
             let s = format_real(x);
             assert_eq!(s.parse::<f64>().unwrap().to_bits(), x.to_bits(), "{s}");
         }
@@ -306,15 +362,36 @@ mod tests {
         let bases = find(&els, "fmiModelDescription/UnitDefinitions/Unit/BaseUnit");
         assert_eq!(bases.len(), 4, "the unknown unit has no BaseUnit");
         let pa = bases.iter().find(|b| b.get("kg").is_some()).unwrap();
-        assert_eq!((pa["kg"].as_str(), pa["m"].as_str(), pa["s"].as_str()), ("1", "-1", "-2"));
+        assert_eq!(
+            (pa["kg"].as_str(), pa["m"].as_str(), pa["s"].as_str()),
+            ("1", "-1", "-2")
+        );
 
-        let cats: Vec<&str> =
-            find(&els, "fmiModelDescription/LogCategories/Category").iter().map(|c| c["name"].as_str()).collect();
-        assert_eq!(cats, ["logEvents", "logStatusWarning", "logStatusDiscard", "logStatusError", "logStatusFatal", "logAll"]);
+        let cats: Vec<&str> = find(&els, "fmiModelDescription/LogCategories/Category")
+            .iter()
+            .map(|c| c["name"].as_str())
+            .collect();
+        assert_eq!(
+            cats,
+            [
+                "logEvents",
+                "logStatusWarning",
+                "logStatusDiscard",
+                "logStatusError",
+                "logStatusFatal",
+                "logAll"
+            ]
+        );
 
         let de = &find(&els, "fmiModelDescription/DefaultExperiment")[0];
-        assert_eq!(de["stepSize"].parse::<f64>().unwrap(), COUNTER_INFO.default_step_size);
-        assert_eq!(de["stopTime"].parse::<f64>().unwrap(), COUNTER_INFO.default_stop_time);
+        assert_eq!(
+            de["stepSize"].parse::<f64>().unwrap(),
+            COUNTER_INFO.default_step_size
+        );
+        assert_eq!(
+            de["stopTime"].parse::<f64>().unwrap(),
+            COUNTER_INFO.default_stop_time
+        );
 
         let svs = find(&els, "fmiModelDescription/ModelVariables/ScalarVariable");
         let table = (COUNTER_INFO.variables)();
@@ -342,7 +419,11 @@ mod tests {
                 }
                 Causality::Output => {
                     assert_eq!(sv["initial"], "calculated");
-                    assert!(!a.contains_key("start"), "{}: no start for calculated", v.name);
+                    assert!(
+                        !a.contains_key("start"),
+                        "{}: no start for calculated",
+                        v.name
+                    );
                     output_indices.push((k + 1).to_string());
                 }
             }
@@ -368,7 +449,10 @@ mod tests {
         assert_eq!(descr, "a 100% small value & <tricky> \"text\"");
 
         for part in ["Outputs", "InitialUnknowns"] {
-            let unknowns = find(&els, &format!("fmiModelDescription/ModelStructure/{part}/Unknown"));
+            let unknowns = find(
+                &els,
+                &format!("fmiModelDescription/ModelStructure/{part}/Unknown"),
+            );
             let idx: Vec<String> = unknowns.iter().map(|u| u["index"].clone()).collect();
             assert_eq!(idx, output_indices, "{part}");
             for u in unknowns {
@@ -381,7 +465,10 @@ mod tests {
 
     #[test]
     fn generation_is_deterministic_and_per_model() {
-        assert_eq!(model_description_xml(&COUNTER_INFO).unwrap(), model_description_xml(&COUNTER_INFO).unwrap());
+        assert_eq!(
+            model_description_xml(&COUNTER_INFO).unwrap(),
+            model_description_xml(&COUNTER_INFO).unwrap()
+        );
         let other = model_description_xml(&OTHER_INFO).unwrap();
         assert!(other.contains(guid(&OTHER_INFO)));
         assert!(!other.contains(guid(&COUNTER_INFO)));

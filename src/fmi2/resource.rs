@@ -70,13 +70,34 @@ mod tests {
 
     #[test]
     fn file_uris() {
-        assert_eq!(path_from_file_uri("file:///tmp/fmu/resources").as_deref(), Some("/tmp/fmu/resources"));
-        assert_eq!(path_from_file_uri("file:/tmp/fmu/resources/").as_deref(), Some("/tmp/fmu/resources/"));
-        assert_eq!(path_from_file_uri("file://localhost/tmp/x").as_deref(), Some("/tmp/x"));
-        assert_eq!(path_from_file_uri("FILE:///tmp/a%20b/%C3%A9").as_deref(), Some("/tmp/a b/é"));
-        assert_eq!(path_from_file_uri("file:///C:/Temp/res").as_deref(), Some("C:/Temp/res"));
-        assert_eq!(path_from_file_uri("file:///tmp/100%").as_deref(), Some("/tmp/100%"));
-        assert_eq!(path_from_file_uri("file:///tmp/%zz%4").as_deref(), Some("/tmp/%zz%4"));
+        assert_eq!(
+            path_from_file_uri("file:///tmp/fmu/resources").as_deref(),
+            Some("/tmp/fmu/resources")
+        );
+        assert_eq!(
+            path_from_file_uri("file:/tmp/fmu/resources/").as_deref(),
+            Some("/tmp/fmu/resources/")
+        );
+        assert_eq!(
+            path_from_file_uri("file://localhost/tmp/x").as_deref(),
+            Some("/tmp/x")
+        );
+        assert_eq!(
+            path_from_file_uri("FILE:///tmp/a%20b/%C3%A9").as_deref(),
+            Some("/tmp/a b/é")
+        );
+        assert_eq!(
+            path_from_file_uri("file:///C:/Temp/res").as_deref(),
+            Some("C:/Temp/res")
+        );
+        assert_eq!(
+            path_from_file_uri("file:///tmp/100%").as_deref(),
+            Some("/tmp/100%")
+        );
+        assert_eq!(
+            path_from_file_uri("file:///tmp/%zz%4").as_deref(),
+            Some("/tmp/%zz%4")
+        );
         assert_eq!(path_from_file_uri("file://server/share"), None);
         assert_eq!(path_from_file_uri("http://example.org/x"), None);
         assert_eq!(path_from_file_uri("file:relative"), None);

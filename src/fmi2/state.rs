@@ -105,9 +105,16 @@ struct Cursor<'a> {
 
 impl<'a> Cursor<'a> {
     fn take(&mut self, n: usize, what: &str) -> Result<&'a [u8], String> {
-        let end = self.pos.checked_add(n).filter(|&e| e <= self.bytes.len()).ok_or_else(|| {
-            format!("truncated serialized FMU state: {} bytes end inside the {what}", self.bytes.len())
-        })?;
+        let end = self
+            .pos
+            .checked_add(n)
+            .filter(|&e| e <= self.bytes.len())
+            .ok_or_else(|| {
+                format!(
+                    "truncated serialized FMU state: {} bytes end inside the {what}",
+                    self.bytes.len()
+                )
+            })?;
         let s = &self.bytes[self.pos..end];
         self.pos = end;
         Ok(s)
@@ -147,7 +154,9 @@ pub fn decode<'a>(bytes: &'a [u8], expected_guid: &str) -> Result<(LayerFields, 
     }
     let guid_len = c.u32("GUID length")? as usize;
     if guid_len > MAX_GUID_LEN {
-        return Err(format!("corrupted serialized FMU state: GUID length {guid_len}"));
+        return Err(format!(
+            "corrupted serialized FMU state: GUID length {guid_len}"
+        ));
     }
     let guid = c.take(guid_len, "GUID")?;
     let payload_len = c.u64("payload length")?;
@@ -168,14 +177,21 @@ pub fn decode<'a>(bytes: &'a [u8], expected_guid: &str) -> Result<(LayerFields, 
         ));
     }
 
-    let mut p = Cursor { bytes: payload, pos: 0 };
+    let mut p = Cursor {
+        bytes: payload,
+        pos: 0,
+    };
     let code = p.u8("FMI state")?;
     let state = FmiState::from_stored(code)
         .ok_or_else(|| format!("corrupted serialized FMU state: FMI state code {code}"))?;
     let terminated = match p.u8("terminated flag")? {
         0 => false,
         1 => true,
-        b => return Err(format!("corrupted serialized FMU state: terminated flag {b}")),
+        b => {
+            return Err(format!(
+                "corrupted serialized FMU state: terminated flag {b}"
+            ))
+        }
     };
     let flags = p.u8("flags")?;
     if flags & !3 != 0 {
@@ -186,7 +202,10 @@ pub fn decode<'a>(bytes: &'a [u8], expected_guid: &str) -> Result<(LayerFields, 
     let stop_time = p.f64("stop time")?;
     let tolerance = p.f64("tolerance")?;
     let last_successful_time = p.f64("last successful time")?;
-    if ![time, start_time, stop_time, tolerance, last_successful_time].iter().all(|x| x.is_finite()) {
+    if ![time, start_time, stop_time, tolerance, last_successful_time]
+        .iter()
+        .all(|x| x.is_finite())
+    {
         return Err("corrupted serialized FMU state: a time is not finite".into());
     }
     let model_len = p.u64("model payload length")?;
@@ -251,7 +270,9 @@ impl Instance {
         if let Err(s) = self.check(F, sm::FMU_STATE) {
             return s;
         }
-        let Some(slot) = slot else { return self.error(F, "FMUstate must not be NULL") };
+        let Some(slot) = slot else {
+            return self.error(F, "FMUstate must not be NULL");
+        };
         if slot.is_null() {
             *slot = self.new_state_box(self.fields, self.model.clone_box());
         } else {
@@ -264,7 +285,8 @@ impl Instance {
                 Err(msg) => return self.error(F, &format!("{msg}; pass NULL to get a new state")),
             }
         }
-        self.log.event(|| format!("{F}: state saved at t = {:?}", self.fields.time));
+        self.log
+            .event(|| format!("{F}: state saved at t = {:?}", self.fields.time));
         fmi2OK
     }
 
@@ -284,7 +306,11 @@ impl Instance {
                 self.model = st.model.clone_box();
                 self.fields = st.fields;
                 self.log.event(|| {
-                    format!("{F}: state restored: t = {:?}, state {}", self.fields.time, self.fields.state.name())
+                    format!(
+                        "{F}: state restored: t = {:?}, state {}",
+                        self.fields.time,
+                        self.fields.state.name()
+                    )
                 });
                 fmi2OK
             }
@@ -316,11 +342,19 @@ impl Instance {
         }
     }
 
-    unsafe fn serialized_bytes<'a>(&self, func: &str, p: fmi2FMUstate) -> Result<&'a [u8], fmi2Status> {
+    unsafe fn serialized_bytes<'a>(
+        &self,
+        func: &str,
+        p: fmi2FMUstate,
+    ) -> Result<&'a [u8], fmi2Status> {
         let st = self.own_state(p).map_err(|msg| self.error(func, &msg))?;
         if st.serialized.is_none() {
-            let bytes = encode(self.guid, &st.fields, st.model.as_ref())
-                .map_err(|msg| self.error(func, &format!("the model state cannot be serialized: {msg}")))?;
+            let bytes = encode(self.guid, &st.fields, st.model.as_ref()).map_err(|msg| {
+                self.error(
+                    func,
+                    &format!("the model state cannot be serialized: {msg}"),
+                )
+            })?;
             st.serialized = Some(bytes);
         }
         Ok(st.serialized.as_deref().unwrap_or(&[]))
@@ -328,12 +362,18 @@ impl Instance {
 
     /// # Safety
     /// `p` must be NULL or a pointer returned by an FMU.
-    pub unsafe fn serialized_fmu_state_size(&mut self, p: fmi2FMUstate, out: Option<&mut usize>) -> fmi2Status {
+    pub unsafe fn serialized_fmu_state_size(
+        &mut self,
+        p: fmi2FMUstate,
+        out: Option<&mut usize>,
+    ) -> fmi2Status {
         const F: &str = "fmi2SerializedFMUstateSize";
         if let Err(s) = self.check(F, sm::FMU_STATE) {
             return s;
         }
-        let Some(out) = out else { return self.error(F, "size must not be NULL") };
+        let Some(out) = out else {
+            return self.error(F, "size must not be NULL");
+        };
         match self.serialized_bytes(F, p) {
             Ok(b) => {
                 *out = b.len();
@@ -345,7 +385,11 @@ impl Instance {
 
     /// # Safety
     /// `p` must be NULL or a pointer returned by an FMU.
-    pub unsafe fn serialize_fmu_state(&mut self, p: fmi2FMUstate, buf: Option<&mut [u8]>) -> fmi2Status {
+    pub unsafe fn serialize_fmu_state(
+        &mut self,
+        p: fmi2FMUstate,
+        buf: Option<&mut [u8]>,
+    ) -> fmi2Status {
         const F: &str = "fmi2SerializeFMUstate";
         if let Err(s) = self.check(F, sm::FMU_STATE) {
             return s;
@@ -354,7 +398,9 @@ impl Instance {
             Ok(b) => b,
             Err(s) => return s,
         };
-        let Some(buf) = buf else { return self.error(F, "serializedState must not be NULL") };
+        let Some(buf) = buf else {
+            return self.error(F, "serializedState must not be NULL");
+        };
         if buf.len() < bytes.len() {
             return self.error(
                 F,
@@ -374,13 +420,21 @@ impl Instance {
     ///
     /// # Safety
     /// `*slot` must be NULL or a pointer returned by an FMU.
-    pub unsafe fn deserialize_fmu_state(&mut self, bytes: Option<&[u8]>, slot: Option<&mut fmi2FMUstate>) -> fmi2Status {
+    pub unsafe fn deserialize_fmu_state(
+        &mut self,
+        bytes: Option<&[u8]>,
+        slot: Option<&mut fmi2FMUstate>,
+    ) -> fmi2Status {
         const F: &str = "fmi2DeSerializeFMUstate";
         if let Err(s) = self.check(F, sm::FMU_STATE) {
             return s;
         }
-        let Some(slot) = slot else { return self.error(F, "FMUstate must not be NULL") };
-        let Some(bytes) = bytes else { return self.error(F, "serializedState must not be NULL") };
+        let Some(slot) = slot else {
+            return self.error(F, "FMUstate must not be NULL");
+        };
+        let Some(bytes) = bytes else {
+            return self.error(F, "serializedState must not be NULL");
+        };
         let (fields, model_bytes) = match decode(bytes, self.guid) {
             Ok(x) => x,
             Err(msg) => return self.error(F, &msg),
@@ -460,6 +514,8 @@ mod tests {
         let mut v2 = bytes.clone();
         v2[8..12].copy_from_slice(&2u32.to_le_bytes());
         assert!(decode(&v2, "{guid}").unwrap_err().contains("version 2"));
-        assert!(decode(b"PNG\x89....", "{guid}").unwrap_err().contains("magic"));
+        assert!(decode(b"PNG\x89....", "{guid}")
+            .unwrap_err()
+            .contains("magic"));
     }
 }

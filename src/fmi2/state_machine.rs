@@ -105,13 +105,20 @@ pub const TERMINATE: States = States::of(&[StepComplete, StepFailed, StepCancele
 pub const RESET: States = LIVE;
 /// Values may be read for debugging even after a failure (standard table,
 /// footnotes 7 and 8).
-pub const GET_VALUES: States =
-    States::of(&[InitializationMode, StepComplete, StepFailed, StepCanceled, Terminated, Error]);
+pub const GET_VALUES: States = States::of(&[
+    InitializationMode,
+    StepComplete,
+    StepFailed,
+    StepCanceled,
+    Terminated,
+    Error,
+]);
 /// Which variables may be set in these states is decided by `may_set`.
 pub const SET_VALUES: States = States::of(&[Instantiated, InitializationMode, StepComplete]);
 pub const FMU_STATE: States = LIVE;
 pub const GET_DIRECTIONAL_DERIVATIVE: States = GET_VALUES;
-pub const SET_REAL_INPUT_DERIVATIVES: States = States::of(&[Instantiated, InitializationMode, StepComplete]);
+pub const SET_REAL_INPUT_DERIVATIVES: States =
+    States::of(&[Instantiated, InitializationMode, StepComplete]);
 pub const GET_REAL_OUTPUT_DERIVATIVES: States =
     States::of(&[StepComplete, StepFailed, StepCanceled, Terminated, Error]);
 pub const DO_STEP: States = States::of(&[StepComplete]);
@@ -134,7 +141,9 @@ pub fn may_set(var: &Variable, state: FmiState) -> Result<(), &'static str> {
         Causality::Parameter => match (var.variability, state) {
             (_, Instantiated | InitializationMode) => Ok(()),
             (Variability::Tunable, StepComplete) => Ok(()),
-            (Variability::Fixed, _) => Err("is a fixed parameter; it can only be set before fmi2ExitInitializationMode"),
+            (Variability::Fixed, _) => {
+                Err("is a fixed parameter; it can only be set before fmi2ExitInitializationMode")
+            }
             _ => Err("is a parameter and cannot be set in this state"),
         },
     }
@@ -178,7 +187,15 @@ mod tests {
 
     #[test]
     fn stored_states_round_trip() {
-        for s in [Instantiated, InitializationMode, StepComplete, StepFailed, StepCanceled, Terminated, Error] {
+        for s in [
+            Instantiated,
+            InitializationMode,
+            StepComplete,
+            StepFailed,
+            StepCanceled,
+            Terminated,
+            Error,
+        ] {
             assert_eq!(FmiState::from_stored(s as u8), Some(s));
         }
         assert_eq!(FmiState::from_stored(StartAndEnd as u8), None);

@@ -62,27 +62,91 @@ pub const VR_SPEED: u32 = 11;
 /// `u` that makes do_step panic, to test the Fatal path.
 pub const U_PANIC: f64 = 666.0;
 
-fn var(name: &str, vr: u32, ty: VarType, c: Causality, v: Variability, unit: &'static str, d: &str) -> Variable {
-    Variable { name: name.into(), vr, ty, causality: c, variability: v, unit, description: d.into() }
+fn var(
+    name: &str,
+    vr: u32,
+    ty: VarType,
+    c: Causality,
+    v: Variability,
+    unit: &'static str,
+    d: &str,
+) -> Variable {
+    Variable {
+        name: name.into(),
+        vr,
+        ty,
+        causality: c,
+        variability: v,
+        unit,
+        description: d.into(),
+    }
 }
 
 fn counter_variables() -> &'static [Variable] {
     static T: OnceLock<Vec<Variable>> = OnceLock::new();
     T.get_or_init(|| {
         use Causality::*;
-        use Variability::*;
         use VarType::*;
+        use Variability::*;
         vec![
-            var("gain", VR_GAIN, Real, Parameter, Tunable, "1/s", "integration gain"),
+            var(
+                "gain",
+                VR_GAIN,
+                Real,
+                Parameter,
+                Tunable,
+                "1/s",
+                "integration gain",
+            ),
             var("u", VR_U, Real, Input, Continuous, "m", "input"),
-            var("y", VR_Y, Real, Output, Continuous, "m", "integral of gain*u"),
-            var("n_max", VR_N_MAX, Integer, Parameter, Fixed, "", "steps before the model gives up"),
+            var(
+                "y",
+                VR_Y,
+                Real,
+                Output,
+                Continuous,
+                "m",
+                "integral of gain*u",
+            ),
+            var(
+                "n_max",
+                VR_N_MAX,
+                Integer,
+                Parameter,
+                Fixed,
+                "",
+                "steps before the model gives up",
+            ),
             var("enabled", VR_ENABLED, Boolean, Parameter, Fixed, "", ""),
-            var("count", VR_COUNT, Integer, Output, Discrete, "", "steps done"),
-            var("eps", VR_EPS, Real, Parameter, Fixed, "m/s2", "a 100% small value & <tricky> \"text\""),
+            var(
+                "count",
+                VR_COUNT,
+                Integer,
+                Output,
+                Discrete,
+                "",
+                "steps done",
+            ),
+            var(
+                "eps",
+                VR_EPS,
+                Real,
+                Parameter,
+                Fixed,
+                "m/s2",
+                "a 100% small value & <tricky> \"text\"",
+            ),
             var("hold", VR_HOLD, Boolean, Input, Discrete, "", "freeze y"),
             var("pressure", VR_PRESSURE, Real, Parameter, Fixed, "Pa", ""),
-            var("speed", VR_SPEED, Real, Parameter, Tunable, "furlong/fortnight", ""),
+            var(
+                "speed",
+                VR_SPEED,
+                Real,
+                Parameter,
+                Tunable,
+                "furlong/fortnight",
+                "",
+            ),
         ]
     })
 }
@@ -115,7 +179,9 @@ impl Model for Counter {
     }
     fn set_real(&mut self, vr: u32, value: f64) -> Result<(), String> {
         match vr {
-            VR_GAIN if value.is_nan() || value < 0.0 => return Err(format!("gain must be >= 0, got {value}")),
+            VR_GAIN if value.is_nan() || value < 0.0 => {
+                return Err(format!("gain must be >= 0, got {value}"))
+            }
             VR_GAIN => self.gain = value,
             VR_U => self.u = value,
             VR_EPS => self.eps = value,
@@ -157,7 +223,10 @@ impl Model for Counter {
             return Err(StepError::Error("u is NaN".into()));
         }
         if self.count >= self.n_max {
-            return Err(StepError::Discard(format!("reached n_max = {} steps (100% done)", self.n_max)));
+            return Err(StepError::Discard(format!(
+                "reached n_max = {} steps (100% done)",
+                self.n_max
+            )));
         }
         if self.enabled && !self.hold {
             self.y += self.gain * self.u * h;
@@ -169,7 +238,14 @@ impl Model for Counter {
         Box::new(self.clone())
     }
     fn serialize(&self, out: &mut Vec<u8>) -> Result<(), String> {
-        for x in [self.gain, self.u, self.y, self.eps, self.pressure, self.speed] {
+        for x in [
+            self.gain,
+            self.u,
+            self.y,
+            self.eps,
+            self.pressure,
+            self.speed,
+        ] {
             out.extend_from_slice(&x.to_le_bytes());
         }
         out.extend_from_slice(&self.n_max.to_le_bytes());
@@ -255,7 +331,9 @@ impl Model for Other {
         Ok(())
     }
     fn deserialize(&mut self, b: &[u8]) -> Result<(), String> {
-        let a: [u8; 8] = b.try_into().map_err(|_| "Other state must be 8 bytes".to_string())?;
+        let a: [u8; 8] = b
+            .try_into()
+            .map_err(|_| "Other state must be 8 bytes".to_string())?;
         self.w = f64::from_le_bytes(a);
         Ok(())
     }
@@ -265,8 +343,24 @@ fn other_variables() -> &'static [Variable] {
     static T: OnceLock<Vec<Variable>> = OnceLock::new();
     T.get_or_init(|| {
         vec![
-            var("w", 0, VarType::Real, Causality::Input, Variability::Continuous, "", ""),
-            var("z", 1, VarType::Real, Causality::Output, Variability::Continuous, "", ""),
+            var(
+                "w",
+                0,
+                VarType::Real,
+                Causality::Input,
+                Variability::Continuous,
+                "",
+                "",
+            ),
+            var(
+                "z",
+                1,
+                VarType::Real,
+                Causality::Output,
+                Variability::Continuous,
+                "",
+                "",
+            ),
         ]
     })
 }
@@ -308,7 +402,12 @@ impl Capture {
         std::mem::take(&mut *self.messages.lock().unwrap())
     }
     pub fn last_text(&self) -> String {
-        self.messages.lock().unwrap().last().map(|m| m.text.clone()).unwrap_or_default()
+        self.messages
+            .lock()
+            .unwrap()
+            .last()
+            .map(|m| m.text.clone())
+            .unwrap_or_default()
     }
 }
 
@@ -331,20 +430,34 @@ unsafe extern "C" fn capture_logger(
     message: fmi2String,
 ) {
     let cap = &*(env as *const Capture);
-    let m = Message { instance: lossy(instance), status, category: lossy(category), text: lossy(message) };
+    let m = Message {
+        instance: lossy(instance),
+        status,
+        category: lossy(category),
+        text: lossy(message),
+    };
     if let Ok(mut v) = cap.messages.lock() {
         v.push(m);
     }
 }
 
-type FixedLogger = unsafe extern "C" fn(fmi2ComponentEnvironment, fmi2String, fmi2Status, fmi2String, fmi2String);
+type FixedLogger =
+    unsafe extern "C" fn(fmi2ComponentEnvironment, fmi2String, fmi2Status, fmi2String, fmi2String);
 
 pub fn callbacks(cap: &Capture) -> fmi2CallbackFunctions {
     // SAFETY: see `capture_logger`; test-only.
     let logger = unsafe {
-        std::mem::transmute::<FixedLogger, unsafe extern "C" fn(fmi2ComponentEnvironment, fmi2String, fmi2Status, fmi2String, fmi2String, ...)>(
-            capture_logger,
-        )
+        std::mem::transmute::<
+            FixedLogger,
+            unsafe extern "C" fn(
+                fmi2ComponentEnvironment,
+                fmi2String,
+                fmi2Status,
+                fmi2String,
+                fmi2String,
+                ...
+            ),
+        >(capture_logger)
     };
     fmi2CallbackFunctions {
         logger: Some(logger),

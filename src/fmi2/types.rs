@@ -98,10 +98,12 @@ pub type fmi2CallbackLogger = Option<
         ...
     ),
 >;
-pub type fmi2CallbackAllocateMemory = Option<unsafe extern "C" fn(nobj: usize, size: usize) -> *mut c_void>;
+pub type fmi2CallbackAllocateMemory =
+    Option<unsafe extern "C" fn(nobj: usize, size: usize) -> *mut c_void>;
 pub type fmi2CallbackFreeMemory = Option<unsafe extern "C" fn(obj: *mut c_void)>;
-pub type fmi2StepFinished =
-    Option<unsafe extern "C" fn(componentEnvironment: fmi2ComponentEnvironment, status: fmi2Status)>;
+pub type fmi2StepFinished = Option<
+    unsafe extern "C" fn(componentEnvironment: fmi2ComponentEnvironment, status: fmi2Status),
+>;
 
 /// fmi2CallbackFunctions. `Option<fn>` has the layout of a nullable C
 /// function pointer, so a NULL member is `None`, not undefined behaviour.
@@ -128,6 +130,9 @@ mod tests {
         assert_eq!(size_of::<fmi2Boolean>(), size_of::<c_int>());
         assert_eq!(size_of::<fmi2ValueReference>(), size_of::<c_uint>());
         assert_eq!(size_of::<fmi2CallbackLogger>(), size_of::<*const c_void>());
-        assert_eq!(size_of::<fmi2CallbackFunctions>(), 5 * size_of::<*const c_void>());
+        assert_eq!(
+            size_of::<fmi2CallbackFunctions>(),
+            5 * size_of::<*const c_void>()
+        );
     }
 }

@@ -36,8 +36,14 @@ const SYMBOLS: &[(&str, BaseUnit)] = &[
     ("mol", u([0, 0, 0, 0, 0, 1, 0, 0], 1.0)),
     ("cd", u([0, 0, 0, 0, 0, 0, 1, 0], 1.0)),
     ("rad", u([0, 0, 0, 0, 0, 0, 0, 1], 1.0)),
-    ("deg", u([0, 0, 0, 0, 0, 0, 0, 1], std::f64::consts::PI / 180.0)),
-    ("rev", u([0, 0, 0, 0, 0, 0, 0, 1], 2.0 * std::f64::consts::PI)),
+    (
+        "deg",
+        u([0, 0, 0, 0, 0, 0, 0, 1], std::f64::consts::PI / 180.0),
+    ),
+    (
+        "rev",
+        u([0, 0, 0, 0, 0, 0, 0, 1], 2.0 * std::f64::consts::PI),
+    ),
     ("Hz", u([0, 0, -1, 0, 0, 0, 0, 0], 1.0)),
     ("N", u([1, 1, -2, 0, 0, 0, 0, 0], 1.0)),
     ("Pa", u([1, -1, -2, 0, 0, 0, 0, 0], 1.0)),
@@ -52,7 +58,11 @@ const SYMBOLS: &[(&str, BaseUnit)] = &[
 
 /// The SI decomposition of `symbol`, or None if any part is unknown.
 pub fn base_unit(symbol: &str) -> Option<BaseUnit> {
-    let mut p = Parser { b: symbol.as_bytes(), pos: 0, depth: 0 };
+    let mut p = Parser {
+        b: symbol.as_bytes(),
+        pos: 0,
+        depth: 0,
+    };
     let r = p.product()?;
     (p.pos == p.b.len()).then_some(r)
 }
@@ -134,7 +144,10 @@ impl Parser<'_> {
         if self.pos == start {
             return if caret || negative { None } else { Some(1) };
         }
-        let n: i32 = std::str::from_utf8(&self.b[start..self.pos]).ok()?.parse().ok()?;
+        let n: i32 = std::str::from_utf8(&self.b[start..self.pos])
+            .ok()?
+            .parse()
+            .ok()?;
         if n > 12 {
             return None;
         }
@@ -147,7 +160,10 @@ fn combine(acc: BaseUnit, f: BaseUnit, power: i32) -> BaseUnit {
     for (a, b) in e.iter_mut().zip(f.exponents) {
         *a += b * power;
     }
-    BaseUnit { exponents: e, factor: acc.factor * f.factor.powi(power) }
+    BaseUnit {
+        exponents: e,
+        factor: acc.factor * f.factor.powi(power),
+    }
 }
 
 #[cfg(test)]
@@ -155,7 +171,9 @@ mod tests {
     use super::*;
 
     fn exps(s: &str) -> [i32; 8] {
-        base_unit(s).unwrap_or_else(|| panic!("{s} should parse")).exponents
+        base_unit(s)
+            .unwrap_or_else(|| panic!("{s} should parse"))
+            .exponents
     }
 
     #[test]
@@ -183,7 +201,19 @@ mod tests {
 
     #[test]
     fn unknown_or_malformed_units() {
-        for s in ["", "furlong", "m/", "m^", "(m", "m)", "m2 s", "degC", "m/s^-", "m^99", "((((((((((m))))))))))"] {
+        for s in [
+            "",
+            "furlong",
+            "m/",
+            "m^",
+            "(m",
+            "m)",
+            "m2 s",
+            "degC",
+            "m/s^-",
+            "m^99",
+            "((((((((((m))))))))))",
+        ] {
             assert!(base_unit(s).is_none(), "{s:?}");
         }
     }

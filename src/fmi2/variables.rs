@@ -61,18 +61,29 @@ pub fn validate_table(vars: &[Variable]) -> Result<(), String> {
     let mut vrs = HashSet::new();
     for v in vars {
         if v.name.is_empty() {
-            return Err(format!("variable with value reference {} has an empty name", v.vr));
+            return Err(format!(
+                "variable with value reference {} has an empty name",
+                v.vr
+            ));
         }
         if !names.insert(v.name.as_str()) {
             return Err(format!("variable name \"{}\" is used twice", v.name));
         }
         if !vrs.insert(v.vr) {
-            return Err(format!("value reference {} is used twice (again by \"{}\")", v.vr, v.name));
+            return Err(format!(
+                "value reference {} is used twice (again by \"{}\")",
+                v.vr, v.name
+            ));
         }
         let ok = match v.causality {
-            Causality::Parameter => matches!(v.variability, Variability::Fixed | Variability::Tunable),
+            Causality::Parameter => {
+                matches!(v.variability, Variability::Fixed | Variability::Tunable)
+            }
             Causality::Input | Causality::Output => {
-                matches!(v.variability, Variability::Discrete | Variability::Continuous)
+                matches!(
+                    v.variability,
+                    Variability::Discrete | Variability::Continuous
+                )
             }
         };
         if !ok {
@@ -108,7 +119,11 @@ impl VrIndex {
         if u32::try_from(vars.len()).is_err() {
             return Err("the variable table is too large".into());
         }
-        let mut sorted: Vec<(u32, u32)> = vars.iter().enumerate().map(|(i, v)| (v.vr, i as u32)).collect();
+        let mut sorted: Vec<(u32, u32)> = vars
+            .iter()
+            .enumerate()
+            .map(|(i, v)| (v.vr, i as u32))
+            .collect();
         sorted.sort_unstable();
         Ok(VrIndex { vars, sorted })
     }
@@ -146,11 +161,20 @@ mod tests {
     fn table_checks() {
         use Causality::*;
         use Variability::*;
-        let good = [v("a", 10, VarType::Real, Input, Continuous), v("b", 3, VarType::Integer, Parameter, Fixed)];
+        let good = [
+            v("a", 10, VarType::Real, Input, Continuous),
+            v("b", 3, VarType::Integer, Parameter, Fixed),
+        ];
         assert!(validate_table(&good).is_ok());
-        let dup_vr = [v("a", 1, VarType::Real, Input, Continuous), v("b", 1, VarType::Real, Input, Continuous)];
+        let dup_vr = [
+            v("a", 1, VarType::Real, Input, Continuous),
+            v("b", 1, VarType::Real, Input, Continuous),
+        ];
         assert!(validate_table(&dup_vr).unwrap_err().contains("used twice"));
-        let dup_name = [v("a", 1, VarType::Real, Input, Continuous), v("a", 2, VarType::Real, Input, Continuous)];
+        let dup_name = [
+            v("a", 1, VarType::Real, Input, Continuous),
+            v("a", 2, VarType::Real, Input, Continuous),
+        ];
         assert!(validate_table(&dup_name).unwrap_err().contains("\"a\""));
         assert!(validate_table(&[v("p", 1, VarType::Real, Parameter, Continuous)]).is_err());
         assert!(validate_table(&[v("i", 1, VarType::Real, Input, Tunable)]).is_err());
@@ -161,9 +185,27 @@ mod tests {
     #[test]
     fn index_finds_every_reference_and_nothing_else() {
         let vars: &'static [Variable] = Box::leak(Box::new([
-            v("a", 7, VarType::Real, Causality::Input, Variability::Continuous),
-            v("b", 2, VarType::Real, Causality::Output, Variability::Continuous),
-            v("c", 1000, VarType::Boolean, Causality::Parameter, Variability::Fixed),
+            v(
+                "a",
+                7,
+                VarType::Real,
+                Causality::Input,
+                Variability::Continuous,
+            ),
+            v(
+                "b",
+                2,
+                VarType::Real,
+                Causality::Output,
+                Variability::Continuous,
+            ),
+            v(
+                "c",
+                1000,
+                VarType::Boolean,
+                Causality::Parameter,
+                Variability::Fixed,
+            ),
         ]));
         let idx = VrIndex::build(vars).unwrap();
         assert_eq!(idx.get(7).map(|v| v.name.as_str()), Some("a"));

@@ -4,8 +4,8 @@
 //! * estimation error e_f = x^ - x (per state): max |.| and RMS;
 //! * control effort: RMS u and max |u|;
 //! * steps to converge: the first sample after which |e_f,pos| stays within
-//!   twice the RMS of its second half (the steady-state level), and the same
-//!   for the acceleration estimate (D's "steps to converge").
+//!   the envelope (max |.|) of its second half, the steady-state level; the
+//!   same for the acceleration estimate (D's "steps to converge").
 //! The Python master implements the same definitions; its tests compare.
 
 use super::closed_loop::Trace;
@@ -28,11 +28,9 @@ fn max_rms(v: &[f64]) -> (f64, f64) {
     (max, rms)
 }
 
-/// First index after which |v| stays within twice the RMS of its second half.
+/// First index after which |v| stays within the envelope of its second half.
 pub fn converge_steps(v: &[f64]) -> usize {
-    let tail = &v[v.len() / 2..];
-    let (_, rms) = max_rms(tail);
-    let bound = 2.0 * rms;
+    let (bound, _) = max_rms(&v[v.len() / 2..]);
     match v.iter().rposition(|x| x.abs() > bound) {
         Some(i) => i + 1,
         None => 0,

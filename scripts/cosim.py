@@ -1,0 +1,187 @@
+#!/usr/bin/env python3
+"""Co-simulate EhaController.fmu and EhaPlant.fmu from fmpy.
+
+Gauss-Seidel master, controller first (SPEC 5): at each communication point
+plant outputs -> controller inputs -> controller doStep -> controller outputs
+-> plant inputs -> plant doStep. Row k of the result holds the plant outputs
+at t_k and the controller outputs of the doStep at t_k, like the native
+runner's trace.
+
+    python scripts/cosim.py [SCENARIO.toml] [--out DIR] [--step H] [--no-plots]
+"""
+import argparse
+import os
+import sys
+import tomllib
+
+import numpy as np
+from fmpy import extract, read_model_description
+from fmpy.fmi2 import FMU2Slave
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+COLUMNS = ["time", "u", "x_pos", "x_vel", "x_acc", "z_pos", "z_vel", "xhat_pos", "xhat_vel", "xhat_acc",
+           "ref_pos", "ref_vel", "ref_acc", "s", "k_pos", "k_vel", "k_acc"]
+CTRL_OUT = ["u", "xhat_pos", "xhat_vel", "xhat_acc", "ref_pos", "ref_vel", "ref_acc", "s", "k_pos", "k_vel", "k_acc"]
+PLANT_OUT = ["x_pos", "x_vel", "x_acc", "z_pos", "z_vel"]
+
+
+class Unit:
+    """One FMU instance with name-based access."""
+
+    def __init__(self, path, name, params):
+        self.md = read_model_description(path)
+        self.vars = {v.name: v for v in self.md.modelVariables}
+        self.dir = extract(path)
+        self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self.dir,
+                             modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=name)
+        self.fmu.instantiate()
+        self.fmu.setupExperiment(startTime=0.0)
+        self.fmu.enterInitializationMode()
+        for k, v in params.items():
+            self.set(k, v)
+        self.fmu.exitInitializationMode()
+
+    def set(self, name, value):
+        var = self.vars[name]
+        if var.type == "Real":
+            self.fmu.setReal([var.valueReference], [float(value)])
+        elif var.type == "Integer":
+            self.fmu.setInteger([var.valueReference], [int(value)])
+        else:
+            self.fmu.setBoolean([var.valueReference], [bool(value)])
+
+    def refs(self, names):
+        return [self.vars[n].valueReference for n in names]
+
+    def close(self):
+        self.fmu.terminate()
+        self.fmu.freeInstance()
+
+
+def load_scenario(path):
+    if path is None:
+        return {"name": "default", "stop_time": 8.0, "controller": {}, "plant": {}}
+    with open(path, "rb") as f:
+        s = tomllib.load(f)
+    s.setdefault("name", os.path.splitext(os.path.basename(path))[0])
+    s.setdefault("stop_time", 8.0)
+    s.setdefault("controller", {})
+    s.setdefault("plant", {})
+    return s
+
+
+def run(scenario, fmu_dir=os.path.join(ROOT, "fmu"), step=None, progress=True):
+    ctrl = Unit(os.path.join(fmu_dir, "EhaController.fmu"), "controller", scenario["controller"])
+    plant = Unit(os.path.join(fmu_dir, "EhaPlant.fmu"), "plant", scenario["plant"])
+    ts = float(scenario["controller"].get("Ts", 1e-3))
+    h = ts if step is None else step
+    n = int(np.ceil(scenario["stop_time"] / h - 1e-9))
+    z_in, c_out = ctrl.refs(["z_pos", "z_vel"]), ctrl.refs(CTRL_OUT)
+    u_in, p_out = plant.refs(["u"]), plant.refs(PLANT_OUT)
+    rows = np.empty((n, len(COLUMNS)))
+    every = max(n // 20, 1)
+    try:
+        for k in range(n):
+            t = k * h  # drift-free communication points
+            x = plant.fmu.getReal(p_out)
+            ctrl.fmu.setReal(z_in, x[3:5])
+            ctrl.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+            c = ctrl.fmu.getReal(c_out)
+            plant.fmu.setReal(u_in, c[:1])
+            plant.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+            rows[k] = [t, c[0], *x, *c[1:]]
+            if progress and k % every == 0:
+                print(f"\r{scenario['name']}: {100 * k / n:3.0f} %", end="", file=sys.stderr, flush=True)
+    finally:
+        ctrl.close()
+        plant.close()
+    if progress:
+        print(f"\r{scenario['name']}: 100 %", file=sys.stderr)
+    return rows
+
+
+def converge_steps(v):
+    """First index after which |v| stays within the envelope of its second half."""
+    bound = np.max(np.abs(v[len(v) // 2:]))
+    over = np.nonzero(np.abs(v) > bound)[0]
+    return int(over[-1] + 1) if len(over) else 0
+
+
+def metrics(rows):
+    col = {n: rows[:, i] for i, n in enumerate(COLUMNS)}
+    m = {}
+    for s in ("pos", "vel", "acc"):
+        ec = col[f"ref_{s}"] - col[f"x_{s}"]
+        ef = col[f"xhat_{s}"] - col[f"x_{s}"]
+        m[f"tracking_max_{s}"] = float(np.max(np.abs(ec)))
+        m[f"tracking_rms_{s}"] = float(np.sqrt(np.mean(ec ** 2)))
+        m[f"estimation_max_{s}"] = float(np.max(np.abs(ef)))
+        m[f"estimation_rms_{s}"] = float(np.sqrt(np.mean(ef ** 2)))
+    m["u_rms"] = float(np.sqrt(np.mean(col["u"] ** 2)))
+    m["u_max"] = float(np.max(np.abs(col["u"])))
+    m["converge_steps_pos"] = converge_steps(col["xhat_pos"] - col["x_pos"])
+    m["converge_steps_acc"] = converge_steps(col["xhat_acc"] - col["x_acc"])
+    return m
+
+
+def table(m, title):
+    lines = [title, f"{'':<22}{'position m':>13}{'velocity m/s':>13}{'accel m/s2':>13}"]
+    for label, key in (("tracking error max", "tracking_max"), ("tracking error RMS", "tracking_rms"),
+                       ("estimation error max", "estimation_max"), ("estimation error RMS", "estimation_rms")):
+        lines.append(f"{label:<22}" + "".join(f"{m[f'{key}_{s}']:>13.3e}" for s in ("pos", "vel", "acc")))
+    lines.append(f"{'control effort RMS u':<22}{m['u_rms']:>13.3e}  (max |u| {m['u_max']:.3e})")
+    lines.append(f"{'steps to converge':<22}{m['converge_steps_pos']:>13}  (acceleration: {m['converge_steps_acc']})")
+    return "\n".join(lines)
+
+
+def plot(rows, name, out):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    col = {n: rows[:, i] for i, n in enumerate(COLUMNS)}
+    t = col["time"]
+    fig, ax = plt.subplots(3, 2, figsize=(13, 9), sharex=True)
+    labels = {"pos": "position (m)", "vel": "velocity (m/s)", "acc": "acceleration (m/s²)"}
+    for i, s in enumerate(("pos", "vel", "acc")):
+        a = ax[i, 0]
+        a.plot(t, col[f"ref_{s}"], "k-", lw=1.2, label="desired")
+        a.plot(t, col[f"x_{s}"], "b-", lw=0.9, label="true")
+        if s != "acc":
+            a.plot(t, col[f"z_{s}"], ".", color="0.6", ms=1, label="measured")
+        a.plot(t, col[f"xhat_{s}"], "r-.", lw=0.8, label="estimated")
+        a.set_ylabel(labels[s])
+        a.legend(loc="upper right", fontsize=7)
+        b = ax[i, 1]
+        b.plot(t, col[f"ref_{s}"] - col[f"x_{s}"], "b-", lw=0.8, label="tracking error x_d − x")
+        b.plot(t, col[f"xhat_{s}"] - col[f"x_{s}"], "r-", lw=0.8, label="estimation error x̂ − x")
+        b.legend(loc="upper right", fontsize=7)
+    ax[2, 0].set_xlabel("time (s)")
+    ax[2, 1].set_xlabel("time (s)")
+    fig.suptitle(f"{name}: desired, true, measured and estimated states; errors")
+    fig.tight_layout()
+    path = os.path.join(out, f"{name}.png")
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("scenario", nargs="?", help="scenario TOML (default: the embedded default scenario)")
+    ap.add_argument("--out", default=os.path.join(ROOT, "out"))
+    ap.add_argument("--step", type=float, default=None, help="communication step h (default Ts)")
+    ap.add_argument("--no-plots", action="store_true")
+    a = ap.parse_args()
+    sc = load_scenario(a.scenario)
+    rows = run(sc, step=a.step)
+    os.makedirs(a.out, exist_ok=True)
+    csv = os.path.join(a.out, f"{sc['name']}_fmu.csv")
+    np.savetxt(csv, rows, delimiter=",", header=",".join(COLUMNS), comments="")
+    print(table(metrics(rows), f"{sc['name']} (fmpy co-simulation, {len(rows)} steps)"))
+    print(f"trace: {csv}")
+    if not a.no_plots:
+        print(f"plot: {plot(rows, sc['name'], a.out)}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,8 @@
+#!/usr/bin/env bash
+# The whole test suite: Rust unit and integration tests, then the FMUs from fmpy.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+scripts/venv.sh
+scripts/build_fmus.sh
+cargo test --release --locked
+venv/bin/python -m pytest -q tests/python

@@ -1,0 +1,80 @@
+"""The fmpy co-simulation against the native Rust closed loop, and the
+communication-step semantics of SPEC 5."""
+import os
+
+import numpy as np
+import pytest
+
+import cosim
+from conftest import ROOT, native
+
+SCENARIOS = os.path.join(ROOT, "scenarios")
+
+
+@pytest.mark.parametrize("name", ["default", "smcf_linear"])
+def test_fmu_cosimulation_equals_native_loop_bit_for_bit(name, tmp_path):
+    path = os.path.join(SCENARIOS, f"{name}.toml")
+    ref = native(path, str(tmp_path))
+    rows = cosim.run(cosim.load_scenario(path), progress=False)
+    assert rows.shape[0] == ref.shape[0]
+    # native columns: the 17 of cosim.COLUMNS, then u_applied and sample
+    assert np.array_equal(rows, ref[:, :17]), np.max(np.abs(rows - ref[:, :17]))
+    # and the loop actually tracks (not a trivially equal pair of zeros)
+    m = cosim.metrics(rows)
+    assert m["tracking_max_pos"] < 5e-4 and m["u_max"] > 1.0
+
+
+def _short(stop=0.6):
+    sc = cosim.load_scenario(os.path.join(SCENARIOS, "default.toml"))
+    sc["stop_time"] = stop
+    return sc
+
+
+def test_half_step_equals_full_step():
+    # h = Ts/2: one sample every other call, the plant integrates the same
+    # substep grid: identical to h = Ts at the shared points.
+    full = cosim.run(_short(), step=1e-3, progress=False)
+    half = cosim.run(_short(), step=0.5e-3, progress=False)
+    assert np.array_equal(half[::2, 1:], full[:, 1:])
+
+
+@pytest.mark.parametrize("factor", [3.0, 2.5])
+def test_long_steps_execute_every_sample_in_the_interval(factor):
+    # doStep(t, h) executes the samples n Ts in [t, t + h); outputs are those
+    # of the last one, so ref_* at call k is the internal reference of sample
+    # ceil((t + h)/Ts) - 1.
+    ts = 1e-3
+    h = factor * ts
+    full = cosim.run(_short(), step=ts, progress=False)
+    rows = cosim.run(_short(), step=h, progress=False)
+    ref_col = cosim.COLUMNS.index("ref_pos")
+    for k in range(len(rows) - 1):
+        last = int(np.ceil(((k + 1) * h) / ts - 1e-9)) - 1
+        assert rows[k, ref_col] == full[last, ref_col], (k, last)
+    # the slower loop still runs and stays bounded
+    assert np.all(np.isfinite(rows)) and np.max(np.abs(rows[:, 2])) < 0.05
+
+
+def test_metrics_match_the_native_table(tmp_path):
+    import subprocess
+    from conftest import EHA
+    path = os.path.join(SCENARIOS, "default.toml")
+    out = subprocess.run([EHA, "run", path, "--out", str(tmp_path)], check=True, capture_output=True, text=True).stdout
+    rows = cosim.run(cosim.load_scenario(path), progress=False)
+    table = cosim.table(cosim.metrics(rows), "x").splitlines()
+    native_rows = [l for l in out.splitlines() if l.startswith("tracking") or l.startswith("estimation")]
+    for line in native_rows:
+        label = line[:22]
+        mine = next(l for l in table if l.startswith(label))
+        assert [float(v) for v in line[22:].split()] == pytest.approx([float(v) for v in mine[22:].split()], rel=1e-3)
+
+
+def test_main_job_writes_csv_and_png(tmp_path):
+    import subprocess
+    import sys
+    r = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "cosim.py"), os.path.join(SCENARIOS, "smcf_linear.toml"), "--out", str(tmp_path)],
+                       check=True, capture_output=True, text=True)
+    assert "tracking error max" in r.stdout
+    png = tmp_path / "smcf_linear.png"
+    assert png.exists() and png.stat().st_size > 20000
+    assert (tmp_path / "smcf_linear_fmu.csv").exists()
