@@ -18,12 +18,12 @@ pub fn exported_models() -> &'static [&'static fmi2::model::ModelInfo] {
     &MODELS
 }
 
-pub mod estimators;
-pub mod models;
 pub mod control;
+pub mod controller_filter;
+pub mod estimators;
+pub mod fmus;
+pub mod models;
 pub mod params;
 pub mod reference;
-pub mod surface;
-pub mod controller_filter;
 pub mod simulation;
-pub mod fmus;
+pub mod surface;

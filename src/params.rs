@@ -39,7 +39,10 @@ pub struct ConfigError {
 
 impl ConfigError {
     pub fn new(param: &'static str, reason: impl Into<String>) -> Self {
-        ConfigError { param, reason: reason.into() }
+        ConfigError {
+            param,
+            reason: reason.into(),
+        }
     }
 }
 

@@ -19,12 +19,23 @@ use serde::{Deserialize, Serialize};
 pub enum ReferenceKind {
     /// The seed's periodic input: square-wave acceleration, triangle
     /// velocity, zero velocity at t = 0, T/2, T, ...; peak position `amplitude`.
-    Periodic { amplitude: f64, period: f64 },
+    Periodic {
+        amplitude: f64,
+        period: f64,
+    },
     /// amplitude sin(2 pi t / period).
-    Sine { amplitude: f64, period: f64 },
+    Sine {
+        amplitude: f64,
+        period: f64,
+    },
     /// Smooth step to `amplitude` from bang-bang acceleration over `rise`.
-    QuasiStep { amplitude: f64, rise: f64 },
-    Constant { value: f64 },
+    QuasiStep {
+        amplitude: f64,
+        rise: f64,
+    },
+    Constant {
+        value: f64,
+    },
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -38,7 +49,13 @@ pub struct Reference {
 
 impl Reference {
     pub fn new(kind: ReferenceKind, ts: f64) -> Reference {
-        let mut r = Reference { kind, ts, k: 0, current: State::zeros(), next: State::zeros() };
+        let mut r = Reference {
+            kind,
+            ts,
+            k: 0,
+            current: State::zeros(),
+            next: State::zeros(),
+        };
         r.restart();
         r
     }
@@ -76,7 +93,11 @@ impl Reference {
             ReferenceKind::Constant { .. } => self.current,
             _ => {
                 let c = self.current;
-                Vector3::new(c[0] + self.ts * c[1], c[1] + self.ts * c[2], self.acceleration(k))
+                Vector3::new(
+                    c[0] + self.ts * c[1],
+                    c[1] + self.ts * c[2],
+                    self.acceleration(k),
+                )
             }
         }
     }
@@ -113,7 +134,9 @@ impl Reference {
 
     fn position(&self, k: u64) -> f64 {
         match self.kind {
-            ReferenceKind::Sine { amplitude, period } => amplitude * (2.0 * std::f64::consts::PI * k as f64 * self.ts / period).sin(),
+            ReferenceKind::Sine { amplitude, period } => {
+                amplitude * (2.0 * std::f64::consts::PI * k as f64 * self.ts / period).sin()
+            }
             _ => 0.0,
         }
     }
@@ -147,7 +170,13 @@ mod tests {
 
     #[test]
     fn periodic_matches_the_seed_shape() {
-        let mut r = Reference::new(ReferenceKind::Periodic { amplitude: 0.01, period: 4.0 }, 1e-3);
+        let mut r = Reference::new(
+            ReferenceKind::Periodic {
+                amplitude: 0.01,
+                period: 4.0,
+            },
+            1e-3,
+        );
         let mut samples = vec![];
         for _ in 0..=8000 {
             samples.push(r.current());
@@ -160,21 +189,48 @@ mod tests {
         assert!((samples[2000][0] - 0.01).abs() < 1e-5);
         assert!(samples[4000][0].abs() < 1e-5);
         assert!(samples[1000][2] < 0.0 && samples[999][2] > 0.0);
-        rows_hold(&mut Reference::new(ReferenceKind::Periodic { amplitude: 0.01, period: 4.0 }, 1e-3), 9000);
+        rows_hold(
+            &mut Reference::new(
+                ReferenceKind::Periodic {
+                    amplitude: 0.01,
+                    period: 4.0,
+                },
+                1e-3,
+            ),
+            9000,
+        );
     }
 
     #[test]
     fn sine_satisfies_the_rows_and_hits_the_samples() {
-        let mut r = Reference::new(ReferenceKind::Sine { amplitude: 1e-3, period: 0.5 }, 1e-3);
+        let mut r = Reference::new(
+            ReferenceKind::Sine {
+                amplitude: 1e-3,
+                period: 0.5,
+            },
+            1e-3,
+        );
         rows_hold(&mut r, 3000);
-        let r = Reference::new(ReferenceKind::Sine { amplitude: 1e-3, period: 0.5 }, 1e-3);
+        let r = Reference::new(
+            ReferenceKind::Sine {
+                amplitude: 1e-3,
+                period: 0.5,
+            },
+            1e-3,
+        );
         assert_eq!(r.current()[0], 0.0);
         assert!((r.current()[1] - 1e-3 * 2.0 * std::f64::consts::PI / 0.5).abs() < 1e-4);
     }
 
     #[test]
     fn quasi_step_settles_at_the_amplitude() {
-        let mut r = Reference::new(ReferenceKind::QuasiStep { amplitude: 0.02, rise: 0.2 }, 1e-3);
+        let mut r = Reference::new(
+            ReferenceKind::QuasiStep {
+                amplitude: 0.02,
+                rise: 0.2,
+            },
+            1e-3,
+        );
         for _ in 0..1000 {
             r.advance();
         }

@@ -32,7 +32,12 @@ pub enum SurfaceError {
 
 /// Solve P = A^T P A - A^T P B (r + B^T P B)^-1 B^T P A + Q (n = 2, one input)
 /// by the structured doubling algorithm (quadratic convergence).
-pub fn solve_dare(a: &Matrix2<f64>, b: &Vector2<f64>, q: &Matrix2<f64>, r: f64) -> Option<Matrix2<f64>> {
+pub fn solve_dare(
+    a: &Matrix2<f64>,
+    b: &Vector2<f64>,
+    q: &Matrix2<f64>,
+    r: f64,
+) -> Option<Matrix2<f64>> {
     let mut ak = *a;
     let mut gk = b * b.transpose() / r;
     let mut hk = *q;
@@ -51,7 +56,13 @@ pub fn solve_dare(a: &Matrix2<f64>, b: &Vector2<f64>, q: &Matrix2<f64>, r: f64) 
 }
 
 /// DARE residual relative to |P|, for tests and reports.
-pub fn dare_residual(a: &Matrix2<f64>, b: &Vector2<f64>, q: &Matrix2<f64>, r: f64, p: &Matrix2<f64>) -> f64 {
+pub fn dare_residual(
+    a: &Matrix2<f64>,
+    b: &Vector2<f64>,
+    q: &Matrix2<f64>,
+    r: f64,
+    p: &Matrix2<f64>,
+) -> f64 {
     let btpb = r + (b.transpose() * p * b)[0];
     let rhs = a.transpose() * p * a - a.transpose() * p * b * (b.transpose() * p * a) / btpb + q;
     (rhs - p).norm() / p.norm()
@@ -70,11 +81,16 @@ pub fn design(ts: f64, q: &Matrix3<f64>) -> Result<SurfaceDesign, SurfaceError> 
     let gamma = q11 - q12 * q21 / q22; // B(29)
     let phi_hat = phi11 - phi12 * q21 / q22; // B(32)
     let p = solve_dare(&phi_hat, &phi12, &gamma, q22).ok_or(SurfaceError::NoConvergence)?;
-    let l: RowVector2<f64> = (phi12.transpose() * p * phi_hat) / (q22 + (phi12.transpose() * p * phi12)[0]);
+    let l: RowVector2<f64> =
+        (phi12.transpose() * p * phi_hat) / (q22 + (phi12.transpose() * p * phi12)[0]);
     let f = l + q21 / q22; // B(35)
     let closed = phi11 - phi12 * f;
     let ev = closed.complex_eigenvalues();
-    Ok(SurfaceDesign { c: [f[0], f[1], 1.0], p, sliding_eigenvalues: [(ev[0].re, ev[0].im), (ev[1].re, ev[1].im)] })
+    Ok(SurfaceDesign {
+        c: [f[0], f[1], 1.0],
+        p,
+        sliding_eigenvalues: [(ev[0].re, ev[0].im), (ev[1].re, ev[1].im)],
+    })
 }
 
 #[cfg(test)]
@@ -92,7 +108,11 @@ mod tests {
 
     #[test]
     fn riccati_residual_and_stable_sliding_dynamics() {
-        for q in [Matrix3::identity(), Matrix3::from_diagonal(&[100.0, 10.0, 1.0].into()), Matrix3::from_diagonal(&[1e4, 1.0, 0.01].into())] {
+        for q in [
+            Matrix3::identity(),
+            Matrix3::from_diagonal(&[100.0, 10.0, 1.0].into()),
+            Matrix3::from_diagonal(&[1e4, 1.0, 0.01].into()),
+        ] {
             let ts = 1e-3;
             let d = design(ts, &q).unwrap();
             let q22 = q[(2, 2)];

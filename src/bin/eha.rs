@@ -20,7 +20,14 @@ fn usage() -> ExitCode {
 fn print_params<T: ParamTable>(title: &str) {
     println!("{title}");
     for s in T::specs() {
-        println!("  {:<22} {:<8?} {:<10} {:<8} {}", s.name, s.ty, s.unit, if s.tunable { "tunable" } else { "fixed" }, s.description);
+        println!(
+            "  {:<22} {:<8?} {:<10} {:<8} {}",
+            s.name,
+            s.ty,
+            s.unit,
+            if s.tunable { "tunable" } else { "fixed" },
+            s.description
+        );
     }
 }
 
@@ -42,7 +49,13 @@ fn main() -> ExitCode {
             match eha_fmu::surface::design(v[0], &q) {
                 Ok(d) => {
                     println!("c {:?} {:?} {:?}", d.c[0], d.c[1], d.c[2]);
-                    println!("p {:?} {:?} {:?} {:?}", d.p[(0, 0)], d.p[(0, 1)], d.p[(1, 0)], d.p[(1, 1)]);
+                    println!(
+                        "p {:?} {:?} {:?} {:?}",
+                        d.p[(0, 0)],
+                        d.p[(0, 1)],
+                        d.p[(1, 0)],
+                        d.p[(1, 1)]
+                    );
                     ExitCode::SUCCESS
                 }
                 Err(e) => {
@@ -111,7 +124,14 @@ fn main() -> ExitCode {
                 eprintln!("error: {}: {e}", csv.display());
                 return ExitCode::from(1);
             }
-            print!("{}", Metrics::of(&trace).table(&format!("{} (native, {} samples)", scenario.name, trace.rows())));
+            print!(
+                "{}",
+                Metrics::of(&trace).table(&format!(
+                    "{} (native, {} samples)",
+                    scenario.name,
+                    trace.rows()
+                ))
+            );
             println!("trace: {}", csv.display());
             ExitCode::SUCCESS
         }

@@ -22,11 +22,17 @@ fn fail(msg: String) -> ExitCode {
 fn write_zip(path: &Path, xml: &str, lib: &[u8], id: &str) -> Result<(), String> {
     let file = std::fs::File::create(path).map_err(|e| format!("{}: {e}", path.display()))?;
     let mut zip = zip::ZipWriter::new(file);
-    let opts = zip::write::SimpleFileOptions::default().compression_method(zip::CompressionMethod::Deflated);
+    let opts = zip::write::SimpleFileOptions::default()
+        .compression_method(zip::CompressionMethod::Deflated);
     let err = |e: &dyn std::fmt::Display| format!("{}: {e}", path.display());
-    zip.start_file("modelDescription.xml", opts).map_err(|e| err(&e))?;
+    zip.start_file("modelDescription.xml", opts)
+        .map_err(|e| err(&e))?;
     zip.write_all(xml.as_bytes()).map_err(|e| err(&e))?;
-    zip.start_file(format!("binaries/linux64/{id}.so"), opts.unix_permissions(0o755)).map_err(|e| err(&e))?;
+    zip.start_file(
+        format!("binaries/linux64/{id}.so"),
+        opts.unix_permissions(0o755),
+    )
+    .map_err(|e| err(&e))?;
     zip.write_all(lib).map_err(|e| err(&e))?;
     zip.finish().map_err(|e| err(&e))?;
     Ok(())
@@ -35,7 +41,12 @@ fn write_zip(path: &Path, xml: &str, lib: &[u8], id: &str) -> Result<(), String>
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let models = exported_models();
-    match args.iter().map(String::as_str).collect::<Vec<_>>().as_slice() {
+    match args
+        .iter()
+        .map(String::as_str)
+        .collect::<Vec<_>>()
+        .as_slice()
+    {
         ["write", dir] | ["check", dir] => {
             let check = args[0] == "check";
             let mut stale = Vec::new();
@@ -49,12 +60,17 @@ fn main() -> ExitCode {
                     if std::fs::read_to_string(&path).ok().as_deref() != Some(xml.as_str()) {
                         stale.push(path.display().to_string());
                     }
-                } else if let Err(e) = std::fs::create_dir_all(dir).and_then(|_| std::fs::write(&path, xml)) {
+                } else if let Err(e) =
+                    std::fs::create_dir_all(dir).and_then(|_| std::fs::write(&path, xml))
+                {
                     return fail(format!("{}: {e}", path.display()));
                 }
             }
             if !stale.is_empty() {
-                return fail(format!("stale (run `fmu_package write modelDescription`): {}", stale.join(", ")));
+                return fail(format!(
+                    "stale (run `fmu_package write modelDescription`): {}",
+                    stale.join(", ")
+                ));
             }
             ExitCode::SUCCESS
         }

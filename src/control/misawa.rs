@@ -48,7 +48,13 @@ impl<M: DiscreteModel> Misawa<M> {
         if cb == 0.0 || !cb.is_finite() {
             return None;
         }
-        let mut law = Misawa { model, design, c, cb, phi_prev: 0.0 };
+        let mut law = Misawa {
+            model,
+            design,
+            c,
+            cb,
+            phi_prev: 0.0,
+        };
         law.restart();
         Some(law)
     }
@@ -83,7 +89,13 @@ impl<M: DiscreteModel> Misawa<M> {
         self.phi_prev
     }
 
-    pub fn control(&mut self, x_hat: &State, xd: &State, xd_next: &State, k_next: &State) -> ControlOutput {
+    pub fn control(
+        &mut self,
+        x_hat: &State,
+        xd: &State,
+        xd_next: &State,
+        k_next: &State,
+    ) -> ControlOutput {
         let d = self.design;
         let ts = self.model.ts();
         let s = (self.c * (xd - x_hat))[0];
@@ -94,12 +106,15 @@ impl<M: DiscreteModel> Misawa<M> {
         // B(40), with p^ kept inside the bracket.
         let phi = 0.5
             * ts
-            * (self.cb * (b2 - 1.0) / (2.0 * b2) * d.mu * ((3.0 * b2 + 1.0) * p.abs() + (b2 - 1.0) * p * sat(s, self.phi_prev))
+            * (self.cb * (b2 - 1.0) / (2.0 * b2)
+                * d.mu
+                * ((3.0 * b2 + 1.0) * p.abs() + (b2 - 1.0) * p * sat(s, self.phi_prev))
                 + (1.0 + b2) * d.sigma
                 + 2.0 * b2 * d.eps);
         // The mu-bracket can be negative when C b^ < 0; the layer must stay positive.
         let phi = phi.max(self.base_layer());
-        let u = (b2 + 1.0) / (2.0 * b) * p + ((b2 - 1.0) / (2.0 * b) * p.abs() + b * d.kc / self.cb) * sat(s, phi); // E(24), E(28)
+        let u = (b2 + 1.0) / (2.0 * b) * p
+            + ((b2 - 1.0) / (2.0 * b) * p.abs() + b * d.kc / self.cb) * sat(s, phi); // E(24), E(28)
         self.phi_prev = phi;
         ControlOutput { u, s }
     }
@@ -112,11 +127,21 @@ mod tests {
     use nalgebra::Vector3;
 
     fn model() -> NonlinearEuler {
-        NonlinearEuler { model: NonlinearEha::from_set(ParameterSet::Thesis, Friction::Tanh { lambda: 100.0 }), ts: 1e-3 }
+        NonlinearEuler {
+            model: NonlinearEha::from_set(ParameterSet::Thesis, Friction::Tanh { lambda: 100.0 }),
+            ts: 1e-3,
+        }
     }
 
     fn design(beta: f64) -> MisawaDesign {
-        MisawaDesign { c: [35.0, 370.0, 1.0], beta, mu: 0.5, kc: 6.0, sigma: 4.0, eps: 1.0 }
+        MisawaDesign {
+            c: [35.0, 370.0, 1.0],
+            beta,
+            mu: 0.5,
+            kc: 6.0,
+            sigma: 4.0,
+            eps: 1.0,
+        }
     }
 
     #[test]
@@ -135,7 +160,10 @@ mod tests {
             x = m.step(&x, out.u);
             let s_next = (RowVector3::from(design(1.0).c) * (xd(k + 1) - x))[0];
             let expect = out.s - 1e-3 * 6.0 * sat(out.s, phi);
-            assert!((s_next - expect).abs() < 1e-9 * (1.0 + out.s.abs()), "k={k}: {s_next} vs {expect}");
+            assert!(
+                (s_next - expect).abs() < 1e-9 * (1.0 + out.s.abs()),
+                "k={k}: {s_next} vs {expect}"
+            );
         }
         assert!((law.layer() - 1e-3 * 5.0).abs() < 1e-15); // Ts (Sigma + eps)
     }
@@ -144,7 +172,12 @@ mod tests {
     fn beta_above_one_widens_the_layer_with_p() {
         let m = model();
         let mut law = Misawa::new(m, design(1.55)).unwrap();
-        let out = law.control(&Vector3::zeros(), &Vector3::new(1e-3, 0.0, 0.0), &Vector3::new(1e-3, 0.0, 10.0), &State::zeros());
+        let out = law.control(
+            &Vector3::zeros(),
+            &Vector3::new(1e-3, 0.0, 0.0),
+            &Vector3::new(1e-3, 0.0, 10.0),
+            &State::zeros(),
+        );
         assert!(out.u.is_finite());
         assert!(law.layer() > law.base_layer());
     }

@@ -32,13 +32,26 @@ impl Biquad {
         let k = 2.0 / ts;
         let k2 = k * k;
         let den0 = k2 + a1 * k + a2;
-        let n = [(b[0] * k2 + b[1] * k + b[2]) / den0, (2.0 * b[2] - 2.0 * b[0] * k2) / den0, (b[0] * k2 - b[1] * k + b[2]) / den0];
+        let n = [
+            (b[0] * k2 + b[1] * k + b[2]) / den0,
+            (2.0 * b[2] - 2.0 * b[0] * k2) / den0,
+            (b[0] * k2 - b[1] * k + b[2]) / den0,
+        ];
         let d = [(2.0 * a2 - 2.0 * k2) / den0, (k2 - a1 * k + a2) / den0];
-        Biquad { n, d, x1: 0.0, x2: 0.0, y1: 0.0, y2: 0.0 }
+        Biquad {
+            n,
+            d,
+            x1: 0.0,
+            x2: 0.0,
+            y1: 0.0,
+            y2: 0.0,
+        }
     }
 
     pub fn filter(&mut self, x: f64) -> f64 {
-        let y = self.n[0] * x + self.n[1] * self.x1 + self.n[2] * self.x2 - self.d[0] * self.y1 - self.d[1] * self.y2;
+        let y = self.n[0] * x + self.n[1] * self.x1 + self.n[2] * self.x2
+            - self.d[0] * self.y1
+            - self.d[1] * self.y2;
         (self.x2, self.x1, self.y2, self.y1) = (self.x1, x, self.y1, y);
         y
     }
@@ -61,7 +74,12 @@ impl Pid {
         let wc = 2.0 * std::f64::consts::PI * gains.filter_hz;
         let zeta = std::f64::consts::FRAC_1_SQRT_2;
         let derivative = Biquad::tustin([0.0, wc * wc, 0.0], 2.0 * zeta * wc, wc * wc, ts);
-        Pid { gains, ts, integral: 0.0, derivative }
+        Pid {
+            gains,
+            ts,
+            integral: 0.0,
+            derivative,
+        }
     }
 
     pub fn derivative_filter(&self) -> &Biquad {
@@ -99,7 +117,15 @@ mod tests {
     #[test]
     fn derivative_filter_differentiates_a_slow_ramp() {
         // Below cut-off the filter is a differentiator: ramp slope 0.5 -> 0.5.
-        let mut pid = Pid::new(PidGains { kp: 0.0, ki: 0.0, kd: 1.0, filter_hz: 2.25 }, 1e-3);
+        let mut pid = Pid::new(
+            PidGains {
+                kp: 0.0,
+                ki: 0.0,
+                kd: 1.0,
+                filter_hz: 2.25,
+            },
+            1e-3,
+        );
         let mut y = 0.0;
         for k in 0..20000 {
             y = pid.control(0.5 * k as f64 * 1e-3);
@@ -117,7 +143,15 @@ mod tests {
 
     #[test]
     fn proportional_and_integral_terms_by_hand() {
-        let mut pid = Pid::new(PidGains { kp: 2.0, ki: 10.0, kd: 0.0, filter_hz: 2.25 }, 1e-3);
+        let mut pid = Pid::new(
+            PidGains {
+                kp: 2.0,
+                ki: 10.0,
+                kd: 0.0,
+                filter_hz: 2.25,
+            },
+            1e-3,
+        );
         assert_eq!(pid.control(1.0), 2.0); // integral still 0
         assert_eq!(pid.control(1.0), 2.0 + 10.0 * 1e-3);
     }

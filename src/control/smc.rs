@@ -25,13 +25,25 @@ pub struct LinearSmc {
 
 impl LinearSmc {
     /// None when C G = 0 (no equivalent control exists).
-    pub fn new(c: [f64; 3], kc: f64, psi_c: f64, phi: Matrix3<f64>, g: Vector3<f64>) -> Option<Self> {
+    pub fn new(
+        c: [f64; 3],
+        kc: f64,
+        psi_c: f64,
+        phi: Matrix3<f64>,
+        g: Vector3<f64>,
+    ) -> Option<Self> {
         let c = RowVector3::from(c);
         let cg = (c * g)[0];
         if cg == 0.0 || !cg.is_finite() {
             return None;
         }
-        Some(LinearSmc { c, kc, psi_c, phi, cg_inv: 1.0 / cg })
+        Some(LinearSmc {
+            c,
+            kc,
+            psi_c,
+            phi,
+            cg_inv: 1.0 / cg,
+        })
     }
 
     /// Inside-layer factor of S_{k+1} = (1 - Kc/psi_c) S_k.
@@ -64,7 +76,10 @@ mod tests {
             x = phi * x + g * out.u;
             let s_next = (smc.c * (xd(k + 1) - x))[0];
             let expect = out.s - 10.0 * sat(out.s, 20.0);
-            assert!((s_next - expect).abs() < 1e-9 * (1.0 + out.s.abs()), "k={k}: {s_next} vs {expect}");
+            assert!(
+                (s_next - expect).abs() < 1e-9 * (1.0 + out.s.abs()),
+                "k={k}: {s_next} vs {expect}"
+            );
         }
     }
 

@@ -13,11 +13,23 @@ pub struct Spc {
 }
 
 impl Spc {
-    pub const CASE_I: Spc = Spc { p_far: 6980.0, p_near: 42800.0, threshold: 5e-4 };
-    pub const CASE_II: Spc = Spc { p_far: 27920.0, p_near: 171200.0, threshold: 5e-4 };
+    pub const CASE_I: Spc = Spc {
+        p_far: 6980.0,
+        p_near: 42800.0,
+        threshold: 5e-4,
+    };
+    pub const CASE_II: Spc = Spc {
+        p_far: 27920.0,
+        p_near: 171200.0,
+        threshold: 5e-4,
+    };
 
     pub fn control(&self, e: f64) -> f64 {
-        let p = if e.abs() > self.threshold { self.p_far } else { self.p_near };
+        let p = if e.abs() > self.threshold {
+            self.p_far
+        } else {
+            self.p_near
+        };
         p * e
     }
 }

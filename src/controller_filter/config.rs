@@ -92,11 +92,20 @@ impl Default for ControllerConfig {
 
 impl ControllerConfig {
     pub fn pid_gains(&self) -> PidGains {
-        PidGains { kp: self.pid[0], ki: self.pid[1], kd: self.pid[2], filter_hz: self.pid[3] }
+        PidGains {
+            kp: self.pid[0],
+            ki: self.pid[1],
+            kd: self.pid[2],
+            filter_hz: self.pid[3],
+        }
     }
 
     pub fn spc_law(&self) -> Spc {
-        Spc { p_far: self.spc[0], p_near: self.spc[1], threshold: self.spc[2] }
+        Spc {
+            p_far: self.spc[0],
+            p_near: self.spc[1],
+            threshold: self.spc[2],
+        }
     }
 }
 

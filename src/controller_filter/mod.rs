@@ -91,12 +91,32 @@ fn check(name: &'static str, ok: bool, reason: impl Into<String>) -> Result<(), 
 fn nonlinear_model(cfg: &ControllerConfig) -> Result<NonlinearEha, ConfigError> {
     let c = match cfg.param_set {
         0 => cfg.coeffs,
-        code => ParameterSet::from_code(code).ok_or_else(|| ConfigError::new("param_set", format!("{code} is not 0..4")))?.coefficients(),
+        code => ParameterSet::from_code(code)
+            .ok_or_else(|| ConfigError::new("param_set", format!("{code} is not 0..4")))?
+            .coefficients(),
     };
-    check("tanh_lambda", cfg.tanh_lambda > 0.0, format!("{} must be > 0", cfg.tanh_lambda))?;
+    check(
+        "tanh_lambda",
+        cfg.tanh_lambda > 0.0,
+        format!("{} must be > 0", cfg.tanh_lambda),
+    )?;
     let [a3, a2, a11, a12, a13, b] = c;
-    check("b", b != 0.0, "input gain b = 0: C b^ = 0, no control law exists")?;
-    Ok(NonlinearEha { a3, a2, a11, a12, a13, b, friction: Friction::Tanh { lambda: cfg.tanh_lambda } })
+    check(
+        "b",
+        b != 0.0,
+        "input gain b = 0: C b^ = 0, no control law exists",
+    )?;
+    Ok(NonlinearEha {
+        a3,
+        a2,
+        a11,
+        a12,
+        a13,
+        b,
+        friction: Friction::Tanh {
+            lambda: cfg.tanh_lambda,
+        },
+    })
 }
 
 fn surface_c(cfg: &ControllerConfig) -> Result<[f64; 3], ConfigError> {
@@ -106,48 +126,106 @@ fn surface_c(cfg: &ControllerConfig) -> Result<[f64; 3], ConfigError> {
             for (i, n) in ["q_pos", "q_vel", "q_acc"].into_iter().enumerate() {
                 check(n, cfg.q[i] > 0.0, format!("{} must be > 0", cfg.q[i]))?;
             }
-            let d = surface::design(cfg.ts, &Matrix3::from_diagonal(&cfg.q.into())).map_err(|e| ConfigError::new("surface", format!("LQ design failed: {e:?}")))?;
+            let d = surface::design(cfg.ts, &Matrix3::from_diagonal(&cfg.q.into()))
+                .map_err(|e| ConfigError::new("surface", format!("LQ design failed: {e:?}")))?;
             Ok(d.c)
         }
         s => Err(ConfigError::new("surface", format!("{s} is not 0 or 1"))),
     }
 }
 
-fn linear_smc(cfg: &ControllerConfig, model: &LinearEuler, warnings: &mut Vec<String>) -> Result<LinearSmc, ConfigError> {
-    check("smc_psi_c", cfg.smc_psi_c > 0.0, format!("{} must be > 0", cfg.smc_psi_c))?;
-    check("smc_kc", cfg.smc_kc >= 0.0, format!("{} must be >= 0", cfg.smc_kc))?;
+fn linear_smc(
+    cfg: &ControllerConfig,
+    model: &LinearEuler,
+    warnings: &mut Vec<String>,
+) -> Result<LinearSmc, ConfigError> {
+    check(
+        "smc_psi_c",
+        cfg.smc_psi_c > 0.0,
+        format!("{} must be > 0", cfg.smc_psi_c),
+    )?;
+    check(
+        "smc_kc",
+        cfg.smc_kc >= 0.0,
+        format!("{} must be >= 0", cfg.smc_kc),
+    )?;
     let factor = LinearSmc::reaching_factor(cfg.smc_kc, cfg.smc_psi_c);
     // |factor| = 1 is the seed's own pair (Kc = 10, psi_c = 5): kept
     // reproducible with a warning; beyond it the layer is repelling.
-    check("smc_kc", factor.abs() <= 1.0, format!("1 - Kc/psi_c = {factor}: outside [-1, 1] the boundary layer repels S"))?;
+    check(
+        "smc_kc",
+        factor.abs() <= 1.0,
+        format!("1 - Kc/psi_c = {factor}: outside [-1, 1] the boundary layer repels S"),
+    )?;
     if factor.abs() == 1.0 {
         warnings.push(format!("smc_kc/smc_psi_c: 1 - Kc/psi_c = {factor} is on the stability edge (the seed's pair); S does not converge inside the layer"));
     }
-    LinearSmc::new(surface_c(cfg)?, cfg.smc_kc, cfg.smc_psi_c, model.phi, model.g).ok_or_else(|| ConfigError::new("c_pos", "C G = 0: no equivalent control exists"))
+    LinearSmc::new(
+        surface_c(cfg)?,
+        cfg.smc_kc,
+        cfg.smc_psi_c,
+        model.phi,
+        model.g,
+    )
+    .ok_or_else(|| ConfigError::new("c_pos", "C G = 0: no equivalent control exists"))
 }
 
 fn misawa_design(cfg: &ControllerConfig) -> Result<MisawaDesign, ConfigError> {
-    check("beta", cfg.beta >= 1.0, format!("{} must be >= 1 (E(3))", cfg.beta))?;
-    check("mu", cfg.mu > 0.0 && cfg.mu < 1.0, format!("{} must be in (0, 1) (E(27))", cfg.mu))?;
-    check("phi_sigma", cfg.phi_sigma >= 0.0, format!("{} must be >= 0", cfg.phi_sigma))?;
-    check("phi_eps", cfg.phi_eps > 0.0, format!("{} must be > 0", cfg.phi_eps))?;
+    check(
+        "beta",
+        cfg.beta >= 1.0,
+        format!("{} must be >= 1 (E(3))", cfg.beta),
+    )?;
+    check(
+        "mu",
+        cfg.mu > 0.0 && cfg.mu < 1.0,
+        format!("{} must be in (0, 1) (E(27))", cfg.mu),
+    )?;
+    check(
+        "phi_sigma",
+        cfg.phi_sigma >= 0.0,
+        format!("{} must be >= 0", cfg.phi_sigma),
+    )?;
+    check(
+        "phi_eps",
+        cfg.phi_eps > 0.0,
+        format!("{} must be > 0", cfg.phi_eps),
+    )?;
     check(
         "dsmc_kc",
         cfg.dsmc_kc >= cfg.phi_sigma + 2.0 * cfg.phi_eps,
-        format!("Kc = {} must be >= Sigma + 2 eps = {} (E(26))", cfg.dsmc_kc, cfg.phi_sigma + 2.0 * cfg.phi_eps),
+        format!(
+            "Kc = {} must be >= Sigma + 2 eps = {} (E(26))",
+            cfg.dsmc_kc,
+            cfg.phi_sigma + 2.0 * cfg.phi_eps
+        ),
     )?;
-    Ok(MisawaDesign { c: surface_c(cfg)?, beta: cfg.beta, mu: cfg.mu, kc: cfg.dsmc_kc, sigma: cfg.phi_sigma, eps: cfg.phi_eps })
+    Ok(MisawaDesign {
+        c: surface_c(cfg)?,
+        beta: cfg.beta,
+        mu: cfg.mu,
+        kc: cfg.dsmc_kc,
+        sigma: cfg.phi_sigma,
+        eps: cfg.phi_eps,
+    })
 }
 
-fn misawa(cfg: &ControllerConfig, model: NonlinearEuler) -> Result<Misawa<NonlinearEuler>, ConfigError> {
-    Misawa::new(model, misawa_design(cfg)?).ok_or_else(|| ConfigError::new("c_acc", "C b^ = 0: no control law exists"))
+fn misawa(
+    cfg: &ControllerConfig,
+    model: NonlinearEuler,
+) -> Result<Misawa<NonlinearEuler>, ConfigError> {
+    Misawa::new(model, misawa_design(cfg)?)
+        .ok_or_else(|| ConfigError::new("c_acc", "C b^ = 0: no control law exists"))
 }
 
 fn feedforward(cfg: &ControllerConfig) -> Result<Feedforward, ConfigError> {
     match cfg.gain_feedforward {
         0 => Ok(Feedforward::None),
         1 => Ok(Feedforward::Latest),
-        f => Err(ConfigError::new("gain_feedforward", format!("{f} is not 0 or 1"))),
+        f => Err(ConfigError::new(
+            "gain_feedforward",
+            format!("{f} is not 0 or 1"),
+        )),
     }
 }
 
@@ -155,31 +233,75 @@ fn svsf_design(cfg: &ControllerConfig) -> Result<SvsfDesign, ConfigError> {
     let gn = ["svsf_gamma_pos", "svsf_gamma_vel", "svsf_gamma_acc"];
     let pn = ["svsf_psi_pos", "svsf_psi_vel", "svsf_psi_acc"];
     for i in 0..3 {
-        check(gn[i], (0.0..1.0).contains(&cfg.svsf_gamma[i]), format!("{} must be in [0, 1) (C(17))", cfg.svsf_gamma[i]))?;
-        check(pn[i], cfg.svsf_psi[i] > 0.0, format!("{} must be > 0", cfg.svsf_psi[i]))?;
+        check(
+            gn[i],
+            (0.0..1.0).contains(&cfg.svsf_gamma[i]),
+            format!("{} must be in [0, 1) (C(17))", cfg.svsf_gamma[i]),
+        )?;
+        check(
+            pn[i],
+            cfg.svsf_psi[i] > 0.0,
+            format!("{} must be > 0", cfg.svsf_psi[i]),
+        )?;
     }
-    check("svsf_acc_scale", (0.0..=1.0).contains(&cfg.svsf_acc_scale), format!("{} must be in [0, 1] (0: Ts)", cfg.svsf_acc_scale))?;
+    check(
+        "svsf_acc_scale",
+        (0.0..=1.0).contains(&cfg.svsf_acc_scale),
+        format!("{} must be in [0, 1] (0: Ts)", cfg.svsf_acc_scale),
+    )?;
     let unmeasured_scale = (cfg.svsf_acc_scale > 0.0).then_some(cfg.svsf_acc_scale);
-    Ok(SvsfDesign { gamma: cfg.svsf_gamma, psi: cfg.svsf_psi, revised: cfg.svsf_revised, unmeasured_scale })
+    Ok(SvsfDesign {
+        gamma: cfg.svsf_gamma,
+        psi: cfg.svsf_psi,
+        revised: cfg.svsf_revised,
+        unmeasured_scale,
+    })
 }
 
 fn ekf_params(cfg: &ControllerConfig) -> Result<(), ConfigError> {
-    check("ekf_p0", cfg.ekf_p0 > 0.0, format!("{} must be > 0", cfg.ekf_p0))?;
-    for (i, n) in ["ekf_q_pos", "ekf_q_vel", "ekf_q_acc"].into_iter().enumerate() {
-        check(n, cfg.ekf_q[i] >= 0.0, format!("{} must be >= 0", cfg.ekf_q[i]))?;
+    check(
+        "ekf_p0",
+        cfg.ekf_p0 > 0.0,
+        format!("{} must be > 0", cfg.ekf_p0),
+    )?;
+    for (i, n) in ["ekf_q_pos", "ekf_q_vel", "ekf_q_acc"]
+        .into_iter()
+        .enumerate()
+    {
+        check(
+            n,
+            cfg.ekf_q[i] >= 0.0,
+            format!("{} must be >= 0", cfg.ekf_q[i]),
+        )?;
     }
-    check("ekf_r_pos", cfg.ekf_r[0] > 0.0, format!("{} must be > 0", cfg.ekf_r[0]))?;
-    check("ekf_r_vel", cfg.ekf_r[1] > 0.0, format!("{} must be > 0", cfg.ekf_r[1]))
+    check(
+        "ekf_r_pos",
+        cfg.ekf_r[0] > 0.0,
+        format!("{} must be > 0", cfg.ekf_r[0]),
+    )?;
+    check(
+        "ekf_r_vel",
+        cfg.ekf_r[1] > 0.0,
+        format!("{} must be > 0", cfg.ekf_r[1]),
+    )
 }
 
 fn pid(cfg: &ControllerConfig) -> Result<Pid, ConfigError> {
     let g = cfg.pid_gains();
-    check("pid_filter_hz", g.filter_hz > 0.0 && g.filter_hz < 0.5 / cfg.ts, format!("{} Hz must be in (0, Nyquist)", g.filter_hz))?;
+    check(
+        "pid_filter_hz",
+        g.filter_hz > 0.0 && g.filter_hz < 0.5 / cfg.ts,
+        format!("{} Hz must be in (0, Nyquist)", g.filter_hz),
+    )?;
     Ok(Pid::new(g, cfg.ts))
 }
 
 fn spc(cfg: &ControllerConfig) -> Result<Spc, ConfigError> {
-    check("spc_threshold", cfg.spc[2] >= 0.0, format!("{} must be >= 0", cfg.spc[2]))?;
+    check(
+        "spc_threshold",
+        cfg.spc[2] >= 0.0,
+        format!("{} must be >= 0", cfg.spc[2]),
+    )?;
     Ok(cfg.spc_law())
 }
 
@@ -188,16 +310,37 @@ fn reference(cfg: &ControllerConfig) -> Result<Option<Reference>, ConfigError> {
     let kind = match cfg.reference {
         0 => return Ok(None),
         1 => {
-            check("ref_period", p >= 4.0 * cfg.ts, format!("{p} s must be at least 4 Ts"))?;
-            ReferenceKind::Periodic { amplitude: a, period: p }
+            check(
+                "ref_period",
+                p >= 4.0 * cfg.ts,
+                format!("{p} s must be at least 4 Ts"),
+            )?;
+            ReferenceKind::Periodic {
+                amplitude: a,
+                period: p,
+            }
         }
         2 => {
-            check("ref_period", p >= 2.0 * cfg.ts, format!("{p} s must be at least 2 Ts (Nyquist)"))?;
-            ReferenceKind::Sine { amplitude: a, period: p }
+            check(
+                "ref_period",
+                p >= 2.0 * cfg.ts,
+                format!("{p} s must be at least 2 Ts (Nyquist)"),
+            )?;
+            ReferenceKind::Sine {
+                amplitude: a,
+                period: p,
+            }
         }
         3 => {
-            check("ref_period", p >= 2.0 * cfg.ts, format!("{p} s must be at least 2 Ts"))?;
-            ReferenceKind::QuasiStep { amplitude: a, rise: p }
+            check(
+                "ref_period",
+                p >= 2.0 * cfg.ts,
+                format!("{p} s must be at least 2 Ts"),
+            )?;
+            ReferenceKind::QuasiStep {
+                amplitude: a,
+                rise: p,
+            }
         }
         4 => ReferenceKind::Constant { value: a },
         r => return Err(ConfigError::new("reference", format!("{r} is not 0..4"))),
@@ -208,27 +351,65 @@ fn reference(cfg: &ControllerConfig) -> Result<Option<Reference>, ConfigError> {
 impl ControllerFilter {
     /// Validate every parameter the chosen algorithm uses and build it.
     pub fn new(cfg: &ControllerConfig) -> Result<ControllerFilter, ConfigError> {
-        check("Ts", cfg.ts > 0.0 && cfg.ts <= 1.0, format!("{} s must be in (0, 1]", cfg.ts))?;
+        check(
+            "Ts",
+            cfg.ts > 0.0 && cfg.ts <= 1.0,
+            format!("{} s must be in (0, 1]", cfg.ts),
+        )?;
         let ts = cfg.ts;
         let xhat0 = State::from(cfg.xhat0);
         let mut warnings = Vec::new();
         let [wn2, tzw, gain] = cfg.lin;
-        let linear = LinearEuler::new(LinearEha { omega_n2: wn2, two_zeta_omega_n: tzw, gain }, ts);
-        let model = NonlinearEuler { model: nonlinear_model(cfg)?, ts };
+        let linear = LinearEuler::new(
+            LinearEha {
+                omega_n2: wn2,
+                two_zeta_omega_n: tzw,
+                gain,
+            },
+            ts,
+        );
+        let model = NonlinearEuler {
+            model: nonlinear_model(cfg)?,
+            ts,
+        };
         let velocity_source = match cfg.velocity_source {
             0 => VelocitySource::None,
             1 => VelocitySource::Measured,
             2 => VelocitySource::ModelReference,
-            v => return Err(ConfigError::new("velocity_source", format!("{v} is not 0, 1 or 2"))),
+            v => {
+                return Err(ConfigError::new(
+                    "velocity_source",
+                    format!("{v} is not 0, 1 or 2"),
+                ))
+            }
         };
         let pipeline = match cfg.algorithm {
             1 => {
-                check("vsf_y", cfg.vsf_y >= 1.0, format!("{} must be >= 1 (A(31))", cfg.vsf_y))?;
-                for (i, n) in ["vsf_w_pos", "vsf_w_vel", "vsf_w_acc"].into_iter().enumerate() {
-                    check(n, cfg.vsf_w[i] >= 0.0, format!("{} must be >= 0", cfg.vsf_w[i]))?;
+                check(
+                    "vsf_y",
+                    cfg.vsf_y >= 1.0,
+                    format!("{} must be >= 1 (A(31))", cfg.vsf_y),
+                )?;
+                for (i, n) in ["vsf_w_pos", "vsf_w_vel", "vsf_w_acc"]
+                    .into_iter()
+                    .enumerate()
+                {
+                    check(
+                        n,
+                        cfg.vsf_w[i] >= 0.0,
+                        format!("{} must be >= 0", cfg.vsf_w[i]),
+                    )?;
                 }
-                check("vsf_v", cfg.vsf_v >= 0.0, format!("{} must be >= 0", cfg.vsf_v))?;
-                check("vsf_psi", cfg.vsf_psi >= 0.0, format!("{} must be >= 0 (0: default)", cfg.vsf_psi))?;
+                check(
+                    "vsf_v",
+                    cfg.vsf_v >= 0.0,
+                    format!("{} must be >= 0", cfg.vsf_v),
+                )?;
+                check(
+                    "vsf_psi",
+                    cfg.vsf_psi >= 0.0,
+                    format!("{} must be >= 0 (0: default)", cfg.vsf_psi),
+                )?;
                 let design = VsfDesign {
                     y: cfg.vsf_y,
                     w_max: cfg.vsf_w,
@@ -236,34 +417,76 @@ impl ControllerFilter {
                     psi: (cfg.vsf_psi > 0.0).then_some(cfg.vsf_psi),
                     ..VsfDesign::SEED
                 };
-                let vsf = Vsf::new(linear, design, xhat0).ok_or_else(|| ConfigError::new("lin_omega_n2", "Phi is singular: the VSF needs Phi^-1"))?;
+                let vsf = Vsf::new(linear, design, xhat0).ok_or_else(|| {
+                    ConfigError::new("lin_omega_n2", "Phi is singular: the VSF needs Phi^-1")
+                })?;
                 if vsf.boundary_layer() <= 0.0 {
-                    return Err(ConfigError::new("vsf_psi", "the default boundary layer is 0 (all noise bounds 0): set vsf_psi > 0"));
+                    return Err(ConfigError::new(
+                        "vsf_psi",
+                        "the default boundary layer is 0 (all noise bounds 0): set vsf_psi > 0",
+                    ));
                 }
-                Pipeline::Smcf(Smcf { estimator: vsf, smc: linear_smc(cfg, &linear, &mut warnings)? })
+                Pipeline::Smcf(Smcf {
+                    estimator: vsf,
+                    smc: linear_smc(cfg, &linear, &mut warnings)?,
+                })
             }
-            2 => Pipeline::Ssmcf(Ssmcf { estimator: Svsf::new(model, svsf_design(cfg)?, xhat0), law: misawa(cfg, model)?, feedforward: feedforward(cfg)? }),
+            2 => Pipeline::Ssmcf(Ssmcf {
+                estimator: Svsf::new(model, svsf_design(cfg)?, xhat0),
+                law: misawa(cfg, model)?,
+                feedforward: feedforward(cfg)?,
+            }),
             3 => {
                 ekf_params(cfg)?;
                 let kf = Ekf::new(linear, cfg.ekf_p0, cfg.ekf_q, [cfg.ekf_r[0]], xhat0);
-                Pipeline::SmcKf(Smcf { estimator: kf, smc: linear_smc(cfg, &linear, &mut warnings)? })
+                Pipeline::SmcKf(Smcf {
+                    estimator: kf,
+                    smc: linear_smc(cfg, &linear, &mut warnings)?,
+                })
             }
             4 => {
                 ekf_params(cfg)?;
                 let ekf = Ekf::new(model, cfg.ekf_p0, cfg.ekf_q, cfg.ekf_r, xhat0);
-                Pipeline::DsmcEkf(Ssmcf { estimator: ekf, law: misawa(cfg, model)?, feedforward: feedforward(cfg)? })
+                Pipeline::DsmcEkf(Ssmcf {
+                    estimator: ekf,
+                    law: misawa(cfg, model)?,
+                    feedforward: feedforward(cfg)?,
+                })
             }
             5 => Pipeline::Pid(pid(cfg)?),
             6 => Pipeline::Spc(spc(cfg)?),
             a => return Err(ConfigError::new("algorithm", format!("{a} is not 1..6"))),
         };
-        if cfg.velocity_source == 2 && cfg.coeffs_open_loop_unstable(&model) && matches!(cfg.algorithm, 2 | 4) {
+        if cfg.velocity_source == 2
+            && cfg.coeffs_open_loop_unstable(&model)
+            && matches!(cfg.algorithm, 2 | 4)
+        {
             warnings.push("velocity_source = 2: the model reference runs the internal model open loop, which is unstable for a3 < 0 (SPEC 4); expect it to diverge".into());
         }
         let reference = reference(cfg)?;
         let xd = reference.as_ref().map_or(State::zeros(), |r| r.current());
-        let out = ControllerOutputs { u: 0.0, xhat: xhat0, xd, s: 0.0, k: State::zeros() };
-        Ok(ControllerFilter { pipeline, reference, velocity_source, model, model_ref: xhat0, ts, xhat0, k: 0, u_prev: 0.0, z_pos_prev: 0.0, missing: 0, out, warnings })
+        let out = ControllerOutputs {
+            u: 0.0,
+            xhat: xhat0,
+            xd,
+            s: 0.0,
+            k: State::zeros(),
+        };
+        Ok(ControllerFilter {
+            pipeline,
+            reference,
+            velocity_source,
+            model,
+            model_ref: xhat0,
+            ts,
+            xhat0,
+            k: 0,
+            u_prev: 0.0,
+            z_pos_prev: 0.0,
+            missing: 0,
+            out,
+            warnings,
+        })
     }
 
     /// Apply the tunable gains of `cfg` between steps (estimator and
@@ -271,15 +494,49 @@ impl ControllerFilter {
     pub fn retune(&mut self, cfg: &ControllerConfig) -> Result<(), ConfigError> {
         let mut warnings = Vec::new();
         match &mut self.pipeline {
-            Pipeline::Smcf(p) => p.smc = linear_smc(cfg, &LinearEuler::new(LinearEha { omega_n2: cfg.lin[0], two_zeta_omega_n: cfg.lin[1], gain: cfg.lin[2] }, self.ts), &mut warnings)?,
-            Pipeline::SmcKf(p) => p.smc = linear_smc(cfg, &LinearEuler::new(LinearEha { omega_n2: cfg.lin[0], two_zeta_omega_n: cfg.lin[1], gain: cfg.lin[2] }, self.ts), &mut warnings)?,
+            Pipeline::Smcf(p) => {
+                p.smc = linear_smc(
+                    cfg,
+                    &LinearEuler::new(
+                        LinearEha {
+                            omega_n2: cfg.lin[0],
+                            two_zeta_omega_n: cfg.lin[1],
+                            gain: cfg.lin[2],
+                        },
+                        self.ts,
+                    ),
+                    &mut warnings,
+                )?
+            }
+            Pipeline::SmcKf(p) => {
+                p.smc = linear_smc(
+                    cfg,
+                    &LinearEuler::new(
+                        LinearEha {
+                            omega_n2: cfg.lin[0],
+                            two_zeta_omega_n: cfg.lin[1],
+                            gain: cfg.lin[2],
+                        },
+                        self.ts,
+                    ),
+                    &mut warnings,
+                )?
+            }
             Pipeline::Ssmcf(p) => {
                 let d = misawa_design(cfg)?;
-                check("c_acc", p.law.set_design(d), "C b^ = 0: no control law exists")?;
+                check(
+                    "c_acc",
+                    p.law.set_design(d),
+                    "C b^ = 0: no control law exists",
+                )?;
             }
             Pipeline::DsmcEkf(p) => {
                 let d = misawa_design(cfg)?;
-                check("c_acc", p.law.set_design(d), "C b^ = 0: no control law exists")?;
+                check(
+                    "c_acc",
+                    p.law.set_design(d),
+                    "C b^ = 0: no control law exists",
+                )?;
             }
             Pipeline::Pid(p) => {
                 pid(cfg)?;
@@ -315,7 +572,12 @@ impl ControllerFilter {
 
     /// One controller sample with measurement (z_pos, z_vel) and, for an
     /// external reference, x_{d,k}.
-    pub fn step(&mut self, z_pos: f64, z_vel: f64, xd_external: &State) -> Result<&ControllerOutputs, StepFault> {
+    pub fn step(
+        &mut self,
+        z_pos: f64,
+        z_vel: f64,
+        xd_external: &State,
+    ) -> Result<&ControllerOutputs, StepFault> {
         let first = self.k == 0;
         let ts = self.ts;
         let (xd, xd_next) = match &self.reference {
@@ -350,23 +612,50 @@ impl ControllerFilter {
                 (c, corr, p.estimator.posterior(), p.estimator.gain())
             }
             // Baselines without a filter hold u over a missing measurement.
-            _ if !z_pos.is_finite() => (ControlOutput { u: self.u_prev, s: 0.0 }, Correction::MissingMeasurement, self.out.xhat, State::zeros()),
+            _ if !z_pos.is_finite() => (
+                ControlOutput {
+                    u: self.u_prev,
+                    s: 0.0,
+                },
+                Correction::MissingMeasurement,
+                self.out.xhat,
+                State::zeros(),
+            ),
             Pipeline::Pid(p) => {
                 let u = p.control(xd[0] - z_pos);
-                (ControlOutput { u, s: 0.0 }, Correction::Applied, State::new(z_pos, vel, 0.0), State::zeros())
+                (
+                    ControlOutput { u, s: 0.0 },
+                    Correction::Applied,
+                    State::new(z_pos, vel, 0.0),
+                    State::zeros(),
+                )
             }
             Pipeline::Spc(p) => {
                 let u = p.control(xd[0] - z_pos);
-                (ControlOutput { u, s: 0.0 }, Correction::Applied, State::new(z_pos, vel, 0.0), State::zeros())
+                (
+                    ControlOutput { u, s: 0.0 },
+                    Correction::Applied,
+                    State::new(z_pos, vel, 0.0),
+                    State::zeros(),
+                )
             }
         };
         if !control.u.is_finite() || !xhat.iter().all(|v| v.is_finite()) {
-            return Err(StepFault::Diverged(format!("sample {}: u = {}, xhat = [{}, {}, {}]", self.k, control.u, xhat[0], xhat[1], xhat[2])));
+            return Err(StepFault::Diverged(format!(
+                "sample {}: u = {}, xhat = [{}, {}, {}]",
+                self.k, control.u, xhat[0], xhat[1], xhat[2]
+            )));
         }
         if correction == Correction::MissingMeasurement {
             self.missing += 1;
         }
-        self.out = ControllerOutputs { u: control.u, xhat, xd, s: control.s, k };
+        self.out = ControllerOutputs {
+            u: control.u,
+            xhat,
+            xd,
+            s: control.s,
+            k,
+        };
         self.u_prev = control.u;
         if z_pos.is_finite() {
             self.z_pos_prev = z_pos;
@@ -395,7 +684,11 @@ mod tests {
         ControllerFilter::new(&ControllerConfig::default()).unwrap();
         let specs = ControllerConfig::specs();
         for (i, a) in specs.iter().enumerate() {
-            assert!(specs[i + 1..].iter().all(|b| b.name != a.name), "{}", a.name);
+            assert!(
+                specs[i + 1..].iter().all(|b| b.name != a.name),
+                "{}",
+                a.name
+            );
         }
     }
 
@@ -416,12 +709,38 @@ mod tests {
         assert_eq!(refused(|c| c.dsmc_kc = 1.0), "dsmc_kc");
         assert_eq!(refused(|c| c.algorithm = 9), "algorithm");
         assert_eq!(refused(|c| c.reference = 9), "reference");
-        assert_eq!(refused(|c| { c.algorithm = 1; c.smc_psi_c = 0.0 }), "smc_psi_c");
-        assert_eq!(refused(|c| { c.algorithm = 1; c.c = [1.0, 1.0, 0.0] }), "c_pos");
-        assert_eq!(refused(|c| { c.algorithm = 1; c.smc_kc = 30.0 }), "smc_kc");
-        assert_eq!(refused(|c| { c.algorithm = 5; c.pid[3] = 0.0 }), "pid_filter_hz");
+        assert_eq!(
+            refused(|c| {
+                c.algorithm = 1;
+                c.smc_psi_c = 0.0
+            }),
+            "smc_psi_c"
+        );
+        assert_eq!(
+            refused(|c| {
+                c.algorithm = 1;
+                c.c = [1.0, 1.0, 0.0]
+            }),
+            "c_pos"
+        );
+        assert_eq!(
+            refused(|c| {
+                c.algorithm = 1;
+                c.smc_kc = 30.0
+            }),
+            "smc_kc"
+        );
+        assert_eq!(
+            refused(|c| {
+                c.algorithm = 5;
+                c.pid[3] = 0.0
+            }),
+            "pid_filter_hz"
+        );
         let mut c = ControllerConfig::default();
-        assert!(c.set_by_name("beta", ParamValue::Real(f64::INFINITY)).is_err());
+        assert!(c
+            .set_by_name("beta", ParamValue::Real(f64::INFINITY))
+            .is_err());
     }
 
     #[test]

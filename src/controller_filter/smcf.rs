@@ -25,7 +25,14 @@ pub struct Smcf<E> {
 }
 
 impl<E: Estimator> Smcf<E> {
-    pub fn step(&mut self, first: bool, u_prev: f64, z: &Vector2<f64>, xd: &State, xd_next: &State) -> (ControlOutput, Correction) {
+    pub fn step(
+        &mut self,
+        first: bool,
+        u_prev: f64,
+        z: &Vector2<f64>,
+        xd: &State,
+        xd_next: &State,
+    ) -> (ControlOutput, Correction) {
         if !first {
             self.estimator.predict(u_prev); // step 1
         }

@@ -31,7 +31,14 @@ pub struct Ssmcf<E> {
 }
 
 impl<E: Estimator> Ssmcf<E> {
-    pub fn step(&mut self, first: bool, u_prev: f64, z: &Vector2<f64>, xd: &State, xd_next: &State) -> (ControlOutput, Correction) {
+    pub fn step(
+        &mut self,
+        first: bool,
+        u_prev: f64,
+        z: &Vector2<f64>,
+        xd: &State,
+        xd_next: &State,
+    ) -> (ControlOutput, Correction) {
         if !first {
             self.estimator.predict(u_prev);
         }
@@ -40,7 +47,9 @@ impl<E: Estimator> Ssmcf<E> {
             Feedforward::None => State::zeros(),
             Feedforward::Latest => self.estimator.gain(),
         };
-        let out = self.law.control(&self.estimator.posterior(), xd, xd_next, &k_next);
+        let out = self
+            .law
+            .control(&self.estimator.posterior(), xd, xd_next, &k_next);
         (out, correction)
     }
 }

@@ -110,7 +110,8 @@ mod tests {
         let m = LinearEuler::new(LinearEha::SEED, 1e-3);
         let mut f: Ekf<_, 1> = Ekf::new(m, 1.0, [1e-4, 1e-7, 1e-11], [1e-9], State::zeros());
         f.predict(0.0);
-        let p_prior = m.phi * m.phi.transpose() + Matrix3::from_diagonal(&Vector3::new(1e-4, 1e-7, 1e-11));
+        let p_prior =
+            m.phi * m.phi.transpose() + Matrix3::from_diagonal(&Vector3::new(1e-4, 1e-7, 1e-11));
         f.correct(&Vector2::new(2e-3, 0.0));
         let gain = p_prior.column(0) / (p_prior[(0, 0)] + 1e-9);
         for i in 0..3 {
@@ -126,7 +127,13 @@ mod tests {
     #[test]
     fn kf_converges_on_the_noiseless_linear_model() {
         let m = LinearEuler::new(LinearEha::SEED, 1e-3);
-        let mut f: Ekf<_, 1> = Ekf::new(m, 1.0, [1e-10, 1e-8, 1e-4], [1e-12], Vector3::new(0.0, 0.01, 0.0));
+        let mut f: Ekf<_, 1> = Ekf::new(
+            m,
+            1.0,
+            [1e-10, 1e-8, 1e-4],
+            [1e-12],
+            Vector3::new(0.0, 0.01, 0.0),
+        );
         let mut x = State::zeros();
         let mut u_prev = 0.0;
         let mut err = Vector3::zeros();
@@ -139,6 +146,9 @@ mod tests {
             u_prev = u;
         }
         // Started 0.01 m/s off; three seconds later the error is gone.
-        assert!(err[0].abs() < 1e-9 && err[1].abs() < 1e-6 && err[2].abs() < 1e-3, "{err:?}");
+        assert!(
+            err[0].abs() < 1e-9 && err[1].abs() < 1e-6 && err[2].abs() < 1e-3,
+            "{err:?}"
+        );
     }
 }

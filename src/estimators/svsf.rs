@@ -54,7 +54,17 @@ pub struct Svsf<M> {
 
 impl<M: DiscreteModel + Clone> Svsf<M> {
     pub fn new(model: M, design: SvsfDesign, x0: State) -> Self {
-        Svsf { model, design, x_prior: x0, x_post: x0, k: State::zeros(), e_post: Vector3::zeros(), z_prev: None, u_prev: 0.0, pseudo: 0.0 }
+        Svsf {
+            model,
+            design,
+            x_prior: x0,
+            x_post: x0,
+            k: State::zeros(),
+            e_post: Vector3::zeros(),
+            z_prev: None,
+            u_prev: 0.0,
+            pseudo: 0.0,
+        }
     }
 
     /// e_{z,k|k} and e_{y,k|k} of the last step (Lemma 1 is stated on these).
@@ -97,7 +107,9 @@ impl<M: DiscreteModel + Clone> Estimator for Svsf<M> {
             (true, Some(zp)) => {
                 let ts = self.model.ts();
                 let sigma = (z[1] - zp[1]) / ts; // C(24)
-                let carried = self.model.step(&Vector3::new(zp[0], zp[1], sigma), self.u_prev); // C(25)
+                let carried = self
+                    .model
+                    .step(&Vector3::new(zp[0], zp[1], sigma), self.u_prev); // C(25)
                 Some(carried[2])
             }
             _ => None,
@@ -110,7 +122,11 @@ impl<M: DiscreteModel + Clone> Estimator for Svsf<M> {
         }
         self.k = k;
         self.x_post = self.x_prior + k; // E(10)
-        self.e_post = Vector3::new(z[0] - self.x_post[0], z[1] - self.x_post[1], pseudo.map_or(0.0, |y| y - self.x_post[2]));
+        self.e_post = Vector3::new(
+            z[0] - self.x_post[0],
+            z[1] - self.x_post[1],
+            pseudo.map_or(0.0, |y| y - self.x_post[2]),
+        );
         self.z_prev = Some(*z);
         Correction::Applied
     }
@@ -141,11 +157,22 @@ mod tests {
     use crate::models::nonlinear::{Friction, NonlinearEha, NonlinearEuler, ParameterSet};
 
     fn model() -> NonlinearEuler {
-        NonlinearEuler { model: NonlinearEha::from_set(ParameterSet::SvsfExample, Friction::Tanh { lambda: 100.0 }), ts: 1e-3 }
+        NonlinearEuler {
+            model: NonlinearEha::from_set(
+                ParameterSet::SvsfExample,
+                Friction::Tanh { lambda: 100.0 },
+            ),
+            ts: 1e-3,
+        }
     }
 
     fn design() -> SvsfDesign {
-        SvsfDesign { gamma: [0.1; 3], psi: [1e-3, 1e-2, 1.0], revised: true, unmeasured_scale: None }
+        SvsfDesign {
+            gamma: [0.1; 3],
+            psi: [1e-3, 1e-2, 1.0],
+            revised: true,
+            unmeasured_scale: None,
+        }
     }
 
     #[test]
@@ -185,7 +212,12 @@ mod tests {
             for i in 0..2 {
                 let prior_e = (x[i] - f.prior()[i]).abs();
                 if prior_e > design().psi[i] {
-                    assert!(e[i].abs() <= 0.1 * last[i] + 1e-15, "k={k} i={i}: {} vs {}", e[i].abs(), last[i]);
+                    assert!(
+                        e[i].abs() <= 0.1 * last[i] + 1e-15,
+                        "k={k} i={i}: {} vs {}",
+                        e[i].abs(),
+                        last[i]
+                    );
                     assert!(last[i] < 1e-14 || e[i].abs() < last[i]);
                     checked += 1;
                 }

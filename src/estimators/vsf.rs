@@ -84,7 +84,20 @@ impl Vsf {
             + (abs(phi_inv) + (pinv_col * h_tilde).abs()) * w;
         let abs_h_phi = (h * phi).abs();
         let psi_f = design.psi.unwrap_or_else(|| (abs_h_phi * f_const)[0]);
-        Some(Vsf { model, design, h, h_pinv, phi_inv, abs_h_phi, f_const, psi_f, x_prior: x0, x_post: x0, k: State::zeros(), u_prev: 0.0 })
+        Some(Vsf {
+            model,
+            design,
+            h,
+            h_pinv,
+            phi_inv,
+            abs_h_phi,
+            f_const,
+            psi_f,
+            x_prior: x0,
+            x_post: x0,
+            k: State::zeros(),
+            u_prev: 0.0,
+        })
     }
 
     pub fn boundary_layer(&self) -> f64 {
@@ -142,14 +155,23 @@ mod tests {
     use crate::models::linear::LinearEha;
 
     fn vsf() -> Vsf {
-        Vsf::new(LinearEuler::new(LinearEha::SEED, 1e-3), VsfDesign::SEED, State::zeros()).unwrap()
+        Vsf::new(
+            LinearEuler::new(LinearEha::SEED, 1e-3),
+            VsfDesign::SEED,
+            State::zeros(),
+        )
+        .unwrap()
     }
 
     #[test]
     fn default_boundary_layer_is_3e_3_at_seed_bounds() {
         // SPEC 3: |H Phi| F_k without the e term = 3.0e-3 at A's bounds.
         let f = vsf();
-        assert!((f.boundary_layer() - 3.0e-3).abs() < 2e-5, "{}", f.boundary_layer());
+        assert!(
+            (f.boundary_layer() - 3.0e-3).abs() < 2e-5,
+            "{}",
+            f.boundary_layer()
+        );
     }
 
     #[test]
@@ -193,7 +215,10 @@ mod tests {
     fn non_finite_measurement_predicts_only() {
         let mut f = vsf();
         f.predict(1.0);
-        assert_eq!(f.correct(&Vector2::new(f64::INFINITY, 0.0)), Correction::MissingMeasurement);
+        assert_eq!(
+            f.correct(&Vector2::new(f64::INFINITY, 0.0)),
+            Correction::MissingMeasurement
+        );
         assert_eq!(f.posterior(), f.prior());
     }
 }

@@ -6,6 +6,10 @@
 /// not a local file URI. Invalid escapes are kept literally rather than
 /// rejected: the location is informational for the models of this crate.
 pub fn path_from_file_uri(uri: &str) -> Option<String> {
+    // Some older importers pass a plain absolute path instead of a URI.
+    if uri.starts_with('/') {
+        return Some(uri.to_string());
+    }
     let rest = strip_prefix_ignore_case(uri, "file:")?;
     let path = if let Some(after) = rest.strip_prefix("//") {
         // An authority follows: empty or "localhost" means this machine.
@@ -101,6 +105,10 @@ mod tests {
         assert_eq!(path_from_file_uri("file://server/share"), None);
         assert_eq!(path_from_file_uri("http://example.org/x"), None);
         assert_eq!(path_from_file_uri("file:relative"), None);
+        assert_eq!(
+            path_from_file_uri("/plain/path").as_deref(),
+            Some("/plain/path")
+        );
         assert_eq!(path_from_file_uri(""), None);
     }
 }

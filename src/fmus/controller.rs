@@ -16,22 +16,134 @@ use std::sync::OnceLock;
 const INPUTS: [&str; 5] = ["z_pos", "z_vel", "xd_pos", "xd_vel", "xd_acc"];
 
 const SIGNALS: &[Signal] = &[
-    Signal { name: "z_pos", vr: 1, causality: Causality::Input, variability: Variability::Continuous, unit: "m", description: "Measured position" },
-    Signal { name: "z_vel", vr: 2, causality: Causality::Input, variability: Variability::Continuous, unit: "m/s", description: "Measured velocity (used when velocity_source = 1)" },
-    Signal { name: "xd_pos", vr: 3, causality: Causality::Input, variability: Variability::Continuous, unit: "m", description: "External reference position (reference = 0)" },
-    Signal { name: "xd_vel", vr: 4, causality: Causality::Input, variability: Variability::Continuous, unit: "m/s", description: "External reference velocity (reference = 0)" },
-    Signal { name: "xd_acc", vr: 5, causality: Causality::Input, variability: Variability::Continuous, unit: "m/s2", description: "External reference acceleration (reference = 0)" },
-    Signal { name: "u", vr: 10, causality: Causality::Output, variability: Variability::Discrete, unit: "rad/s", description: "Pump-speed command u_k" },
-    Signal { name: "xhat_pos", vr: 11, causality: Causality::Output, variability: Variability::Discrete, unit: "m", description: "Estimated position x^_{k|k}" },
-    Signal { name: "xhat_vel", vr: 12, causality: Causality::Output, variability: Variability::Discrete, unit: "m/s", description: "Estimated velocity x^_{k|k}" },
-    Signal { name: "xhat_acc", vr: 13, causality: Causality::Output, variability: Variability::Discrete, unit: "m/s2", description: "Estimated acceleration x^_{k|k}" },
-    Signal { name: "ref_pos", vr: 14, causality: Causality::Output, variability: Variability::Discrete, unit: "m", description: "Reference position in use x_{d,k}" },
-    Signal { name: "ref_vel", vr: 15, causality: Causality::Output, variability: Variability::Discrete, unit: "m/s", description: "Reference velocity in use" },
-    Signal { name: "ref_acc", vr: 16, causality: Causality::Output, variability: Variability::Discrete, unit: "m/s2", description: "Reference acceleration in use" },
-    Signal { name: "s", vr: 17, causality: Causality::Output, variability: Variability::Discrete, unit: "", description: "Switching function S_k = C (x_d - x^)" },
-    Signal { name: "k_pos", vr: 18, causality: Causality::Output, variability: Variability::Discrete, unit: "m", description: "Filter correction K_k, position" },
-    Signal { name: "k_vel", vr: 19, causality: Causality::Output, variability: Variability::Discrete, unit: "m/s", description: "Filter correction K_k, velocity" },
-    Signal { name: "k_acc", vr: 20, causality: Causality::Output, variability: Variability::Discrete, unit: "m/s2", description: "Filter correction K_k, acceleration" },
+    Signal {
+        name: "z_pos",
+        vr: 1,
+        causality: Causality::Input,
+        variability: Variability::Continuous,
+        unit: "m",
+        description: "Measured position",
+    },
+    Signal {
+        name: "z_vel",
+        vr: 2,
+        causality: Causality::Input,
+        variability: Variability::Continuous,
+        unit: "m/s",
+        description: "Measured velocity (used when velocity_source = 1)",
+    },
+    Signal {
+        name: "xd_pos",
+        vr: 3,
+        causality: Causality::Input,
+        variability: Variability::Continuous,
+        unit: "m",
+        description: "External reference position (reference = 0)",
+    },
+    Signal {
+        name: "xd_vel",
+        vr: 4,
+        causality: Causality::Input,
+        variability: Variability::Continuous,
+        unit: "m/s",
+        description: "External reference velocity (reference = 0)",
+    },
+    Signal {
+        name: "xd_acc",
+        vr: 5,
+        causality: Causality::Input,
+        variability: Variability::Continuous,
+        unit: "m/s2",
+        description: "External reference acceleration (reference = 0)",
+    },
+    Signal {
+        name: "u",
+        vr: 10,
+        causality: Causality::Output,
+        variability: Variability::Discrete,
+        unit: "rad/s",
+        description: "Pump-speed command u_k",
+    },
+    Signal {
+        name: "xhat_pos",
+        vr: 11,
+        causality: Causality::Output,
+        variability: Variability::Discrete,
+        unit: "m",
+        description: "Estimated position x^_{k|k}",
+    },
+    Signal {
+        name: "xhat_vel",
+        vr: 12,
+        causality: Causality::Output,
+        variability: Variability::Discrete,
+        unit: "m/s",
+        description: "Estimated velocity x^_{k|k}",
+    },
+    Signal {
+        name: "xhat_acc",
+        vr: 13,
+        causality: Causality::Output,
+        variability: Variability::Discrete,
+        unit: "m/s2",
+        description: "Estimated acceleration x^_{k|k}",
+    },
+    Signal {
+        name: "ref_pos",
+        vr: 14,
+        causality: Causality::Output,
+        variability: Variability::Discrete,
+        unit: "m",
+        description: "Reference position in use x_{d,k}",
+    },
+    Signal {
+        name: "ref_vel",
+        vr: 15,
+        causality: Causality::Output,
+        variability: Variability::Discrete,
+        unit: "m/s",
+        description: "Reference velocity in use",
+    },
+    Signal {
+        name: "ref_acc",
+        vr: 16,
+        causality: Causality::Output,
+        variability: Variability::Discrete,
+        unit: "m/s2",
+        description: "Reference acceleration in use",
+    },
+    Signal {
+        name: "s",
+        vr: 17,
+        causality: Causality::Output,
+        variability: Variability::Discrete,
+        unit: "",
+        description: "Switching function S_k = C (x_d - x^)",
+    },
+    Signal {
+        name: "k_pos",
+        vr: 18,
+        causality: Causality::Output,
+        variability: Variability::Discrete,
+        unit: "m",
+        description: "Filter correction K_k, position",
+    },
+    Signal {
+        name: "k_vel",
+        vr: 19,
+        causality: Causality::Output,
+        variability: Variability::Discrete,
+        unit: "m/s",
+        description: "Filter correction K_k, velocity",
+    },
+    Signal {
+        name: "k_acc",
+        vr: 20,
+        causality: Causality::Output,
+        variability: Variability::Discrete,
+        unit: "m/s2",
+        description: "Filter correction K_k, acceleration",
+    },
 ];
 
 fn variables() -> &'static [Variable] {
@@ -65,7 +177,13 @@ impl EhaController {
     fn output(&self, vr: u32) -> f64 {
         let (o, xhat0) = match &self.core {
             Some(c) => (*c.outputs(), State::zeros()),
-            None => return if (11..=13).contains(&vr) { self.cfg.xhat0[(vr - 11) as usize] } else { 0.0 },
+            None => {
+                return if (11..=13).contains(&vr) {
+                    self.cfg.xhat0[(vr - 11) as usize]
+                } else {
+                    0.0
+                }
+            }
         };
         let _ = xhat0;
         match vr {
@@ -79,7 +197,8 @@ impl EhaController {
     }
 
     fn set_param(&mut self, vr: u32, value: ParamValue) -> Result<(), String> {
-        let i = param_index(vr).ok_or_else(|| format!("value reference {vr} is not a parameter"))?;
+        let i =
+            param_index(vr).ok_or_else(|| format!("value reference {vr} is not a parameter"))?;
         let before = self.cfg.clone();
         self.cfg.set(i, value).map_err(|e| e.to_string())?;
         // A tunable parameter set between steps takes effect at the next sample.
@@ -113,7 +232,10 @@ impl Model for EhaController {
     fn set_real(&mut self, vr: u32, value: f64) -> Result<(), String> {
         if (1..=5).contains(&vr) {
             if !value.is_finite() {
-                return Err(format!("input '{}' = {value}: inputs must be finite", INPUTS[(vr - 1) as usize]));
+                return Err(format!(
+                    "input '{}' = {value}: inputs must be finite",
+                    INPUTS[(vr - 1) as usize]
+                ));
             }
             self.inputs[(vr - 1) as usize] = value;
             return Ok(());
@@ -137,7 +259,9 @@ impl Model for EhaController {
     }
 
     fn do_step(&mut self, t: f64, h: f64) -> Result<(), StepError> {
-        let Some(core) = &mut self.core else { return Err(StepError::Error("not initialized".into())) };
+        let Some(core) = &mut self.core else {
+            return Err(StepError::Error("not initialized".into()));
+        };
         let ts = self.cfg.ts;
         let end = t + h - self.start_time;
         let xd = State::new(self.inputs[2], self.inputs[3], self.inputs[4]);

@@ -28,7 +28,15 @@ pub struct Signal {
 pub fn variable_table(signals: &[Signal], params: &[ParamSpec]) -> Vec<Variable> {
     let mut v: Vec<Variable> = signals
         .iter()
-        .map(|s| Variable { name: s.name.into(), vr: s.vr, ty: VarType::Real, causality: s.causality, variability: s.variability, unit: s.unit, description: s.description.into() })
+        .map(|s| Variable {
+            name: s.name.into(),
+            vr: s.vr,
+            ty: VarType::Real,
+            causality: s.causality,
+            variability: s.variability,
+            unit: s.unit,
+            description: s.description.into(),
+        })
         .collect();
     v.extend(params.iter().enumerate().map(|(i, p)| Variable {
         name: p.name.into(),
@@ -39,7 +47,11 @@ pub fn variable_table(signals: &[Signal], params: &[ParamSpec]) -> Vec<Variable>
             ParamType::Boolean => VarType::Boolean,
         },
         causality: Causality::Parameter,
-        variability: if p.tunable { Variability::Tunable } else { Variability::Fixed },
+        variability: if p.tunable {
+            Variability::Tunable
+        } else {
+            Variability::Fixed
+        },
         unit: p.unit,
         description: p.description.into(),
     }));
@@ -71,7 +83,8 @@ pub fn bool_of(v: Option<ParamValue>) -> bool {
 
 /// Serialize any serde value for the FMU state payload.
 pub fn encode<T: serde::Serialize>(value: &T, out: &mut Vec<u8>) -> Result<(), String> {
-    let bytes = postcard::to_allocvec(value).map_err(|e| format!("cannot serialize the model state: {e}"))?;
+    let bytes = postcard::to_allocvec(value)
+        .map_err(|e| format!("cannot serialize the model state: {e}"))?;
     out.extend_from_slice(&bytes);
     Ok(())
 }

@@ -11,12 +11,54 @@ use serde::{Deserialize, Serialize};
 use std::sync::OnceLock;
 
 const SIGNALS: &[Signal] = &[
-    Signal { name: "u", vr: 1, causality: Causality::Input, variability: Variability::Continuous, unit: "rad/s", description: "Pump-speed command" },
-    Signal { name: "x_pos", vr: 10, causality: Causality::Output, variability: Variability::Continuous, unit: "m", description: "True position" },
-    Signal { name: "x_vel", vr: 11, causality: Causality::Output, variability: Variability::Continuous, unit: "m/s", description: "True velocity" },
-    Signal { name: "x_acc", vr: 12, causality: Causality::Output, variability: Variability::Continuous, unit: "m/s2", description: "True acceleration" },
-    Signal { name: "z_pos", vr: 13, causality: Causality::Output, variability: Variability::Discrete, unit: "m", description: "Measured position (noise, encoder quantisation), held between samples" },
-    Signal { name: "z_vel", vr: 14, causality: Causality::Output, variability: Variability::Discrete, unit: "m/s", description: "Measured velocity (noise), held between samples" },
+    Signal {
+        name: "u",
+        vr: 1,
+        causality: Causality::Input,
+        variability: Variability::Continuous,
+        unit: "rad/s",
+        description: "Pump-speed command",
+    },
+    Signal {
+        name: "x_pos",
+        vr: 10,
+        causality: Causality::Output,
+        variability: Variability::Continuous,
+        unit: "m",
+        description: "True position",
+    },
+    Signal {
+        name: "x_vel",
+        vr: 11,
+        causality: Causality::Output,
+        variability: Variability::Continuous,
+        unit: "m/s",
+        description: "True velocity",
+    },
+    Signal {
+        name: "x_acc",
+        vr: 12,
+        causality: Causality::Output,
+        variability: Variability::Continuous,
+        unit: "m/s2",
+        description: "True acceleration",
+    },
+    Signal {
+        name: "z_pos",
+        vr: 13,
+        causality: Causality::Output,
+        variability: Variability::Discrete,
+        unit: "m",
+        description: "Measured position (noise, encoder quantisation), held between samples",
+    },
+    Signal {
+        name: "z_vel",
+        vr: 14,
+        causality: Causality::Output,
+        variability: Variability::Discrete,
+        unit: "m/s",
+        description: "Measured velocity (noise), held between samples",
+    },
 ];
 
 fn variables() -> &'static [Variable] {
@@ -62,7 +104,8 @@ impl EhaPlant {
     }
 
     fn set_param(&mut self, vr: u32, value: ParamValue) -> Result<(), String> {
-        let i = param_index(vr).ok_or_else(|| format!("value reference {vr} is not a parameter"))?;
+        let i =
+            param_index(vr).ok_or_else(|| format!("value reference {vr} is not a parameter"))?;
         let before = self.cfg.clone();
         self.cfg.set(i, value).map_err(|e| e.to_string())?;
         if let Some(p) = &mut self.plant {
@@ -121,9 +164,14 @@ impl Model for EhaPlant {
     }
 
     fn do_step(&mut self, _t: f64, h: f64) -> Result<(), StepError> {
-        let Some(p) = &mut self.plant else { return Err(StepError::Error("not initialized".into())) };
+        let Some(p) = &mut self.plant else {
+            return Err(StepError::Error("not initialized".into()));
+        };
         if !p.advance(self.u, h) {
-            return Err(StepError::Discard(format!("plant state diverged (no longer finite) after t = {}", p.time())));
+            return Err(StepError::Discard(format!(
+                "plant state diverged (no longer finite) after t = {}",
+                p.time()
+            )));
         }
         Ok(())
     }

@@ -16,11 +16,25 @@ pub struct LinearEha {
 
 impl LinearEha {
     /// The seed's values, A(47).
-    pub const SEED: LinearEha = LinearEha { omega_n2: 39165.0, two_zeta_omega_n: 39.53, gain: 13.1 };
+    pub const SEED: LinearEha = LinearEha {
+        omega_n2: 39165.0,
+        two_zeta_omega_n: 39.53,
+        gain: 13.1,
+    };
 
     /// Continuous A, b of x' = A x + b u.
     pub fn continuous(&self) -> (Matrix3<f64>, Vector3<f64>) {
-        let a = Matrix3::new(0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, -self.omega_n2, -self.two_zeta_omega_n);
+        let a = Matrix3::new(
+            0.0,
+            1.0,
+            0.0,
+            0.0,
+            0.0,
+            1.0,
+            0.0,
+            -self.omega_n2,
+            -self.two_zeta_omega_n,
+        );
         (a, Vector3::new(0.0, 0.0, self.gain))
     }
 
@@ -38,7 +52,10 @@ impl LinearEha {
         m.fixed_view_mut::<3, 3>(0, 0).copy_from(&(a * ts));
         m.fixed_view_mut::<3, 1>(0, 3).copy_from(&(b * ts));
         let e = m.exp();
-        (e.fixed_view::<3, 3>(0, 0).into_owned(), e.fixed_view::<3, 1>(0, 3).into_owned())
+        (
+            e.fixed_view::<3, 3>(0, 0).into_owned(),
+            e.fixed_view::<3, 1>(0, 3).into_owned(),
+        )
     }
 }
 

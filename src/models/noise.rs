@@ -22,7 +22,9 @@ impl Prng {
             x = (x ^ (x >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
             x ^ (x >> 31)
         };
-        Prng { s: [next(), next(), next(), next()] }
+        Prng {
+            s: [next(), next(), next(), next()],
+        }
     }
 
     pub fn next_u64(&mut self) -> u64 {
@@ -102,7 +104,14 @@ mod tests {
         let mut r = Prng::new(42);
         let a = r.next_u64();
         let b = r.next_u64();
-        assert_eq!((a, b), (Prng::new(42).next_u64(), { let mut q = Prng::new(42); q.next_u64(); q.next_u64() }));
+        assert_eq!(
+            (a, b),
+            (Prng::new(42).next_u64(), {
+                let mut q = Prng::new(42);
+                q.next_u64();
+                q.next_u64()
+            })
+        );
         assert_ne!(a, b);
         assert_ne!(Prng::new(1).next_u64(), Prng::new(2).next_u64());
     }

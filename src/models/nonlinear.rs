@@ -65,7 +65,15 @@ impl ParameterSet {
 impl NonlinearEha {
     pub fn from_set(set: ParameterSet, friction: Friction) -> Self {
         let [a3, a2, a11, a12, a13, b] = set.coefficients();
-        NonlinearEha { a3, a2, a11, a12, a13, b, friction }
+        NonlinearEha {
+            a3,
+            a2,
+            a11,
+            a12,
+            a13,
+            b,
+            friction,
+        }
     }
 
     pub fn coefficients(&self) -> [f64; 6] {
@@ -191,7 +199,12 @@ mod tests {
             xm[c] -= h;
             let fd = (m.euler_step(&xp, 1.0, 1e-3) - m.euler_step(&xm, 1.0, 1e-3)) / (2.0 * h);
             for r in 0..3 {
-                assert!((fd[r] - j[(r, c)]).abs() < 1e-6 * (1.0 + j[(r, c)].abs()), "({r},{c}) {} vs {}", fd[r], j[(r, c)]);
+                assert!(
+                    (fd[r] - j[(r, c)]).abs() < 1e-6 * (1.0 + j[(r, c)].abs()),
+                    "({r},{c}) {} vs {}",
+                    fd[r],
+                    j[(r, c)]
+                );
             }
         }
     }
@@ -201,7 +214,11 @@ mod tests {
         // SPEC 2.2: the Euler map grows at about +52 1/s near v = 0 (a3 < 0).
         let m = thesis(Friction::Tanh { lambda: 100.0 });
         let j = m.euler_jacobian(&Vector3::zeros(), 1e-3);
-        let rho = j.complex_eigenvalues().iter().map(|e| e.norm()).fold(0.0, f64::max);
+        let rho = j
+            .complex_eigenvalues()
+            .iter()
+            .map(|e| e.norm())
+            .fold(0.0, f64::max);
         let rate = rho.ln() / 1e-3;
         assert!(rate > 30.0, "growth rate {rate}");
     }

@@ -59,9 +59,17 @@ impl PhysicalEha {
     /// d(x, v, dP)/dt with the pump speed u.
     pub fn derivative(&self, s: &State, u: f64) -> State {
         let (v, dp) = (s[1], s[2]);
-        let acc = if self.stuck(s) { 0.0 } else { (self.area * dp - self.friction(v)) / self.mass };
+        let acc = if self.stuck(s) {
+            0.0
+        } else {
+            (self.area * dp - self.friction(v)) / self.mass
+        };
         let k = self.bulk_modulus / self.volume;
-        Vector3::new(v, acc, k * (self.displacement * u - self.area * v - self.leakage * dp))
+        Vector3::new(
+            v,
+            acc,
+            k * (self.displacement * u - self.area * v - self.leakage * dp),
+        )
     }
 
     pub fn rk4_step(&self, s: &State, u: f64, dt: f64) -> State {
@@ -74,13 +82,21 @@ impl PhysicalEha {
 
     /// Map the internal state (x, v, dP) to the common output (x, v, a).
     pub fn output(&self, s: &State) -> State {
-        let acc = if self.stuck(s) { 0.0 } else { (self.area * s[2] - self.friction(s[1])) / self.mass };
+        let acc = if self.stuck(s) {
+            0.0
+        } else {
+            (self.area * s[2] - self.friction(s[1])) / self.mass
+        };
         Vector3::new(s[0], s[1], acc)
     }
 
     /// Internal state for a given (x, v, a): dP = (M a + F(v)) / A.
     pub fn internal(&self, x: &State) -> State {
-        Vector3::new(x[0], x[1], (self.mass * x[2] + self.friction(x[1])) / self.area)
+        Vector3::new(
+            x[0],
+            x[1],
+            (self.mass * x[2] + self.friction(x[1])) / self.area,
+        )
     }
 
     /// Coefficients of the reduced model (2.3) implied by these physics
@@ -108,7 +124,11 @@ impl PhysicalEha {
         let k = self.bulk_modulus / self.volume;
         let kl = k * self.leakage;
         let m = self.mass;
-        (k * self.area * self.area / m + kl * viscous / m, kl + viscous / m, k * self.area * self.displacement / m)
+        (
+            k * self.area * self.area / m + kl * viscous / m,
+            kl + viscous / m,
+            k * self.area * self.displacement / m,
+        )
     }
 }
 
@@ -150,7 +170,10 @@ mod tests {
         let a_minus = p.output(&(s - p.derivative(&s, u) * h))[2];
         let jerk = (a_plus - a_minus) / (2.0 * h);
         let reduced = r.derivative(&x, u)[2];
-        assert!((jerk - reduced).abs() < 1e-4 * reduced.abs().max(1.0), "{jerk} vs {reduced}");
+        assert!(
+            (jerk - reduced).abs() < 1e-4 * reduced.abs().max(1.0),
+            "{jerk} vs {reduced}"
+        );
     }
 
     #[test]

@@ -87,7 +87,18 @@ impl Plant {
             _ => x0,
         };
         let rng = Prng::new(spec.seed);
-        let mut plant = Plant { spec, s, phi, g, dt, substep: 0, offset: 0.0, z: [0.0; 2], rng, u_applied: 0.0 };
+        let mut plant = Plant {
+            spec,
+            s,
+            phi,
+            g,
+            dt,
+            substep: 0,
+            offset: 0.0,
+            z: [0.0; 2],
+            rng,
+            u_applied: 0.0,
+        };
         plant.sample_sensors();
         plant
     }
@@ -136,11 +147,17 @@ impl Plant {
         loop {
             let next_grid = (self.substep + 1) as f64 * self.dt;
             if next_grid <= end + tol {
-                let step = if self.offset == 0.0 { self.dt } else { next_grid - self.time() };
+                let step = if self.offset == 0.0 {
+                    self.dt
+                } else {
+                    next_grid - self.time()
+                };
                 self.integrate(step);
                 self.substep += 1;
                 self.offset = 0.0;
-                if self.spec.integration == Integration::SeedEuler || self.substep % self.spec.substeps as u64 == 0 {
+                if self.spec.integration == Integration::SeedEuler
+                    || self.substep % self.spec.substeps as u64 == 0
+                {
                     self.sample_instant();
                 }
             } else {
@@ -170,8 +187,12 @@ impl Plant {
                 let (phi, g) = sp.linear.euler(sp.ts);
                 phi * self.s + g * u
             }
-            (Integration::SeedEuler, PlantKind::NonlinearReduced) => sp.nonlinear.euler_step(&self.s, u, sp.ts),
-            (Integration::SeedEuler, PlantKind::Physical) => self.s + sp.physical.derivative(&self.s, u) * sp.ts,
+            (Integration::SeedEuler, PlantKind::NonlinearReduced) => {
+                sp.nonlinear.euler_step(&self.s, u, sp.ts)
+            }
+            (Integration::SeedEuler, PlantKind::Physical) => {
+                self.s + sp.physical.derivative(&self.s, u) * sp.ts
+            }
             (Integration::Faithful, PlantKind::Linear) => {
                 if dt == self.dt {
                     self.phi * self.s + self.g * u
@@ -180,7 +201,9 @@ impl Plant {
                     phi * self.s + g * u
                 }
             }
-            (Integration::Faithful, PlantKind::NonlinearReduced) => sp.nonlinear.rk4_step(&self.s, u, dt),
+            (Integration::Faithful, PlantKind::NonlinearReduced) => {
+                sp.nonlinear.rk4_step(&self.s, u, dt)
+            }
             (Integration::Faithful, PlantKind::Physical) => sp.physical.rk4_step(&self.s, u, dt),
         };
     }
@@ -254,7 +277,11 @@ mod tests {
 
     #[test]
     fn split_steps_on_the_grid_are_bit_identical() {
-        for kind in [PlantKind::Linear, PlantKind::NonlinearReduced, PlantKind::Physical] {
+        for kind in [
+            PlantKind::Linear,
+            PlantKind::NonlinearReduced,
+            PlantKind::Physical,
+        ] {
             let mut a = Plant::new(spec(kind, Integration::Faithful));
             let mut b = a.clone();
             for k in 0..300 {

@@ -43,12 +43,26 @@ impl Default for PlantConfig {
             integration: 1,
             substeps: 10,
             seed: 1,
-            lin: [LinearEha::SEED.omega_n2, LinearEha::SEED.two_zeta_omega_n, LinearEha::SEED.gain],
+            lin: [
+                LinearEha::SEED.omega_n2,
+                LinearEha::SEED.two_zeta_omega_n,
+                LinearEha::SEED.gain,
+            ],
             param_set: 1,
             coeffs: ParameterSet::Thesis.coefficients(),
             friction: 0,
             tanh_lambda: 100.0,
-            phys: [p.mass, p.area, p.displacement, p.volume, p.bulk_modulus, p.leakage, p.a1f, p.a2f, p.a3f],
+            phys: [
+                p.mass,
+                p.area,
+                p.displacement,
+                p.volume,
+                p.bulk_modulus,
+                p.leakage,
+                p.a1f,
+                p.a2f,
+                p.a3f,
+            ],
             stiction: false,
             process_noise: 1,
             w_max: [1e-8, 1e-6, 1e-3],
@@ -123,19 +137,35 @@ impl PlantConfig {
     pub fn nonlinear(&self, friction: Friction) -> Result<NonlinearEha, ConfigError> {
         let c = match self.param_set {
             0 => self.coeffs,
-            code => ParameterSet::from_code(code).ok_or_else(|| ConfigError::new("param_set", format!("{code} is not 0..4")))?.coefficients(),
+            code => ParameterSet::from_code(code)
+                .ok_or_else(|| ConfigError::new("param_set", format!("{code} is not 0..4")))?
+                .coefficients(),
         };
         let [a3, a2, a11, a12, a13, b] = c;
         if b == 0.0 {
-            return Err(ConfigError::new("b", "input gain b = 0: the plant cannot be controlled"));
+            return Err(ConfigError::new(
+                "b",
+                "input gain b = 0: the plant cannot be controlled",
+            ));
         }
-        Ok(NonlinearEha { a3, a2, a11, a12, a13, b, friction })
+        Ok(NonlinearEha {
+            a3,
+            a2,
+            a11,
+            a12,
+            a13,
+            b,
+            friction,
+        })
     }
 
     pub fn build(&self) -> Result<PlantSpec, ConfigError> {
         let ts = positive("Ts", self.ts)?;
         if ts > 1.0 {
-            return Err(ConfigError::new("Ts", format!("{ts} s is not a sample period of this actuator (> 1 s)")));
+            return Err(ConfigError::new(
+                "Ts",
+                format!("{ts} s is not a sample period of this actuator (> 1 s)"),
+            ));
         }
         let kind = match self.model {
             1 => PlantKind::Linear,
@@ -146,21 +176,34 @@ impl PlantConfig {
         let integration = match self.integration {
             1 => Integration::Faithful,
             2 => Integration::SeedEuler,
-            m => return Err(ConfigError::new("integration", format!("{m} is not 1 or 2"))),
+            m => {
+                return Err(ConfigError::new(
+                    "integration",
+                    format!("{m} is not 1 or 2"),
+                ))
+            }
         };
         if !(1..=1000).contains(&self.substeps) {
-            return Err(ConfigError::new("substeps", format!("{} is not in 1..1000", self.substeps)));
+            return Err(ConfigError::new(
+                "substeps",
+                format!("{} is not in 1..1000", self.substeps),
+            ));
         }
         let friction = match self.friction {
             0 => Friction::Sign,
-            1 => Friction::Tanh { lambda: positive("tanh_lambda", self.tanh_lambda)? },
+            1 => Friction::Tanh {
+                lambda: positive("tanh_lambda", self.tanh_lambda)?,
+            },
             f => return Err(ConfigError::new("friction", format!("{f} is not 0 or 1"))),
         };
         let [wn2, tzw, gain] = self.lin;
         positive("lin_omega_n2", wn2)?;
         non_negative("lin_two_zeta_omega_n", tzw)?;
         if gain == 0.0 {
-            return Err(ConfigError::new("lin_gain", "input gain 0: the plant cannot be controlled"));
+            return Err(ConfigError::new(
+                "lin_gain",
+                "input gain 0: the plant cannot be controlled",
+            ));
         }
         let names = ["mass", "area", "displacement", "volume", "bulk_modulus"];
         for (i, n) in names.iter().enumerate() {
@@ -168,7 +211,10 @@ impl PlantConfig {
         }
         non_negative("leakage", self.phys[5])?;
         non_negative("a3f", self.phys[8])?;
-        let noise = |name: &'static str, code: i32| NoiseKind::from_code(code).ok_or_else(|| ConfigError::new(name, format!("{code} is not 0, 1 or 2")));
+        let noise = |name: &'static str, code: i32| {
+            NoiseKind::from_code(code)
+                .ok_or_else(|| ConfigError::new(name, format!("{code} is not 0, 1 or 2")))
+        };
         let w_names = ["w_pos", "w_vel", "w_acc"];
         for (i, n) in w_names.iter().enumerate() {
             non_negative(n, self.w_max[i])?;
@@ -186,9 +232,25 @@ impl PlantConfig {
             integration,
             ts,
             substeps: self.substeps as u32,
-            linear: LinearEha { omega_n2: wn2, two_zeta_omega_n: tzw, gain },
+            linear: LinearEha {
+                omega_n2: wn2,
+                two_zeta_omega_n: tzw,
+                gain,
+            },
             nonlinear: self.nonlinear(friction)?,
-            physical: PhysicalEha { mass: m, area: a, displacement: dp, volume: v0, bulk_modulus: be, leakage: l, a1f, a2f, a3f, stiction: self.stiction, stick_velocity: 1e-6 },
+            physical: PhysicalEha {
+                mass: m,
+                area: a,
+                displacement: dp,
+                volume: v0,
+                bulk_modulus: be,
+                leakage: l,
+                a1f,
+                a2f,
+                a3f,
+                stiction: self.stiction,
+                stick_velocity: 1e-6,
+            },
             process_noise: noise("process_noise", self.process_noise)?,
             w_max: self.w_max,
             measurement_noise: noise("measurement_noise", self.measurement_noise)?,
@@ -211,7 +273,11 @@ mod tests {
         PlantConfig::default().build().unwrap();
         let specs = PlantConfig::specs();
         for (i, a) in specs.iter().enumerate() {
-            assert!(specs[i + 1..].iter().all(|b| b.name != a.name), "{}", a.name);
+            assert!(
+                specs[i + 1..].iter().all(|b| b.name != a.name),
+                "{}",
+                a.name
+            );
             assert!(PlantConfig::default().get(i).is_some());
         }
     }
@@ -219,7 +285,10 @@ mod tests {
     #[test]
     fn bad_values_name_the_parameter() {
         let mut c = PlantConfig::default();
-        assert_eq!(c.set_by_name("Ts", ParamValue::Real(f64::NAN)).unwrap_err(), "parameter 'Ts': NaN is not a finite number");
+        assert_eq!(
+            c.set_by_name("Ts", ParamValue::Real(f64::NAN)).unwrap_err(),
+            "parameter 'Ts': NaN is not a finite number"
+        );
         c.set_by_name("Ts", ParamValue::Real(-1.0)).unwrap();
         assert_eq!(c.build().unwrap_err().param, "Ts");
         let mut c = PlantConfig::default();

@@ -11,7 +11,25 @@ use crate::models::plant::Plant;
 use crate::models::State;
 
 pub const COLUMNS: [&str; 19] = [
-    "time", "u", "x_pos", "x_vel", "x_acc", "z_pos", "z_vel", "xhat_pos", "xhat_vel", "xhat_acc", "ref_pos", "ref_vel", "ref_acc", "s", "k_pos", "k_vel", "k_acc", "u_applied", "sample",
+    "time",
+    "u",
+    "x_pos",
+    "x_vel",
+    "x_acc",
+    "z_pos",
+    "z_vel",
+    "xhat_pos",
+    "xhat_vel",
+    "xhat_acc",
+    "ref_pos",
+    "ref_vel",
+    "ref_acc",
+    "s",
+    "k_pos",
+    "k_vel",
+    "k_acc",
+    "u_applied",
+    "sample",
 ];
 
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -28,7 +46,10 @@ impl Trace {
         &self.data[k * COLUMNS.len()..(k + 1) * COLUMNS.len()]
     }
     pub fn column(&self, name: &str) -> Vec<f64> {
-        let c = COLUMNS.iter().position(|n| *n == name).expect("known column");
+        let c = COLUMNS
+            .iter()
+            .position(|n| *n == name)
+            .expect("known column");
         (0..self.rows()).map(|k| self.row(k)[c]).collect()
     }
 
@@ -48,14 +69,20 @@ impl Trace {
 pub enum RunError {
     Config(String),
     /// The loop diverged at this sample; the trace up to it is kept.
-    Diverged { sample: usize, message: String, trace: Trace },
+    Diverged {
+        sample: usize,
+        message: String,
+        trace: Trace,
+    },
 }
 
 impl std::fmt::Display for RunError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             RunError::Config(e) => write!(f, "{e}"),
-            RunError::Diverged { sample, message, .. } => write!(f, "closed loop diverged at sample {sample}: {message}"),
+            RunError::Diverged {
+                sample, message, ..
+            } => write!(f, "closed loop diverged at sample {sample}: {message}"),
         }
     }
 }
@@ -69,16 +96,29 @@ pub struct Loop {
 
 impl Loop {
     pub fn new(s: &Scenario) -> Result<Loop, RunError> {
-        let controller = ControllerFilter::new(&s.controller).map_err(|e| RunError::Config(format!("controller {e}")))?;
-        let plant = Plant::new(s.plant.build().map_err(|e| RunError::Config(format!("plant {e}")))?);
-        Ok(Loop { controller, plant, ts: s.controller.ts })
+        let controller = ControllerFilter::new(&s.controller)
+            .map_err(|e| RunError::Config(format!("controller {e}")))?;
+        let plant = Plant::new(
+            s.plant
+                .build()
+                .map_err(|e| RunError::Config(format!("plant {e}")))?,
+        );
+        Ok(Loop {
+            controller,
+            plant,
+            ts: s.controller.ts,
+        })
     }
 
     /// One closed-loop sample; returns false on divergence.
     #[inline]
     pub fn step(&mut self) -> Result<(), String> {
         let z = self.plant.measurement();
-        let u = self.controller.step(z[0], z[1], &State::zeros()).map_err(|e| format!("{e:?}"))?.u;
+        let u = self
+            .controller
+            .step(z[0], z[1], &State::zeros())
+            .map_err(|e| format!("{e:?}"))?
+            .u;
         if !self.plant.advance(u, self.ts) {
             return Err("plant state is no longer finite".into());
         }
@@ -90,7 +130,9 @@ impl Loop {
 pub fn run(s: &Scenario, mut progress: impl FnMut(f64)) -> Result<Trace, RunError> {
     let mut lp = Loop::new(s)?;
     let n = s.samples();
-    let mut trace = Trace { data: Vec::with_capacity(n * COLUMNS.len()) };
+    let mut trace = Trace {
+        data: Vec::with_capacity(n * COLUMNS.len()),
+    };
     let every = (n / 20).max(1);
     for k in 0..n {
         let x = lp.plant.true_state();
@@ -98,14 +140,41 @@ pub fn run(s: &Scenario, mut progress: impl FnMut(f64)) -> Result<Trace, RunErro
         let t = k as f64 * lp.ts;
         let out = match lp.controller.step(z[0], z[1], &State::zeros()) {
             Ok(o) => *o,
-            Err(e) => return Err(RunError::Diverged { sample: k, message: format!("{e:?}"), trace }),
+            Err(e) => {
+                return Err(RunError::Diverged {
+                    sample: k,
+                    message: format!("{e:?}"),
+                    trace,
+                })
+            }
         };
         if !lp.plant.advance(out.u, lp.ts) {
-            return Err(RunError::Diverged { sample: k, message: "plant state is no longer finite".into(), trace });
+            return Err(RunError::Diverged {
+                sample: k,
+                message: "plant state is no longer finite".into(),
+                trace,
+            });
         }
         trace.data.extend_from_slice(&[
-            t, out.u, x[0], x[1], x[2], z[0], z[1], out.xhat[0], out.xhat[1], out.xhat[2], out.xd[0], out.xd[1], out.xd[2], out.s, out.k[0], out.k[1], out.k[2],
-            lp.plant.applied_input(), k as f64,
+            t,
+            out.u,
+            x[0],
+            x[1],
+            x[2],
+            z[0],
+            z[1],
+            out.xhat[0],
+            out.xhat[1],
+            out.xhat[2],
+            out.xd[0],
+            out.xd[1],
+            out.xd[2],
+            out.s,
+            out.k[0],
+            out.k[1],
+            out.k[2],
+            lp.plant.applied_input(),
+            k as f64,
         ]);
         if k % every == 0 {
             progress(k as f64 / n as f64);

@@ -40,7 +40,16 @@ pub fn converge_steps(v: &[f64]) -> usize {
 impl Metrics {
     pub fn of(trace: &Trace) -> Metrics {
         let names = [("pos", 0), ("vel", 1), ("acc", 2)];
-        let mut m = Metrics { tracking_max: [0.0; 3], tracking_rms: [0.0; 3], estimation_max: [0.0; 3], estimation_rms: [0.0; 3], u_rms: 0.0, u_max: 0.0, converge_steps_pos: 0, converge_steps_acc: 0 };
+        let mut m = Metrics {
+            tracking_max: [0.0; 3],
+            tracking_rms: [0.0; 3],
+            estimation_max: [0.0; 3],
+            estimation_rms: [0.0; 3],
+            u_rms: 0.0,
+            u_max: 0.0,
+            converge_steps_pos: 0,
+            converge_steps_acc: 0,
+        };
         let mut est = [vec![], vec![], vec![]];
         for (n, i) in names {
             let x = trace.column(&format!("x_{n}"));
@@ -60,14 +69,25 @@ impl Metrics {
 
     pub fn table(&self, title: &str) -> String {
         let mut s = format!("{title}\n");
-        s += &format!("{:<22}{:>13}{:>13}{:>13}\n", "", "position m", "velocity m/s", "accel m/s2");
-        let row = |label: &str, v: &[f64; 3]| format!("{label:<22}{:>13.3e}{:>13.3e}{:>13.3e}\n", v[0], v[1], v[2]);
+        s += &format!(
+            "{:<22}{:>13}{:>13}{:>13}\n",
+            "", "position m", "velocity m/s", "accel m/s2"
+        );
+        let row = |label: &str, v: &[f64; 3]| {
+            format!("{label:<22}{:>13.3e}{:>13.3e}{:>13.3e}\n", v[0], v[1], v[2])
+        };
         s += &row("tracking error max", &self.tracking_max);
         s += &row("tracking error RMS", &self.tracking_rms);
         s += &row("estimation error max", &self.estimation_max);
         s += &row("estimation error RMS", &self.estimation_rms);
-        s += &format!("{:<22}{:>13.3e}  (max |u| {:.3e})\n", "control effort RMS u", self.u_rms, self.u_max);
-        s += &format!("{:<22}{:>13}  (acceleration: {})\n", "steps to converge", self.converge_steps_pos, self.converge_steps_acc);
+        s += &format!(
+            "{:<22}{:>13.3e}  (max |u| {:.3e})\n",
+            "control effort RMS u", self.u_rms, self.u_max
+        );
+        s += &format!(
+            "{:<22}{:>13}  (acceleration: {})\n",
+            "steps to converge", self.converge_steps_pos, self.converge_steps_acc
+        );
         s
     }
 }

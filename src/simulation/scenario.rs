@@ -32,7 +32,8 @@ impl Default for Scenario {
     fn default() -> Self {
         Scenario {
             name: "default".into(),
-            description: "SSMCF on the nonlinear thesis plant, periodic reference, low noise".into(),
+            description: "SSMCF on the nonlinear thesis plant, periodic reference, low noise"
+                .into(),
             stop_time: 8.0,
             controller: ControllerConfig::default(),
             plant: PlantConfig::default(),
@@ -49,22 +50,40 @@ fn value(v: &toml::Value) -> Option<ParamValue> {
     }
 }
 
-fn apply<T: ParamTable>(cfg: &mut T, section: &str, table: Option<&toml::Value>) -> Result<(), String> {
+fn apply<T: ParamTable>(
+    cfg: &mut T,
+    section: &str,
+    table: Option<&toml::Value>,
+) -> Result<(), String> {
     let Some(table) = table else { return Ok(()) };
-    let table = table.as_table().ok_or_else(|| format!("[{section}] must be a table"))?;
+    let table = table
+        .as_table()
+        .ok_or_else(|| format!("[{section}] must be a table"))?;
     for (k, v) in table {
         let pv = value(v).ok_or_else(|| format!("[{section}] {k}: unsupported value {v}"))?;
-        cfg.set_by_name(k, pv).map_err(|e| format!("[{section}] {e}"))?;
+        cfg.set_by_name(k, pv)
+            .map_err(|e| format!("[{section}] {e}"))?;
     }
     Ok(())
 }
 
 impl Scenario {
     pub fn parse(text: &str) -> Result<Scenario, String> {
-        let doc: toml::Table = text.parse().map_err(|e| format!("scenario is not valid TOML: {e}"))?;
+        let doc: toml::Table = text
+            .parse()
+            .map_err(|e| format!("scenario is not valid TOML: {e}"))?;
         let mut s = Scenario::default();
         for key in doc.keys() {
-            if !["name", "description", "stop_time", "controller", "plant", "report"].contains(&key.as_str()) {
+            if ![
+                "name",
+                "description",
+                "stop_time",
+                "controller",
+                "plant",
+                "report",
+            ]
+            .contains(&key.as_str())
+            {
                 return Err(format!("unknown scenario key '{key}'"));
             }
         }
@@ -75,7 +94,10 @@ impl Scenario {
             s.description = d.into();
         }
         if let Some(t) = doc.get("stop_time") {
-            s.stop_time = t.as_float().or_else(|| t.as_integer().map(|i| i as f64)).ok_or("stop_time must be a number")?;
+            s.stop_time = t
+                .as_float()
+                .or_else(|| t.as_integer().map(|i| i as f64))
+                .ok_or("stop_time must be a number")?;
         }
         if !(s.stop_time > 0.0 && s.stop_time.is_finite()) {
             return Err(format!("stop_time {} must be > 0", s.stop_time));
@@ -94,7 +116,9 @@ impl Scenario {
     pub fn apply_override(&mut self, kv: &str) -> Result<(), String> {
         let (key, val) = kv.split_once('=').ok_or("expected SECTION.NAME=VALUE")?;
         let (section, name) = key.split_once('.').ok_or("expected SECTION.NAME=VALUE")?;
-        let doc: toml::Table = format!("v = {val}").parse().map_err(|e| format!("bad value: {e}"))?;
+        let doc: toml::Table = format!("v = {val}")
+            .parse()
+            .map_err(|e| format!("bad value: {e}"))?;
         let pv = value(&doc["v"]).ok_or("unsupported value")?;
         match section {
             "controller" => self.controller.set_by_name(name, pv),
@@ -120,8 +144,12 @@ mod tests {
         assert_eq!(s.controller.smc_kc, 5.0);
         assert_eq!(s.plant.model, 1);
         assert_eq!(s.samples(), 1000);
-        assert!(Scenario::parse("[controller]\nnope = 1\n").unwrap_err().contains("nope"));
-        assert!(Scenario::parse("[plant]\nmodel = 1.5\n").unwrap_err().contains("model"));
+        assert!(Scenario::parse("[controller]\nnope = 1\n")
+            .unwrap_err()
+            .contains("nope"));
+        assert!(Scenario::parse("[plant]\nmodel = 1.5\n")
+            .unwrap_err()
+            .contains("model"));
         assert!(Scenario::parse("stop_time = -1\n").is_err());
     }
 }
