@@ -76,7 +76,8 @@ def run(scenario, fmu_dir=os.path.join(ROOT, "fmu"), step=None, progress=True):
     ts = float(scenario["controller"].get("Ts", 1e-3))
     h = ts if step is None else step
     n = int(np.ceil(scenario["stop_time"] / h - 1e-9))
-    z_in, c_out = ctrl.refs(["z_pos", "z_vel"]), ctrl.refs(CTRL_OUT)
+    # plant z_pos, z_vel -> controller; x_acc -> z_acc (read only by the full-state DSMC)
+    z_in, c_out = ctrl.refs(["z_pos", "z_vel", "z_acc"]), ctrl.refs(CTRL_OUT)
     u_in, p_out = plant.refs(["u"]), plant.refs(PLANT_OUT)
     rows = np.empty((n, len(COLUMNS)))
     every = max(n // 20, 1)
@@ -84,7 +85,7 @@ def run(scenario, fmu_dir=os.path.join(ROOT, "fmu"), step=None, progress=True):
         for k in range(n):
             t = k * h  # drift-free communication points
             x = plant.fmu.getReal(p_out)
-            ctrl.fmu.setReal(z_in, x[3:5])
+            ctrl.fmu.setReal(z_in, [x[3], x[4], x[2]])
             ctrl.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
             c = ctrl.fmu.getReal(c_out)
             plant.fmu.setReal(u_in, c[:1])

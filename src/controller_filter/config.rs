@@ -45,6 +45,10 @@ pub struct ControllerConfig {
     pub ref_amplitude: f64,
     pub ref_period: f64,
     pub xhat0: [f64; 3],
+    pub input_mode: i32,
+    pub input_amplitude: f64,
+    pub input_hold: f64,
+    pub input_seed: i32,
 }
 
 impl Default for ControllerConfig {
@@ -57,9 +61,9 @@ impl Default for ControllerConfig {
             param_set: 1,
             coeffs: ParameterSet::Thesis.coefficients(),
             tanh_lambda: 100.0,
-            surface: 0,
+            surface: 1,
             c: [35.0, 370.0, 1.0],
-            q: [100.0, 10.0, 1.0],
+            q: [1e8, 1.0, 1.0],
             smc_kc: 10.0,
             smc_psi_c: 10.0,
             beta: 1.0,
@@ -77,7 +81,7 @@ impl Default for ControllerConfig {
             svsf_revised: true,
             svsf_acc_scale: 1.0,
             ekf_p0: 1.0,
-            ekf_q: [1e-4, 1e-7, 1e-11],
+            ekf_q: [1e-4, 1e-7, 1e-2],
             ekf_r: [1e-9, 1e-9],
             pid: [20000.0, 0.0, 0.0, 2.25],
             spc: [Spc::CASE_I.p_far, Spc::CASE_I.p_near, Spc::CASE_I.threshold],
@@ -86,6 +90,10 @@ impl Default for ControllerConfig {
             ref_amplitude: 0.01,
             ref_period: 4.0,
             xhat0: [0.0; 3],
+            input_mode: 0,
+            input_amplitude: 100.0,
+            input_hold: 1e-3,
+            input_seed: 7,
         }
     }
 }
@@ -111,7 +119,7 @@ impl ControllerConfig {
 
 crate::param_table!(ControllerConfig {
     real "Ts" ["s"] fixed ts "Controller sample period";
-    int "algorithm" [""] fixed algorithm "1 SMCF (SMC + VSF, A), 2 SSMCF (Misawa DSMC + SVSF, E), 3 SMC + Kalman filter, 4 DSMC + EKF (B/D), 5 PID, 6 SPC (B Fig. 3)";
+    int "algorithm" [""] fixed algorithm "1 SMCF (SMC + VSF, A), 2 SSMCF (Misawa DSMC + SVSF, E), 3 SMC + Kalman filter, 4 DSMC + EKF (B/D), 5 PID, 6 SPC (B Fig. 3), 7 DSMC on the measured full state z_pos, z_vel, z_acc (B's simulations)";
     real "lin_omega_n2" ["1/s2"] fixed lin(0) "Internal linear model omega_n^2 (algorithms 1, 3), A(47)";
     real "lin_two_zeta_omega_n" ["1/s"] fixed lin(1) "Internal linear model 2 zeta omega_n, A(47)";
     real "lin_gain" [""] fixed lin(2) "Internal linear model input gain, A(47)";
@@ -172,4 +180,8 @@ crate::param_table!(ControllerConfig {
     real "xhat0_pos" ["m"] fixed xhat0(0) "Initial estimate of position";
     real "xhat0_vel" ["m/s"] fixed xhat0(1) "Initial estimate of velocity";
     real "xhat0_acc" ["m/s2"] fixed xhat0(2) "Initial estimate of acceleration";
+    int "input_mode" [""] fixed input_mode "Source of u: 0 the control law, 1 random (uniform +-input_amplitude, C and D's estimation runs), 2 the input u_ext; the filter always runs on the applied u";
+    real "input_amplitude" ["rad/s"] fixed input_amplitude "Random input amplitude (input_mode = 1)";
+    real "input_hold" ["s"] fixed input_hold "Random input: a new value every input_hold seconds (input_mode = 1)";
+    int "input_seed" [""] fixed input_seed "Seed of the random input (input_mode = 1)";
 });

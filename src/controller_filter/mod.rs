@@ -1,6 +1,7 @@
 //! Integrated controller-filters: one sample of the controller is
 //! `ControllerFilter::step`. Algorithms (SPEC 5.1):
-//! 1 SMCF, 2 SSMCF, 3 SMC + Kalman filter, 4 DSMC + EKF, 5 PID, 6 SPC.
+//! 1 SMCF, 2 SSMCF, 3 SMC + Kalman filter, 4 DSMC + EKF, 5 PID, 6 SPC,
+//! 7 DSMC on the measured full state (B's simulations).
 
 pub mod config;
 pub mod smcf;
@@ -16,6 +17,7 @@ use crate::estimators::svsf::{Svsf, SvsfDesign};
 use crate::estimators::vsf::{Vsf, VsfDesign};
 use crate::estimators::{Correction, Estimator};
 use crate::models::linear::{LinearEha, LinearEuler};
+use crate::models::noise::Prng;
 use crate::models::nonlinear::{Friction, NonlinearEha, NonlinearEuler, ParameterSet};
 use crate::models::{DiscreteModel, State};
 use crate::params::ConfigError;
@@ -35,6 +37,8 @@ enum Pipeline {
     DsmcEkf(Ssmcf<Ekf<NonlinearEuler, 2>>),
     Pid(Pid),
     Spc(Spc),
+    /// B's simulations: Misawa's DSMC on the measured full state.
+    DsmcFullState(Misawa<NonlinearEuler>),
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -45,6 +49,34 @@ pub enum VelocitySource {
     Measured,
     /// Velocity of the filter model run open loop with the same u (E Fig. 1).
     ModelReference,
+}
+
+/// What the controller reads at one sample (SPEC 5.1 inputs).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ControllerInputs {
+    pub z_pos: f64,
+    pub z_vel: f64,
+    /// Acceleration feedback, read only by algorithm 7 (full state).
+    pub z_acc: f64,
+    /// x_{d,k} for an external reference.
+    pub xd: State,
+    /// The input applied with `InputMode::External`.
+    pub u_ext: f64,
+}
+
+/// Where u_k comes from. The estimator always runs on the applied u.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub enum InputMode {
+    ControlLaw,
+    /// Uniform in +-amplitude, a new value every `hold` samples (C, D's
+    /// random input), from its own seeded generator.
+    Random {
+        amplitude: f64,
+        hold: u64,
+        rng: Prng,
+        value: f64,
+    },
+    External,
 }
 
 /// What one sample produced (SPEC 5.1 outputs).
@@ -70,6 +102,7 @@ pub struct ControllerFilter {
     velocity_source: VelocitySource,
     model: NonlinearEuler,
     model_ref: State,
+    input: InputMode,
     ts: f64,
     xhat0: State,
     k: u64,
@@ -454,8 +487,9 @@ impl ControllerFilter {
                 })
             }
             5 => Pipeline::Pid(pid(cfg)?),
+            7 => Pipeline::DsmcFullState(misawa(cfg, model)?),
             6 => Pipeline::Spc(spc(cfg)?),
-            a => return Err(ConfigError::new("algorithm", format!("{a} is not 1..6"))),
+            a => return Err(ConfigError::new("algorithm", format!("{a} is not 1..7"))),
         };
         if cfg.velocity_source == 2
             && cfg.coeffs_open_loop_unstable(&model)
@@ -463,6 +497,39 @@ impl ControllerFilter {
         {
             warnings.push("velocity_source = 2: the model reference runs the internal model open loop, which is unstable for a3 < 0 (SPEC 4); expect it to diverge".into());
         }
+        if cfg.algorithm == 2 && cfg.gain_feedforward == 1 {
+            warnings.push("gain_feedforward = 1 with the SVSF: K_k in place of K_{k+1} made the measured SSMCF loop diverge (see the tests); 0 is the measured default".into());
+        }
+        let input = match cfg.input_mode {
+            0 => InputMode::ControlLaw,
+            1 => {
+                check(
+                    "input_amplitude",
+                    cfg.input_amplitude >= 0.0,
+                    format!("{} must be >= 0", cfg.input_amplitude),
+                )?;
+                check(
+                    "input_hold",
+                    cfg.input_hold >= cfg.ts * (1.0 - 1e-9),
+                    format!("{} s must be at least Ts", cfg.input_hold),
+                )?;
+                check("input_seed", cfg.input_seed >= 0, "must be >= 0")?;
+                let hold = (cfg.input_hold / cfg.ts).round().max(1.0) as u64;
+                InputMode::Random {
+                    amplitude: cfg.input_amplitude,
+                    hold,
+                    rng: Prng::new(cfg.input_seed as u64),
+                    value: 0.0,
+                }
+            }
+            2 => InputMode::External,
+            m => {
+                return Err(ConfigError::new(
+                    "input_mode",
+                    format!("{m} is not 0, 1 or 2"),
+                ))
+            }
+        };
         let reference = reference(cfg)?;
         let xd = reference.as_ref().map_or(State::zeros(), |r| r.current());
         let out = ControllerOutputs {
@@ -476,6 +543,7 @@ impl ControllerFilter {
             pipeline,
             reference,
             velocity_source,
+            input,
             model,
             model_ref: xhat0,
             ts,
@@ -543,6 +611,14 @@ impl ControllerFilter {
                 p.retune(cfg.pid_gains());
             }
             Pipeline::Spc(p) => *p = spc(cfg)?,
+            Pipeline::DsmcFullState(law) => {
+                let d = misawa_design(cfg)?;
+                check(
+                    "c_acc",
+                    law.set_design(d),
+                    "C b^ = 0: no control law exists",
+                )?;
+            }
         }
         self.warnings.extend(warnings);
         Ok(())
@@ -578,6 +654,20 @@ impl ControllerFilter {
         z_vel: f64,
         xd_external: &State,
     ) -> Result<&ControllerOutputs, StepFault> {
+        self.step_with(&ControllerInputs {
+            z_pos,
+            z_vel,
+            xd: *xd_external,
+            ..ControllerInputs::default()
+        })
+    }
+
+    /// One controller sample with every input.
+    pub fn step_with(
+        &mut self,
+        inputs: &ControllerInputs,
+    ) -> Result<&ControllerOutputs, StepFault> {
+        let (z_pos, z_vel, xd_external) = (inputs.z_pos, inputs.z_vel, &inputs.xd);
         let first = self.k == 0;
         let ts = self.ts;
         let (xd, xd_next) = match &self.reference {
@@ -638,6 +728,32 @@ impl ControllerFilter {
                     State::new(z_pos, vel, 0.0),
                     State::zeros(),
                 )
+            }
+            Pipeline::DsmcFullState(law) => {
+                let x = State::new(z_pos, vel, inputs.z_acc);
+                let c = law.control(&x, &xd, &xd_next, &State::zeros());
+                (c, Correction::Applied, x, State::zeros())
+            }
+        };
+        let control = match &mut self.input {
+            InputMode::ControlLaw => control,
+            InputMode::External => ControlOutput {
+                u: inputs.u_ext,
+                s: control.s,
+            },
+            InputMode::Random {
+                amplitude,
+                hold,
+                rng,
+                value,
+            } => {
+                if self.k % *hold == 0 {
+                    *value = *amplitude * (2.0 * rng.uniform() - 1.0);
+                }
+                ControlOutput {
+                    u: *value,
+                    s: control.s,
+                }
             }
         };
         if !control.u.is_finite() || !xhat.iter().all(|v| v.is_finite()) {
@@ -705,7 +821,13 @@ mod tests {
         assert_eq!(refused(|c| c.mu = 1.0), "mu");
         assert_eq!(refused(|c| c.svsf_psi[1] = 0.0), "svsf_psi_vel");
         assert_eq!(refused(|c| c.svsf_gamma[0] = 1.0), "svsf_gamma_pos");
-        assert_eq!(refused(|c| c.c = [1.0, 1.0, 0.0]), "c_acc");
+        assert_eq!(
+            refused(|c| {
+                c.surface = 0;
+                c.c = [1.0, 1.0, 0.0]
+            }),
+            "c_acc"
+        );
         assert_eq!(refused(|c| c.dsmc_kc = 1.0), "dsmc_kc");
         assert_eq!(refused(|c| c.algorithm = 9), "algorithm");
         assert_eq!(refused(|c| c.reference = 9), "reference");
@@ -719,6 +841,7 @@ mod tests {
         assert_eq!(
             refused(|c| {
                 c.algorithm = 1;
+                c.surface = 0;
                 c.c = [1.0, 1.0, 0.0]
             }),
             "c_pos"
@@ -755,7 +878,7 @@ mod tests {
 
     #[test]
     fn every_algorithm_steps_without_allocating_panicking_or_nan() {
-        for a in 1..=6 {
+        for a in 1..=7 {
             let mut c = ControllerConfig::default();
             c.algorithm = a;
             let mut f = ControllerFilter::new(&c).unwrap();

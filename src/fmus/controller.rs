@@ -6,14 +6,16 @@
 
 use super::{bool_of, decode, encode, int_of, param_index, real_of, variable_table, Signal};
 use crate::controller_filter::config::ControllerConfig;
-use crate::controller_filter::{ControllerFilter, StepFault};
+use crate::controller_filter::{ControllerFilter, ControllerInputs, StepFault};
 use crate::fmi2::{Causality, Model, ModelInfo, StepError, Variability, Variable};
 use crate::models::State;
 use crate::params::{ParamTable, ParamValue};
 use serde::{Deserialize, Serialize};
 use std::sync::OnceLock;
 
-const INPUTS: [&str; 5] = ["z_pos", "z_vel", "xd_pos", "xd_vel", "xd_acc"];
+const INPUTS: [&str; 7] = [
+    "z_pos", "z_vel", "xd_pos", "xd_vel", "xd_acc", "z_acc", "u_ext",
+];
 
 const SIGNALS: &[Signal] = &[
     Signal {
@@ -55,6 +57,22 @@ const SIGNALS: &[Signal] = &[
         variability: Variability::Continuous,
         unit: "m/s2",
         description: "External reference acceleration (reference = 0)",
+    },
+    Signal {
+        name: "z_acc",
+        vr: 6,
+        causality: Causality::Input,
+        variability: Variability::Continuous,
+        unit: "m/s2",
+        description: "Acceleration feedback (used by algorithm 7, full-state DSMC)",
+    },
+    Signal {
+        name: "u_ext",
+        vr: 7,
+        causality: Causality::Input,
+        variability: Variability::Continuous,
+        unit: "rad/s",
+        description: "Externally applied input (used when input_mode = 2)",
     },
     Signal {
         name: "u",
@@ -168,7 +186,7 @@ pub static INFO: ModelInfo = ModelInfo {
 #[derive(Clone, Debug, Default, Serialize, Deserialize)]
 pub struct EhaController {
     cfg: ControllerConfig,
-    inputs: [f64; 5],
+    inputs: [f64; 7],
     core: Option<ControllerFilter>,
     start_time: f64,
 }
@@ -215,7 +233,7 @@ impl EhaController {
 impl Model for EhaController {
     fn get_real(&self, vr: u32) -> f64 {
         match vr {
-            1..=5 => self.inputs[(vr - 1) as usize],
+            1..=7 => self.inputs[(vr - 1) as usize],
             10..=20 => self.output(vr),
             _ => param_index(vr).map_or(f64::NAN, |i| real_of(self.cfg.get(i))),
         }
@@ -230,7 +248,7 @@ impl Model for EhaController {
     }
 
     fn set_real(&mut self, vr: u32, value: f64) -> Result<(), String> {
-        if (1..=5).contains(&vr) {
+        if (1..=7).contains(&vr) {
             if !value.is_finite() {
                 return Err(format!(
                     "input '{}' = {value}: inputs must be finite",
@@ -264,11 +282,18 @@ impl Model for EhaController {
         };
         let ts = self.cfg.ts;
         let end = t + h - self.start_time;
-        let xd = State::new(self.inputs[2], self.inputs[3], self.inputs[4]);
+        let [z_pos, z_vel, xd_pos, xd_vel, xd_acc, z_acc, u_ext] = self.inputs;
+        let inputs = ControllerInputs {
+            z_pos,
+            z_vel,
+            z_acc,
+            xd: State::new(xd_pos, xd_vel, xd_acc),
+            u_ext,
+        };
         // Sample n lies at start + n Ts; execute those in [t, t + h). A
         // relative tolerance keeps n Ts = t + h out of this step.
         while (core.samples() as f64) * ts < end - 1e-9 * ts {
-            if let Err(StepFault::Diverged(msg)) = core.step(self.inputs[0], self.inputs[1], &xd) {
+            if let Err(StepFault::Diverged(msg)) = core.step_with(&inputs) {
                 return Err(StepError::Discard(format!("controller diverged: {msg}")));
             }
         }
@@ -286,5 +311,13 @@ impl Model for EhaController {
     fn deserialize(&mut self, bytes: &[u8]) -> Result<(), String> {
         *self = decode(bytes)?;
         Ok(())
+    }
+
+    /// The core's build and retune warnings (e.g. the seed's SMC pair on
+    /// the stability edge); the layer logs them with fmi2Warning.
+    fn take_warnings(&mut self) -> Vec<String> {
+        self.core
+            .as_mut()
+            .map_or_else(Vec::new, ControllerFilter::take_warnings)
     }
 }

@@ -6,9 +6,8 @@
 //! controller outputs of sample k.
 
 use super::scenario::Scenario;
-use crate::controller_filter::ControllerFilter;
+use crate::controller_filter::{ControllerFilter, ControllerInputs};
 use crate::models::plant::Plant;
-use crate::models::State;
 
 pub const COLUMNS: [&str; 19] = [
     "time",
@@ -87,6 +86,18 @@ impl std::fmt::Display for RunError {
     }
 }
 
+/// The wiring of SPEC 5: plant z_pos, z_vel -> controller z_pos, z_vel, and
+/// the plant's acceleration x_acc -> z_acc (read only by the full-state DSMC).
+pub fn inputs_of(plant: &Plant) -> ControllerInputs {
+    let z = plant.measurement();
+    ControllerInputs {
+        z_pos: z[0],
+        z_vel: z[1],
+        z_acc: plant.true_state()[2],
+        ..ControllerInputs::default()
+    }
+}
+
 /// The two halves of a loop, built and validated from a scenario.
 pub struct Loop {
     pub controller: ControllerFilter,
@@ -113,10 +124,9 @@ impl Loop {
     /// One closed-loop sample; returns false on divergence.
     #[inline]
     pub fn step(&mut self) -> Result<(), String> {
-        let z = self.plant.measurement();
         let u = self
             .controller
-            .step(z[0], z[1], &State::zeros())
+            .step_with(&inputs_of(&self.plant))
             .map_err(|e| format!("{e:?}"))?
             .u;
         if !self.plant.advance(u, self.ts) {
@@ -138,7 +148,7 @@ pub fn run(s: &Scenario, mut progress: impl FnMut(f64)) -> Result<Trace, RunErro
         let x = lp.plant.true_state();
         let z = lp.plant.measurement();
         let t = k as f64 * lp.ts;
-        let out = match lp.controller.step(z[0], z[1], &State::zeros()) {
+        let out = match lp.controller.step_with(&inputs_of(&lp.plant)) {
             Ok(o) => *o,
             Err(e) => {
                 return Err(RunError::Diverged {
