@@ -1072,3 +1072,102 @@ fn fmi2_success_paths_do_not_allocate() {
     });
     assert_eq!(allocations, 0);
 }
+
+#[test]
+fn fmi2_model_warnings_are_logged_after_initialization() {
+    let f = Fmu::new(&COUNTER_INFO);
+    assert_eq!(f.setup(0.0, None), fmi2OK);
+    assert_eq!(f.enter(), fmi2OK);
+    assert_eq!(
+        f.set_real(VR_GAIN, 250.0),
+        fmi2OK,
+        "the model warns only once it is built"
+    );
+    assert_eq!(f.set_real(VR_EPS, 2.0), fmi2OK);
+    f.cap.take();
+    assert_eq!(f.exit(), fmi2Warning, "FMI allows fmi2Warning here");
+    assert_eq!(
+        f.state(),
+        FmiState::StepComplete,
+        "a warning is not an error"
+    );
+    let msgs = f.cap.take();
+    assert_eq!(msgs.len(), 2, "{msgs:?}");
+    for m in &msgs {
+        assert_eq!(m.status, fmi2Warning);
+        assert_eq!(m.category, "logStatusWarning");
+        assert_eq!(m.instance, "inst");
+        assert!(
+            m.text.starts_with("fmi2ExitInitializationMode: "),
+            "{}",
+            m.text
+        );
+    }
+    assert!(msgs[0].text.contains("gain = 250 is above 100"));
+    assert!(
+        msgs[1].text.contains("is not small (100%% sure)"),
+        "escaped for printf: {}",
+        msgs[1].text
+    );
+    // Drained: the next calls are quiet, and the model still steps.
+    assert_eq!(f.step(0.0, 0.1), fmi2OK);
+    assert!(f.cap.take().is_empty());
+
+    // Without warnings the status stays fmi2OK.
+    let g = Fmu::new(&COUNTER_INFO);
+    assert_eq!(g.setup(0.0, None), fmi2OK);
+    assert_eq!(g.enter(), fmi2OK);
+    assert_eq!(g.exit(), fmi2OK);
+    assert!(g.cap.take().is_empty());
+}
+
+#[test]
+fn fmi2_model_warnings_are_logged_after_tuning() {
+    let f = Fmu::new(&COUNTER_INFO);
+    f.initialize();
+    assert_eq!(f.step(0.0, 0.1), fmi2OK);
+    f.cap.take();
+    // A tunable parameter whose new value the model warns about.
+    assert_eq!(f.set_real(VR_GAIN, 150.0), fmi2Warning);
+    let msgs = f.cap.take();
+    assert_eq!(msgs.len(), 1, "{msgs:?}");
+    assert_eq!(msgs[0].status, fmi2Warning);
+    assert_eq!(msgs[0].category, "logStatusWarning");
+    assert_eq!(msgs[0].text, "fmi2SetReal: gain = 150 is above 100");
+    assert_eq!(f.state(), FmiState::StepComplete);
+    assert_eq!(f.get_real(VR_GAIN), (fmi2OK, 150.0), "the value was set");
+    assert_eq!(f.step(0.1, 0.1), fmi2OK);
+    // A quiet value, a quiet tunable and inputs: fmi2OK and nothing logged.
+    assert_eq!(f.set_real(VR_GAIN, 50.0), fmi2OK);
+    assert_eq!(f.set_real(VR_SPEED, 1.0), fmi2OK);
+    assert_eq!(f.set_real(VR_U, 1.0), fmi2OK);
+    assert!(f.cap.take().is_empty());
+    // In an array with an input: one warning for the tunable.
+    let vrs = [VR_U, VR_GAIN];
+    let vals = [2.0, 101.0];
+    assert_eq!(
+        unsafe { fmi2SetReal(f.c, vrs.as_ptr(), 2, vals.as_ptr()) },
+        fmi2Warning
+    );
+    assert_eq!(f.cap.take().len(), 1);
+    // A failed set logs its error, no warning, and changes nothing.
+    assert_eq!(f.set_real(VR_GAIN, -1.0), fmi2Error);
+    let msgs = f.cap.take();
+    assert_eq!(msgs.len(), 1, "{msgs:?}");
+    assert_eq!(msgs[0].status, fmi2Error);
+}
+
+#[test]
+fn fmi2_model_warnings_can_be_switched_off_but_keep_the_status() {
+    let f = Fmu::new(&COUNTER_INFO);
+    let cats = [c"logStatusWarning".as_ptr()];
+    assert_eq!(
+        unsafe { fmi2SetDebugLogging(f.c, fmi2False, 1, cats.as_ptr()) },
+        fmi2OK
+    );
+    assert_eq!(f.set_real(VR_GAIN, 300.0), fmi2OK);
+    assert_eq!(f.setup(0.0, None), fmi2OK);
+    assert_eq!(f.enter(), fmi2OK);
+    assert_eq!(f.exit(), fmi2Warning);
+    assert!(f.cap.take().is_empty(), "logStatusWarning is off");
+}

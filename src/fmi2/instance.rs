@@ -11,7 +11,7 @@
 use std::ffi::CStr;
 
 use super::logging::Logger;
-use super::model::{Model, ModelInfo, StepError, VarType, Variable};
+use super::model::{Model, ModelInfo, StepError, VarType, Variability, Variable};
 use super::state_machine::{self as sm, FmiState, States};
 use super::types::*;
 use super::variables::{type_name, VrIndex};
@@ -237,7 +237,9 @@ impl Instance {
                 self.fields.last_successful_time = t0;
                 self.fields.terminated = false;
                 self.log.event(|| format!("{F}: initialized at t = {t0:?}"));
-                fmi2OK
+                // FMI 2.0 section 2.1.3: fmi2Warning means "the logger was
+                // called with a warning, the computation can continue".
+                self.log_model_warnings(F)
             }
             Err(msg) => self.error(F, &msg),
         }
@@ -377,6 +379,37 @@ impl Instance {
         r.map_err(|msg| self.error(func, &msg))
     }
 
+    /// Log the warnings the model has collected, each with fmi2Warning in
+    /// logStatusWarning and prefixed by `func`; fmi2Warning if there were
+    /// any, else fmi2OK. Allocates nothing when there are none.
+    fn log_model_warnings(&mut self, func: &str) -> fmi2Status {
+        let warnings = self.model.take_warnings();
+        if warnings.is_empty() {
+            return fmi2OK;
+        }
+        for w in &warnings {
+            self.log.log(fmi2Warning, &format!("{func}: {w}"));
+        }
+        fmi2Warning
+    }
+
+    /// After a successful Set*: report the model's warnings if a tunable
+    /// parameter was among the variables set (a retune may have produced
+    /// some); inputs and fixed parameters never do, so the per-step input
+    /// path stays as it was.
+    fn after_set(&mut self, func: &str, vrs: &[u32]) -> fmi2Status {
+        let tunable = vrs.iter().any(|&vr| {
+            self.index
+                .get(vr)
+                .is_some_and(|v| v.variability == Variability::Tunable)
+        });
+        if tunable {
+            self.log_model_warnings(func)
+        } else {
+            fmi2OK
+        }
+    }
+
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> fmi2Status {
         const F: &str = "fmi2SetReal";
         if let Err(s) = self.check_settable(F, vrs, VarType::Real) {
@@ -390,7 +423,7 @@ impl Instance {
                 return s;
             }
         }
-        fmi2OK
+        self.after_set(F, vrs)
     }
 
     pub fn set_integer(&mut self, vrs: &[u32], values: &[fmi2Integer]) -> fmi2Status {
@@ -406,7 +439,7 @@ impl Instance {
                 return s;
             }
         }
-        fmi2OK
+        self.after_set(F, vrs)
     }
 
     pub fn set_boolean(&mut self, vrs: &[u32], values: &[fmi2Boolean]) -> fmi2Status {
@@ -423,7 +456,7 @@ impl Instance {
                 return s;
             }
         }
-        fmi2OK
+        self.after_set(F, vrs)
     }
 
     // ----- stepping ---------------------------------------------------------

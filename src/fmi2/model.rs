@@ -75,6 +75,15 @@ pub trait Model: Send {
     fn serialize(&self, out: &mut Vec<u8>) -> Result<(), String>;
     /// Replace the model state by one produced by `serialize` of the same model.
     fn deserialize(&mut self, bytes: &[u8]) -> Result<(), String>;
+    /// Warnings collected since the last call (drained), e.g. a parameter
+    /// combination that is accepted but doubtful. The layer logs each one
+    /// with fmi2Warning (category logStatusWarning) after
+    /// fmi2ExitInitializationMode and after a successful Set* of a tunable
+    /// parameter, and then returns fmi2Warning. Must not allocate when there
+    /// is nothing to report (`Vec::new()` does not).
+    fn take_warnings(&mut self) -> Vec<String> {
+        Vec::new()
+    }
 }
 
 /// Static description of one exported model.

@@ -28,6 +28,8 @@ pub struct Counter {
     pub pressure: f64,
     pub speed: f64,
     pub initialized: bool,
+    /// Pending warnings for `take_warnings` (not part of the FMU state).
+    pub warnings: Vec<String>,
 }
 
 impl Default for Counter {
@@ -44,6 +46,7 @@ impl Default for Counter {
             pressure: 1.5e5,
             speed: 0.5,
             initialized: false,
+            warnings: Vec::new(),
         }
     }
 }
@@ -61,6 +64,10 @@ pub const VR_SPEED: u32 = 11;
 
 /// `u` that makes do_step panic, to test the Fatal path.
 pub const U_PANIC: f64 = 666.0;
+
+/// A gain above this is accepted with a warning, at initialization and when
+/// tuned later (tests the layer's logging of model warnings).
+pub const GAIN_WARN: f64 = 100.0;
 
 fn var(
     name: &str,
@@ -151,6 +158,15 @@ fn counter_variables() -> &'static [Variable] {
     })
 }
 
+impl Counter {
+    fn warn_gain(&mut self) {
+        if self.gain > GAIN_WARN {
+            self.warnings
+                .push(format!("gain = {} is above {GAIN_WARN}", self.gain));
+        }
+    }
+}
+
 impl Model for Counter {
     fn get_real(&self, vr: u32) -> f64 {
         match vr {
@@ -182,7 +198,12 @@ impl Model for Counter {
             VR_GAIN if value.is_nan() || value < 0.0 => {
                 return Err(format!("gain must be >= 0, got {value}"))
             }
-            VR_GAIN => self.gain = value,
+            VR_GAIN => {
+                self.gain = value;
+                if self.initialized {
+                    self.warn_gain();
+                }
+            }
             VR_U => self.u = value,
             VR_EPS => self.eps = value,
             VR_PRESSURE => self.pressure = value,
@@ -213,6 +234,11 @@ impl Model for Counter {
         self.y = 0.0;
         self.count = 0;
         self.initialized = true;
+        self.warn_gain();
+        if self.eps > 1.0 {
+            self.warnings
+                .push(format!("eps = {} is not small (100% sure)", self.eps));
+        }
         Ok(())
     }
     fn do_step(&mut self, _t: f64, h: f64) -> Result<(), StepError> {
@@ -253,6 +279,9 @@ impl Model for Counter {
         out.extend_from_slice(&[self.enabled as u8, self.hold as u8, self.initialized as u8]);
         Ok(())
     }
+    fn take_warnings(&mut self) -> Vec<String> {
+        std::mem::take(&mut self.warnings)
+    }
     fn deserialize(&mut self, b: &[u8]) -> Result<(), String> {
         if b.len() != 6 * 8 + 2 * 4 + 3 {
             return Err(format!("Counter state must be 59 bytes, got {}", b.len()));
@@ -271,6 +300,7 @@ impl Model for Counter {
             enabled: b[56] != 0,
             hold: b[57] != 0,
             initialized: b[58] != 0,
+            warnings: Vec::new(),
         };
         Ok(())
     }
