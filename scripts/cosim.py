@@ -135,7 +135,7 @@ def table(m, title):
     return "\n".join(lines)
 
 
-def plot(rows, name, out):
+def plot(rows, name, out, dpi=110):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -161,7 +161,7 @@ def plot(rows, name, out):
     fig.suptitle(f"{name}: desired, true, measured and estimated states; errors")
     fig.tight_layout()
     path = os.path.join(out, f"{name}.png")
-    fig.savefig(path, dpi=110)
+    fig.savefig(path, dpi=dpi)
     plt.close(fig)
     return path
 
