@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="EhaController" guid="{cb65375d-1700-8731-8d28-57ff4a9832ae}" description="Sliding-mode controller-filters for an electrohydraulic actuator: SMCF, SSMCF and baselines (EKF, PID, SPC)" generationTool="eha_fmu 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="EhaController" guid="{65b2c4fa-0b99-8280-88e7-58bfdeaf1a78}" description="Sliding-mode controller-filters for an electrohydraulic actuator: SMCF, SSMCF and baselines (EKF, PID, SPC)" generationTool="eha_fmu 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="EhaController" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1/m">
@@ -305,7 +305,7 @@
     </ScalarVariable>
     <!-- index 60 -->
     <ScalarVariable name="svsf_acc_scale" valueReference="141" description="Scale of the revised gain C(29) (0: the seed&apos;s Ts; a3 &lt; 0 needs more than Ts a3)" causality="parameter" variability="fixed" initial="exact">
-      <Real start="1.0"/>
+      <Real start="0.3"/>
     </ScalarVariable>
     <!-- index 61 -->
     <ScalarVariable name="ekf_p0" valueReference="142" description="EKF initial covariance P0 = p0 I, D section 4" causality="parameter" variability="fixed" initial="exact">

@@ -70,7 +70,9 @@ def load_scenario(path):
     return s
 
 
-def run(scenario, fmu_dir=os.path.join(ROOT, "fmu"), step=None, progress=True):
+def run(scenario, fmu_dir=None, step=None, progress=True):
+    # EHA_FMU_DIR points at another build of the two FMUs (default: fmu/)
+    fmu_dir = fmu_dir or os.environ.get("EHA_FMU_DIR", os.path.join(ROOT, "fmu"))
     ctrl = Unit(os.path.join(fmu_dir, "EhaController.fmu"), "controller", scenario["controller"])
     plant = Unit(os.path.join(fmu_dir, "EhaPlant.fmu"), "plant", scenario["plant"])
     ts = float(scenario["controller"].get("Ts", 1e-3))
@@ -145,16 +147,18 @@ def plot(rows, name, out, dpi=110):
     labels = {"pos": "position (m)", "vel": "velocity (m/s)", "acc": "acceleration (m/s²)"}
     for i, s in enumerate(("pos", "vel", "acc")):
         a = ax[i, 0]
-        a.plot(t, col[f"ref_{s}"], "k-", lw=1.2, label="desired")
-        a.plot(t, col[f"x_{s}"], "b-", lw=0.9, label="true")
+        # estimate and measurement first, so that the desired and true
+        # states stay visible on top of a noisy estimate
+        a.plot(t, col[f"xhat_{s}"], "-", color="tab:red", lw=0.6, alpha=0.6, label="estimated")
         if s != "acc":
             a.plot(t, col[f"z_{s}"], ".", color="0.6", ms=1, label="measured")
-        a.plot(t, col[f"xhat_{s}"], "r-.", lw=0.8, label="estimated")
+        a.plot(t, col[f"x_{s}"], "b-", lw=1.0, label="true")
+        a.plot(t, col[f"ref_{s}"], "k--", lw=1.0, label="desired")
         a.set_ylabel(labels[s])
         a.legend(loc="upper right", fontsize=7)
         b = ax[i, 1]
+        b.plot(t, col[f"xhat_{s}"] - col[f"x_{s}"], "-", color="tab:red", lw=0.6, alpha=0.7, label="estimation error x̂ − x")
         b.plot(t, col[f"ref_{s}"] - col[f"x_{s}"], "b-", lw=0.8, label="tracking error x_d − x")
-        b.plot(t, col[f"xhat_{s}"] - col[f"x_{s}"], "r-", lw=0.8, label="estimation error x̂ − x")
         b.legend(loc="upper right", fontsize=7)
     ax[2, 0].set_xlabel("time (s)")
     ax[2, 1].set_xlabel("time (s)")

@@ -260,9 +260,9 @@ def claims():
     ]
     for pct in (0, 20):
         for variant, exp, why in (("_seed", True, ""), ("", True,
-                                  "reproduced, but with C's noise the seed's Ts-scaled gain filters the pseudo-measurement better: the project's scale 1 (needed on the realistic mismatched plant, where Ts cannot hold the a3 < 0 acceleration row) passes more of its noise into the acceleration estimate")):
+                                  "reproduced; with the exact model (0 %) the seed's Ts-scaled gain filters the noisy pseudo-measurement better than the project's scale 0.3, with 20 % model error the project's scale is better (see the side-by-side table); the scale exists for the realistic mismatched plant, where Ts cannot hold the a3 < 0 acceleration row")):
             name = f"c_svsf_random_{pct}{variant}"
-            c.append(Claim(f"C-{pct}{variant or '-project'}", "C 5", f"revised SVSF: filtered error below the non-filtered (open-loop model) error in every state, {pct} % model error" + (" (seed gain)" if variant else " (project gain scale 1)"),
+            c.append(Claim(f"C-{pct}{variant or '-project'}", "C 5", f"revised SVSF: filtered error below the non-filtered (open-loop model) error in every state, {pct} % model error" + (" (seed gain)" if variant else " (project gain scale 0.3, psi_y = 0.1)"),
                            "filtered < non-filtered", functools.partial(filtered_vs_non_filtered, name),
                            lambda n: all(n[f"filtered_{s}"] < n[f"non_filtered_{s}"] for s in ("pos", "vel", "acc")), exp, why, [name]))
     for pct in (0, 15):
@@ -280,6 +280,10 @@ def claims():
         c.append(Claim(f"E-track-{pct}", "E 4", f"SSMCF tracks the periodic trajectory with {pct} % parameter error (seed gains, measured velocity): max position error below 10 % of the 10 mm amplitude", "tracks",
                        functools.partial(lambda p: {"max_pos": max_err(run(f"e_ssmcf_periodic_{p}"), "pos"), "max_pos_project": max_err(run(f"e_ssmcf_periodic_{p}_project"), "pos")}, pct),
                        lambda n: n["max_pos"] < 1e-3, True, "", [f"e_ssmcf_periodic_{pct}", f"e_ssmcf_periodic_{pct}_project"]))
+    c.append(Claim("E-track-0-seed-Ts", "E 4 / C(29)", "SSMCF tracks with E's gains and the seed's own Ts-scaled revised SVSF gain: max position error below 10 % of the amplitude", "tracks",
+                   lambda: {"max_pos": max_err(run("e_ssmcf_periodic_0_ts"), "pos")},
+                   lambda n: n["max_pos"] < 1e-3, False,
+                   "with a3 < 0 the acceleration row of the filter model grows by 1 - Ts a3 = 1.071 per step, and a correction of Ts (1 + gamma) of the error per step cannot hold it: the acceleration estimate drifts and, through C = [35, 370, 1] whose slow sliding pole is at 0.09 rad/s, the position follows (SPEC 2.2). The scenarios above use the project's scale 1 with psi_y = 0.1", ["e_ssmcf_periodic_0_ts"]))
     c.append(Claim("E-modelref", "E Fig. 1 / SPEC 4", "the model-reference velocity only works when the model is open-loop stable: with a3 < 0 its velocity drifts", "diverges",
                    lambda: {"vel_rms_modelref": rms_err(run("e_ssmcf_periodic_0_modelref"), "vel"), "vel_rms_measured": rms_err(run("e_ssmcf_periodic_0"), "vel")},
                    lambda n: n["vel_rms_modelref"] > 100 * n["vel_rms_measured"], True, "", ["e_ssmcf_periodic_0_modelref"]))

@@ -111,6 +111,17 @@ def write_markdown(results, metrics, names):
         m = metrics[name]
         lines.append(f"| [{name}](figures/{name}.png) | {m['tracking_max_pos']:.3g} | {m['tracking_max_vel']:.3g} | {m['tracking_max_acc']:.3g} | "
                      f"{m['estimation_rms_pos']:.3g} | {m['estimation_rms_vel']:.3g} | {m['estimation_rms_acc']:.3g} | {m['u_rms']:.3g} |")
+    pairs = [("a_smcf_periodic_seed", "a_smcf_periodic", "A: SMCF, Kc/psi_c = 10/5 (seed) vs 10/10"),
+             ("c_svsf_random_0_seed", "c_svsf_random_0", "C: revised SVSF gain scale Ts (seed) vs 0.3"),
+             ("c_svsf_random_20_seed", "c_svsf_random_20", "C, 20 % model error: scale Ts (seed) vs 0.3"),
+             ("e_ssmcf_periodic_0", "e_ssmcf_periodic_0_project", "E: seed gains vs project defaults (LQ surface, Kc = 20)"),
+             ("e_ssmcf_periodic_20", "e_ssmcf_periodic_20_project", "E, 20 % model error: seed gains vs project defaults")]
+    lines += ["", "## Seed preset and project default, side by side", "",
+              "| experiment | seed: max track pos (m) | project: max track pos (m) | seed: RMS est acc (m/s2) | project: RMS est acc (m/s2) |",
+              "|---|---|---|---|---|"]
+    for seed, proj, label in pairs:
+        a, b = metrics[seed], metrics[proj]
+        lines.append(f"| {label} | {a['tracking_max_pos']:.3g} | {b['tracking_max_pos']:.3g} | {a['estimation_rms_acc']:.3g} | {b['estimation_rms_acc']:.3g} |")
     lines += ["", "## Frequency response (A)", "", "![closed-loop gain](figures/bode.png)", "", "## Scenarios", ""]
     for name in names:
         lines.append(f"* `{name}`: {ex.scenario(name).get('description', '')}")

@@ -79,7 +79,7 @@ impl Default for ControllerConfig {
             svsf_gamma: [0.1; 3],
             svsf_psi: [2e-7, 2e-4, 0.1],
             svsf_revised: true,
-            svsf_acc_scale: 1.0,
+            svsf_acc_scale: 0.3,
             ekf_p0: 1.0,
             ekf_q: [1e-4, 1e-7, 1e-2],
             ekf_r: [1e-9, 1e-9],
