@@ -152,6 +152,19 @@ fn nonlinear_model(cfg: &ControllerConfig) -> Result<NonlinearEha, ConfigError> 
     })
 }
 
+/// The seed's Euler map of the linear model inside the controller (2.1).
+fn linear_model(cfg: &ControllerConfig) -> LinearEuler {
+    let [omega_n2, two_zeta_omega_n, gain] = cfg.lin;
+    LinearEuler::new(
+        LinearEha {
+            omega_n2,
+            two_zeta_omega_n,
+            gain,
+        },
+        cfg.ts,
+    )
+}
+
 fn surface_c(cfg: &ControllerConfig) -> Result<[f64; 3], ConfigError> {
     match cfg.surface {
         0 => Ok(cfg.c),
@@ -381,6 +394,14 @@ fn reference(cfg: &ControllerConfig) -> Result<Option<Reference>, ConfigError> {
     Ok(Some(Reference::new(kind, cfg.ts)))
 }
 
+/// A filtered pipeline's sample result with the estimate it used.
+fn estimated(
+    step: (ControlOutput, Correction),
+    e: &impl Estimator,
+) -> (ControlOutput, Correction, State, State) {
+    (step.0, step.1, e.posterior(), e.gain())
+}
+
 impl ControllerFilter {
     /// Validate every parameter the chosen algorithm uses and build it.
     pub fn new(cfg: &ControllerConfig) -> Result<ControllerFilter, ConfigError> {
@@ -392,15 +413,7 @@ impl ControllerFilter {
         let ts = cfg.ts;
         let xhat0 = State::from(cfg.xhat0);
         let mut warnings = Vec::new();
-        let [wn2, tzw, gain] = cfg.lin;
-        let linear = LinearEuler::new(
-            LinearEha {
-                omega_n2: wn2,
-                two_zeta_omega_n: tzw,
-                gain,
-            },
-            ts,
-        );
+        let linear = linear_model(cfg);
         let model = NonlinearEuler {
             model: nonlinear_model(cfg)?,
             ts,
@@ -562,47 +575,16 @@ impl ControllerFilter {
     pub fn retune(&mut self, cfg: &ControllerConfig) -> Result<(), ConfigError> {
         let mut warnings = Vec::new();
         match &mut self.pipeline {
-            Pipeline::Smcf(p) => {
-                p.smc = linear_smc(
-                    cfg,
-                    &LinearEuler::new(
-                        LinearEha {
-                            omega_n2: cfg.lin[0],
-                            two_zeta_omega_n: cfg.lin[1],
-                            gain: cfg.lin[2],
-                        },
-                        self.ts,
-                    ),
-                    &mut warnings,
-                )?
+            Pipeline::Smcf(Smcf { smc, .. }) | Pipeline::SmcKf(Smcf { smc, .. }) => {
+                *smc = linear_smc(cfg, &linear_model(cfg), &mut warnings)?;
             }
-            Pipeline::SmcKf(p) => {
-                p.smc = linear_smc(
-                    cfg,
-                    &LinearEuler::new(
-                        LinearEha {
-                            omega_n2: cfg.lin[0],
-                            two_zeta_omega_n: cfg.lin[1],
-                            gain: cfg.lin[2],
-                        },
-                        self.ts,
-                    ),
-                    &mut warnings,
-                )?
-            }
-            Pipeline::Ssmcf(p) => {
+            Pipeline::Ssmcf(Ssmcf { law, .. })
+            | Pipeline::DsmcEkf(Ssmcf { law, .. })
+            | Pipeline::DsmcFullState(law) => {
                 let d = misawa_design(cfg)?;
                 check(
                     "c_acc",
-                    p.law.set_design(d),
-                    "C b^ = 0: no control law exists",
-                )?;
-            }
-            Pipeline::DsmcEkf(p) => {
-                let d = misawa_design(cfg)?;
-                check(
-                    "c_acc",
-                    p.law.set_design(d),
+                    law.set_design(d),
                     "C b^ = 0: no control law exists",
                 )?;
             }
@@ -611,14 +593,6 @@ impl ControllerFilter {
                 p.retune(cfg.pid_gains());
             }
             Pipeline::Spc(p) => *p = spc(cfg)?,
-            Pipeline::DsmcFullState(law) => {
-                let d = misawa_design(cfg)?;
-                check(
-                    "c_acc",
-                    law.set_design(d),
-                    "C b^ = 0: no control law exists",
-                )?;
-            }
         }
         self.warnings.extend(warnings);
         Ok(())
@@ -685,21 +659,18 @@ impl ControllerFilter {
         };
         let z = Vector2::new(z_pos, vel);
         let (control, correction, xhat, k) = match &mut self.pipeline {
+            // SMCF / SSMCF and their Kalman-filter pairings: filter, then law.
             Pipeline::Smcf(p) => {
-                let (c, corr) = p.step(first, self.u_prev, &z, &xd, &xd_next);
-                (c, corr, p.estimator.posterior(), p.estimator.gain())
+                estimated(p.step(first, self.u_prev, &z, &xd, &xd_next), &p.estimator)
             }
             Pipeline::SmcKf(p) => {
-                let (c, corr) = p.step(first, self.u_prev, &z, &xd, &xd_next);
-                (c, corr, p.estimator.posterior(), p.estimator.gain())
+                estimated(p.step(first, self.u_prev, &z, &xd, &xd_next), &p.estimator)
             }
             Pipeline::Ssmcf(p) => {
-                let (c, corr) = p.step(first, self.u_prev, &z, &xd, &xd_next);
-                (c, corr, p.estimator.posterior(), p.estimator.gain())
+                estimated(p.step(first, self.u_prev, &z, &xd, &xd_next), &p.estimator)
             }
             Pipeline::DsmcEkf(p) => {
-                let (c, corr) = p.step(first, self.u_prev, &z, &xd, &xd_next);
-                (c, corr, p.estimator.posterior(), p.estimator.gain())
+                estimated(p.step(first, self.u_prev, &z, &xd, &xd_next), &p.estimator)
             }
             // Baselines without a filter hold u over a missing measurement.
             _ if !z_pos.is_finite() => (
