@@ -114,17 +114,15 @@ fn spc_is_unstable_on_the_seed_euler_map_but_not_on_the_faithful_linear_plant() 
         peak_velocity(&faithful, 2000)
     );
     s.apply_override("plant.integration=2").unwrap();
-    let growth = match run(&s, |_| {}) {
-        Ok(t) => peak_velocity(&t, 2000) / peak_velocity(&t, 0).max(1e-30),
-        Err(RunError::Diverged { .. }) => f64::INFINITY,
+    match run(&s, |_| {}) {
+        Ok(euler) => {
+            let (late, calm) = (peak_velocity(&euler, 2000), peak_velocity(&faithful, 2000));
+            assert!(
+                late > 10.0 * calm,
+                "Euler map {late:e} vs faithful {calm:e}"
+            );
+        }
+        Err(RunError::Diverged { .. }) => {}
         Err(e) => panic!("{e}"),
-    };
-    let euler = run(&s, |_| {}).ok();
-    let late = euler
-        .as_ref()
-        .map_or(f64::INFINITY, |t| peak_velocity(t, 2000));
-    assert!(
-        late > 10.0 * peak_velocity(&faithful, 2000) || growth.is_infinite(),
-        "late peak {late:e}"
-    );
+    }
 }
