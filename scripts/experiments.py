@@ -62,6 +62,27 @@ def estimate_lag(rows, state="pos", max_lag=5):
     return int(np.argmin(costs))
 
 
+def derivative_filtered(rows, hz=2.25):
+    """Velocity and acceleration from the measured position through A's
+    second-order low-pass differentiators s wc^2/(s^2 + sqrt(2) wc s + wc^2)
+    and s^2 wc^2/(...), bilinear at Ts (scipy: independent of the Rust PID)."""
+    from scipy.signal import bilinear, lfilter
+    wc = 2 * np.pi * hz
+    den = [1.0, np.sqrt(2) * wc, wc * wc]
+    z = col(rows, "z_pos")
+    v = lfilter(*bilinear([wc * wc, 0.0], den, fs=1 / TS), z)
+    a = lfilter(*bilinear([wc * wc, 0.0, 0.0], den, fs=1 / TS), z)
+    return v, a
+
+
+def vsf_vs_derivative(name):
+    rows = run(name)
+    v, a = derivative_filtered(rows)
+    rms = lambda e: float(np.sqrt(np.mean(e ** 2)))
+    return {"vsf_vel": rms(col(rows, "xhat_vel") - col(rows, "x_vel")), "derivative_vel": rms(v - col(rows, "x_vel")),
+            "vsf_acc": rms(col(rows, "xhat_acc") - col(rows, "x_acc")), "derivative_acc": rms(a - col(rows, "x_acc"))}
+
+
 SWEEP_HZ = [0.5, 1, 2, 5, 10, 15, 20, 30, 40, 60, 80, 120, 160, 200]
 
 
@@ -229,6 +250,9 @@ def claims():
               lambda: {"lag_pos": estimate_lag(run("a_smcf_periodic"), "pos"), "lag_vel": estimate_lag(run("a_smcf_periodic"), "vel")},
               lambda n: n["lag_pos"] == 1, False,
               "with H = [1 0 0] the posterior position equals the measurement to within psi_f, so the position estimate has no lag (0 samples); the seed's one-step lag is the a priori estimate's", ["a_smcf_periodic"]),
+        Claim("A-VSF-vs-derivative", "A 7", "the VSF's velocity and acceleration estimates are closer to the truth than the 2.25 Hz derivative-filtered measurement (RMS error)", "VSF better",
+              functools.partial(vsf_vs_derivative, "a_smcf_periodic"),
+              lambda n: n["vsf_vel"] < n["derivative_vel"] and n["vsf_acc"] < n["derivative_acc"], True, "", ["a_smcf_periodic"]),
         Claim("A-bw-SMCF", "A 7", "SMCF closed-loop -3 dB bandwidth", "about 40 Hz",
               lambda: {"bandwidth_hz": bandwidth("a_smcf_sine")},
               lambda n: 30.0 <= n["bandwidth_hz"] <= 50.0, False,

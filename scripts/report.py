@@ -97,6 +97,10 @@ def write_markdown(results, metrics, names):
         lines.append(f"| {c.id} | {c.paper} | {c.text} | {c.seed} | {ours} | {verdict} | {c.reason if (not v or c.reason) else ''} |")
     lines += [
         "",
+        "Not evaluated: A's open-loop bandwidth of about 6 Hz. The seed does not say what",
+        "\"open loop\" drives: the actuator's position response to pump speed is an",
+        "integrator with a 31 Hz resonance and has no -3 dB point of its own.",
+        "",
         "Table 1 rows of B count as reproduced when our number is within a factor of 10",
         "of the printed one (B gives neither the reference amplitudes nor Kc, Sigma, eps).",
         "",
