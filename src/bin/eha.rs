@@ -135,6 +135,102 @@ fn main() -> ExitCode {
             println!("trace: {}", csv.display());
             ExitCode::SUCCESS
         }
+        // EKF / KF cross-check (filterpy): `eha ekf-check IN.csv OUT.csv`
+        // (the DSMC + EKF filter, M = 2) or `eha kf-check IN.csv OUT.csv`
+        // (the linear KF of SMC + KF, M = 1), D's tuning; see filter_check.
+        Some(cmd @ ("ekf-check" | "kf-check")) if args.len() == 3 => {
+            use eha_fmu::estimators::ekf::Ekf;
+            use eha_fmu::models::linear::{LinearEha, LinearEuler};
+            use eha_fmu::models::nonlinear::{
+                Friction, NonlinearEha, NonlinearEuler, ParameterSet,
+            };
+            const TS: f64 = 1e-3;
+            const Q: [f64; 3] = [1e-4, 1e-7, 1e-11];
+            let x0 = eha_fmu::models::State::zeros();
+            let r = if cmd == "ekf-check" {
+                let model = NonlinearEuler {
+                    model: NonlinearEha::from_set(
+                        ParameterSet::Thesis,
+                        Friction::Tanh { lambda: 100.0 },
+                    ),
+                    ts: TS,
+                };
+                filter_check(
+                    Ekf::<_, 2>::new(model, 1.0, Q, [1e-9; 2], x0),
+                    &args[1],
+                    &args[2],
+                )
+            } else {
+                let model = LinearEuler::new(LinearEha::SEED, TS);
+                filter_check(
+                    Ekf::<_, 1>::new(model, 1.0, Q, [1e-9], x0),
+                    &args[1],
+                    &args[2],
+                )
+            };
+            match r {
+                Ok(()) => ExitCode::SUCCESS,
+                Err(e) => {
+                    eprintln!("error: {cmd}: {e}");
+                    ExitCode::from(1)
+                }
+            }
+        }
         _ => usage(),
     }
+}
+
+/// Run `filter` over the rows `u_prev,z_pos,z_vel` of the CSV `input` (an
+/// optional header line first): per row predict(u_prev) (D(21)-(22): the
+/// Jacobian at the previous posterior with u_{k-1}; row 0 predicts from x0),
+/// then correct(z) (D(23)-(25), Joseph form; M = 1 reads z_pos only).
+/// Writes one row per input row to `output`: the prior x_{k|k-1}, its
+/// covariance P_{k|k-1} (row-major), the posterior x_{k|k} and P_{k|k}, in
+/// Rust's shortest round-trip `{:e}` format.
+fn filter_check<Mo, const M: usize>(
+    mut filter: eha_fmu::estimators::ekf::Ekf<Mo, M>,
+    input: &str,
+    output: &str,
+) -> Result<(), String>
+where
+    Mo: eha_fmu::models::DiscreteModel + Clone,
+{
+    use eha_fmu::estimators::Estimator;
+    let text = std::fs::read_to_string(input).map_err(|e| format!("{input}: {e}"))?;
+    let mut out = String::from("x_prior_pos,x_prior_vel,x_prior_acc");
+    for p in ["p_prior", "p_post"] {
+        if p == "p_post" {
+            out.push_str(",x_post_pos,x_post_vel,x_post_acc");
+        }
+        for r in 0..3 {
+            for c in 0..3 {
+                out.push_str(&format!(",{p}_{r}{c}"));
+            }
+        }
+    }
+    out.push('\n');
+    for (n, line) in text.lines().enumerate() {
+        let line = line.trim();
+        if line.is_empty() {
+            continue;
+        }
+        let v: Result<Vec<f64>, _> = line.split(',').map(|f| f.trim().parse::<f64>()).collect();
+        let v = match v {
+            Ok(v) if v.len() == 3 => v,
+            Err(_) if n == 0 => continue, // the header
+            _ => return Err(format!("{input}:{}: expected u_prev,z_pos,z_vel", n + 1)),
+        };
+        filter.predict(v[0]);
+        let (x_prior, p_prior) = (filter.prior(), filter.covariance());
+        filter.correct(&nalgebra::Vector2::new(v[1], v[2]));
+        let (x_post, p_post) = (filter.posterior(), filter.covariance());
+        let mut row: Vec<String> = x_prior.iter().map(|x| format!("{x:e}")).collect();
+        for (x, p) in [(None, p_prior), (Some(x_post), p_post)] {
+            row.extend(x.iter().flat_map(|x| x.iter().map(|v| format!("{v:e}"))));
+            row.extend((0..9).map(|i| format!("{:e}", p[(i / 3, i % 3)])));
+        }
+        out.push_str(&row.join(","));
+        out.push('\n');
+    }
+    std::fs::write(output, out).map_err(|e| format!("{output}: {e}"))
 }
