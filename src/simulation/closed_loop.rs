@@ -44,12 +44,12 @@ impl Trace {
     pub fn row(&self, k: usize) -> &[f64] {
         &self.data[k * COLUMNS.len()..(k + 1) * COLUMNS.len()]
     }
+    /// The values of one of `COLUMNS`; empty for any other name.
     pub fn column(&self, name: &str) -> Vec<f64> {
-        let c = COLUMNS
-            .iter()
-            .position(|n| *n == name)
-            .expect("known column");
-        (0..self.rows()).map(|k| self.row(k)[c]).collect()
+        match COLUMNS.iter().position(|n| *n == name) {
+            Some(c) => self.data.iter().skip(c).step_by(COLUMNS.len()).copied().collect(),
+            None => Vec::new(),
+        }
     }
 
     pub fn write_csv(&self, path: &std::path::Path) -> std::io::Result<()> {
