@@ -727,7 +727,9 @@ impl ControllerFilter {
                 }
             }
         };
-        if !control.u.is_finite() || !xhat.iter().all(|v| v.is_finite()) {
+        // Beyond 1e12 (rad/s, m, ...) nothing is physical: report, not hide.
+        let sane = |v: f64| v.is_finite() && v.abs() < 1e12;
+        if !sane(control.u) || !xhat.iter().all(|v| sane(*v)) {
             return Err(StepFault::Diverged(format!(
                 "sample {}: u = {}, xhat = [{}, {}, {}]",
                 self.k, control.u, xhat[0], xhat[1], xhat[2]

@@ -18,6 +18,10 @@ use super::State;
 use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
 
+/// A state component beyond this (m, m/s, m/s^2 or Pa) is no actuator
+/// motion but a diverged simulation: `advance` refuses it.
+pub const DIVERGED: f64 = 1e9;
+
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub enum PlantKind {
     Linear = 1,
@@ -136,7 +140,8 @@ impl Plant {
     }
 
     /// Integrate over [t, t + h) with u held. Returns false, leaving the
-    /// plant as it was before the call, if the state stops being finite.
+    /// plant as it was before the call, if the state stops being finite or
+    /// leaves |.| < DIVERGED.
     pub fn advance(&mut self, u: f64, h: f64) -> bool {
         let backup = (self.s, self.substep, self.offset, self.z, self.rng.clone());
         self.u_applied = u.clamp(-self.spec.u_max, self.spec.u_max);
@@ -172,7 +177,7 @@ impl Plant {
                 break;
             }
         }
-        if !self.s.iter().all(|v| v.is_finite()) {
+        if !self.s.iter().all(|v| v.is_finite() && v.abs() < DIVERGED) {
             (self.s, self.substep, self.offset, self.z, self.rng) = backup;
             return false;
         }
