@@ -4,7 +4,9 @@
 //! start + n Ts in [t, t + h) with the inputs held as set before the call;
 //! the outputs are those of the last executed sample (SPEC 5).
 
-use super::{bool_of, decode, encode, int_of, param_index, real_of, variable_table, Signal};
+use super::{
+    bool_of, check_step_work, decode, encode, int_of, param_index, real_of, variable_table, Signal,
+};
 use crate::controller_filter::config::ControllerConfig;
 use crate::controller_filter::{ControllerFilter, ControllerInputs, StepFault};
 use crate::fmi2::{Causality, Model, ModelInfo, StepError, Variability, Variable};
@@ -290,6 +292,8 @@ impl Model for EhaController {
             xd: State::new(xd_pos, xd_vel, xd_acc),
             u_ext,
         };
+        check_step_work("samples", end / ts - core.samples() as f64, ts, h)
+            .map_err(StepError::Error)?;
         // Sample n lies at start + n Ts; execute those in [t, t + h). A
         // relative tolerance keeps n Ts = t + h out of this step.
         while (core.samples() as f64) * ts < end - 1e-9 * ts {
@@ -309,7 +313,19 @@ impl Model for EhaController {
     }
 
     fn deserialize(&mut self, bytes: &[u8]) -> Result<(), String> {
-        *self = decode(bytes)?;
+        let m: EhaController = decode(bytes)?;
+        // The checksum guards against accidents only: an initialized state
+        // must still carry parameters that build a controller.
+        if m.core.is_some() {
+            ControllerFilter::new(&m.cfg)
+                .map_err(|e| format!("the serialized model state is not valid: {e}"))?;
+        }
+        if !m.start_time.is_finite() || !m.inputs.iter().all(|x| x.is_finite()) {
+            return Err(
+                "the serialized model state is not valid: a time or input is not finite".into(),
+            );
+        }
+        *self = m;
         Ok(())
     }
 

@@ -14,6 +14,25 @@ use crate::params::{ParamSpec, ParamType, ParamValue};
 
 pub const PARAM_VR0: u32 = 100;
 
+/// The most samples (controller) or integration substeps (plant) one
+/// fmi2DoStep executes. FMI 2.0 doStep is synchronous and cannot be
+/// cancelled, so a step far beyond this (h = 1e300, or Ts = 1e-300) would
+/// hang the importer; it is refused with fmi2Error and a message instead.
+/// 1e7 is 10^4 s of a 1 ms controller in one call.
+pub const MAX_SAMPLES_PER_STEP: f64 = 1e7;
+
+/// Refuse a step that needs `needed` periods of `period` (NaN counts as too many).
+pub fn check_step_work(what: &str, needed: f64, period: f64, h: f64) -> Result<(), String> {
+    if needed <= MAX_SAMPLES_PER_STEP && period > 0.0 {
+        Ok(())
+    } else {
+        Err(format!(
+            "a communication step of h = {h:?} s needs {needed:.3e} {what} of {period:?} s; \
+             at most {MAX_SAMPLES_PER_STEP:e} per fmi2DoStep: use shorter communication steps"
+        ))
+    }
+}
+
 /// One fixed row of an adapter's own table (an input or an output).
 pub struct Signal {
     pub name: &'static str,

@@ -2,9 +2,11 @@
 //! doStep(t, h) integrates [t, t + h) with u held; sensors are sampled and
 //! process noise enters at the sample instants start + n Ts (models::plant).
 
-use super::{bool_of, decode, encode, int_of, param_index, real_of, variable_table, Signal};
+use super::{
+    bool_of, check_step_work, decode, encode, int_of, param_index, real_of, variable_table, Signal,
+};
 use crate::fmi2::{Causality, Model, ModelInfo, StepError, Variability, Variable};
-use crate::models::plant::Plant;
+use crate::models::plant::{Integration, Plant};
 use crate::models::plant_config::PlantConfig;
 use crate::params::{ParamTable, ParamValue};
 use serde::{Deserialize, Serialize};
@@ -85,6 +87,7 @@ pub struct EhaPlant {
     cfg: PlantConfig,
     u: f64,
     plant: Option<Plant>,
+    start_time: f64,
 }
 
 impl EhaPlant {
@@ -158,15 +161,42 @@ impl Model for EhaPlant {
         self.set_param(vr, ParamValue::Boolean(value))
     }
 
-    fn exit_initialization(&mut self, _start_time: f64) -> Result<(), String> {
+    fn exit_initialization(&mut self, start_time: f64) -> Result<(), String> {
         self.plant = Some(Plant::new(self.cfg.build().map_err(|e| e.to_string())?));
+        self.start_time = start_time;
         Ok(())
     }
 
-    fn do_step(&mut self, _t: f64, h: f64) -> Result<(), StepError> {
+    fn do_step(&mut self, t: f64, h: f64) -> Result<(), StepError> {
         let Some(p) = &mut self.plant else {
             return Err(StepError::Error("not initialized".into()));
         };
+        let spec = p.spec();
+        let dt = match spec.integration {
+            Integration::Faithful => spec.ts / spec.substeps as f64,
+            Integration::SeedEuler => {
+                // models::plant keeps no clock between sample instants with
+                // the seed's Euler map: a step that ends off the Ts grid
+                // would be lost and the plant would stall silently.
+                let n = h / spec.ts;
+                if (n - n.round()).abs() > 1e-9 * n.max(1.0) {
+                    return Err(StepError::Error(format!(
+                        "parameter 'integration' = 2 (the seed's Euler map at Ts = {:?} s) needs communication steps that are multiples of Ts, got h = {h:?} s",
+                        spec.ts
+                    )));
+                }
+                spec.ts
+            }
+        };
+        // The plant keeps its own clock; it disagrees with the layer's only
+        // after a restored FMU state whose bytes were tampered with.
+        let own = p.time() + self.start_time;
+        if !((own - t).abs() <= 1e-6 * (t.abs() + h)) {
+            return Err(StepError::Error(format!(
+                "the plant's own time {own:?} does not match the communication point {t:?}: the restored FMU state is not valid"
+            )));
+        }
+        check_step_work("integration substeps", h / dt, dt, h).map_err(StepError::Error)?;
         if !p.advance(self.u, h) {
             return Err(StepError::Discard(format!(
                 "plant state diverged (no longer finite) after t = {}",
@@ -185,7 +215,25 @@ impl Model for EhaPlant {
     }
 
     fn deserialize(&mut self, bytes: &[u8]) -> Result<(), String> {
-        *self = decode(bytes)?;
+        let m: EhaPlant = decode(bytes)?;
+        // The checksum guards against accidents only: an initialized state
+        // must still carry parameters that build its plant.
+        if let Some(p) = &m.plant {
+            let spec = m
+                .cfg
+                .build()
+                .map_err(|e| format!("the serialized model state is not valid: {e}"))?;
+            if &spec != p.spec() {
+                return Err("the serialized model state is not valid: the plant does not match its parameters".into());
+            }
+        }
+        if !m.u.is_finite() || !m.start_time.is_finite() {
+            return Err(
+                "the serialized model state is not valid: input u or the start time is not finite"
+                    .into(),
+            );
+        }
+        *self = m;
         Ok(())
     }
 }
