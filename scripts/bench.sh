@@ -27,12 +27,17 @@ step "build: library, eha, FMUs, native master, null FMU"
 scripts/build_fmus.sh >"$OUT/build.log" 2>&1 || { cat "$OUT/build.log"; exit 1; }
 cp target/release/libeha_fmu.so target/release/eha target/release/fmu_package "$OUT/"
 "$OUT/fmu_package" package "$OUT/libeha_fmu.so" "$OUT/fmu" >>"$OUT/build.log"
+$PY -c 'import sys, zipfile, os
+os.makedirs(sys.argv[1] + "/md", exist_ok=True)
+for m in ("EhaController", "EhaPlant"):
+    with zipfile.ZipFile(f"{sys.argv[1]}/fmu/{m}.fmu") as z, open(f"{sys.argv[1]}/md/{m}.xml", "wb") as f:
+        f.write(z.read("modelDescription.xml"))' "$OUT"
 MASTER_BUILT=$(cargo bench --bench fmi_master --no-run --message-format=json 2>>"$OUT/build.log" |
   $PY -c 'import json, sys
-exe = [json.loads(l).get("executable") for l in sys.stdin if l.startswith("{")]
-print([e for e in exe if e][-1])')
+msgs = [json.loads(l) for l in sys.stdin if l.startswith("{")]
+print([m["executable"] for m in msgs if m.get("executable") and m["target"]["name"] == "fmi_master"][-1])')
 cp "$MASTER_BUILT" "$OUT/fmi_master"
-MASTER="$OUT/fmi_master --lib $OUT/libeha_fmu.so --null $OUT/nullfmu.so"
+MASTER="$OUT/fmi_master --lib $OUT/libeha_fmu.so --null $OUT/nullfmu.so --md $OUT/md"
 gcc -O2 -shared -fPIC -o "$OUT/nullfmu.so" benches/nullfmu/nullfmu.c
 export EHA="$OUT/eha"
 PEERS="$PY benches/python/peers.py --fmu $OUT/fmu"
@@ -65,8 +70,10 @@ $PEERS fmpy "$OUT/null" "$OUT/fmpy.json"
 
 if command -v perf >/dev/null && perf record -q -o "$OUT/perf.probe" true >/dev/null 2>&1; then
   step "3. perf: the fmpy master's loop; where our call triple spends its time"
-  perf record -q -k CLOCK_MONOTONIC -F 1999 -o "$OUT/perf.data" -- \
-    $PEERS profile 30 "$OUT/profile.json" >/dev/null 2>&1
+  for s in default smcf_linear; do
+    perf record -q -k CLOCK_MONOTONIC -F 1999 -o "$OUT/perf_$s.data" -- \
+      $PEERS profile "$s" 30 "$OUT/profile_$s.json" >/dev/null 2>&1
+  done
   perf record -q -F 4999 -o "$OUT/perf_triple.data" -- \
     $MASTER --json "$OUT/fmi_triple.json" triple 20 >/dev/null 2>&1
 else
