@@ -16,6 +16,8 @@ load_start=$(cut -d' ' -f1-3 /proc/loadavg)
 OUT=out/bench
 rm -rf "$OUT"
 mkdir -p "$OUT"
+# The source state measured: the commit and any tracked file changed in the work tree.
+{ git rev-parse --short HEAD; git status --porcelain --untracked-files=no; } >"$OUT/git.txt" 2>/dev/null || true
 
 scripts/venv.sh
 PY=venv/bin/python

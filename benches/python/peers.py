@@ -746,7 +746,14 @@ def report(d, out_md):
       f"/proc/cpuinfo reports them), {mach['mhz']} MHz")
     w(f"* {mach['rustc']}; Linux {mach['kernel']}; Python {mach['python']}, numpy {mach['numpy']}, "
       f"fmpy {mach['fmpy']}, filterpy {mach['filterpy']}")
-    w(f"* commit {mach['commit']}" + (" with uncommitted changes in the work tree" if mach["dirty"] else ""))
+    try:
+        with open(os.path.join(d, "git.txt")) as f:
+            git = f.read().split("\n")
+        commit, changed = git[0].strip(), [l[3:].strip() for l in git[1:] if l.strip()]
+    except OSError:
+        commit, changed = mach["commit"], []
+    w(f"* source: commit {commit} at the start of the run"
+      + (f", with changes in the work tree to {', '.join(changed)}" if changed else ", clean work tree"))
     w(f"* load average (1 / 5 / 15 min) at the start of the run: {timing.get('load_start', '?').replace(' ', ' / ')},"
       f" at the end: {mach['load'][0]:.2f} / {mach['load'][1]:.2f} / {mach['load'][2]:.2f};")
     w("  the machine is shared with other work (a load above the number of CPUs means the benchmarks")
