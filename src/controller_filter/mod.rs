@@ -648,7 +648,7 @@ impl ControllerFilter {
             Some(r) => (r.current(), r.next()),
             None => (*xd_external, extrapolate(xd_external, ts)),
         };
-        if !first {
+        if !first && self.velocity_source == VelocitySource::ModelReference {
             self.model_ref = self.model.step(&self.model_ref, self.u_prev);
         }
         let vel = match self.velocity_source {

@@ -356,11 +356,14 @@ impl Instance {
 
     /// First pass of every Set*: all references known, of the right type and
     /// settable now, so an invalid array changes nothing.
-    fn check_settable(&self, func: &str, vrs: &[u32], ty: VarType) -> Result<(), fmi2Status> {
+    /// Ok(true) when a tunable parameter is among `vrs` (see `after_set`).
+    fn check_settable(&self, func: &str, vrs: &[u32], ty: VarType) -> Result<bool, fmi2Status> {
         self.check(func, sm::SET_VALUES)?;
         let state = self.fields.state;
+        let mut tunable = false;
         for &vr in vrs {
             let var = self.lookup(func, vr, ty)?;
+            tunable |= var.variability == Variability::Tunable;
             if let Err(why) = sm::may_set(var, state) {
                 return Err(self.error(
                     func,
@@ -372,7 +375,7 @@ impl Instance {
                 ));
             }
         }
-        Ok(())
+        Ok(tunable)
     }
 
     fn model_result(&self, func: &str, r: Result<(), String>) -> Result<(), fmi2Status> {
@@ -397,12 +400,7 @@ impl Instance {
     /// parameter was among the variables set (a retune may have produced
     /// some); inputs and fixed parameters never do, so the per-step input
     /// path stays as it was.
-    fn after_set(&mut self, func: &str, vrs: &[u32]) -> fmi2Status {
-        let tunable = vrs.iter().any(|&vr| {
-            self.index
-                .get(vr)
-                .is_some_and(|v| v.variability == Variability::Tunable)
-        });
+    fn after_set(&mut self, func: &str, tunable: bool) -> fmi2Status {
         if tunable {
             self.log_model_warnings(func)
         } else {
@@ -412,9 +410,10 @@ impl Instance {
 
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> fmi2Status {
         const F: &str = "fmi2SetReal";
-        if let Err(s) = self.check_settable(F, vrs, VarType::Real) {
-            return s;
-        }
+        let tunable = match self.check_settable(F, vrs, VarType::Real) {
+            Ok(t) => t,
+            Err(s) => return s,
+        };
         self.log
             .trace(|| format!("{F}(vr={vrs:?}, value={values:?})"));
         for (&vr, &x) in vrs.iter().zip(values) {
@@ -423,14 +422,15 @@ impl Instance {
                 return s;
             }
         }
-        self.after_set(F, vrs)
+        self.after_set(F, tunable)
     }
 
     pub fn set_integer(&mut self, vrs: &[u32], values: &[fmi2Integer]) -> fmi2Status {
         const F: &str = "fmi2SetInteger";
-        if let Err(s) = self.check_settable(F, vrs, VarType::Integer) {
-            return s;
-        }
+        let tunable = match self.check_settable(F, vrs, VarType::Integer) {
+            Ok(t) => t,
+            Err(s) => return s,
+        };
         self.log
             .trace(|| format!("{F}(vr={vrs:?}, value={values:?})"));
         for (&vr, &x) in vrs.iter().zip(values) {
@@ -439,14 +439,15 @@ impl Instance {
                 return s;
             }
         }
-        self.after_set(F, vrs)
+        self.after_set(F, tunable)
     }
 
     pub fn set_boolean(&mut self, vrs: &[u32], values: &[fmi2Boolean]) -> fmi2Status {
         const F: &str = "fmi2SetBoolean";
-        if let Err(s) = self.check_settable(F, vrs, VarType::Boolean) {
-            return s;
-        }
+        let tunable = match self.check_settable(F, vrs, VarType::Boolean) {
+            Ok(t) => t,
+            Err(s) => return s,
+        };
         self.log
             .trace(|| format!("{F}(vr={vrs:?}, value={values:?})"));
         for (&vr, &x) in vrs.iter().zip(values) {
@@ -456,7 +457,7 @@ impl Instance {
                 return s;
             }
         }
-        self.after_set(F, vrs)
+        self.after_set(F, tunable)
     }
 
     // ----- stepping ---------------------------------------------------------

@@ -106,12 +106,18 @@ pub fn validate_table(vars: &[Variable]) -> Result<(), String> {
 }
 
 /// Value reference -> table row, built once per instance at fmi2Instantiate.
-/// Lookup is a binary search over a sorted vector: O(log n), no allocation.
+/// References of small tables are dense, so the index is a direct table
+/// (one load per lookup: Get*/Set* sit in every master's per-step path);
+/// a table with references above `DENSE_LIMIT` falls back to a binary search.
 pub struct VrIndex {
     vars: &'static [Variable],
-    /// (value reference, row in `vars`), sorted by value reference.
+    /// Row in `vars` for each value reference below `dense.len()` (u32::MAX: none).
+    dense: Vec<u32>,
+    /// (value reference, row in `vars`), sorted, for references past `dense`.
     sorted: Vec<(u32, u32)>,
 }
+
+const DENSE_LIMIT: u32 = 1 << 16;
 
 impl VrIndex {
     pub fn build(vars: &'static [Variable]) -> Result<VrIndex, String> {
@@ -119,21 +125,40 @@ impl VrIndex {
         if u32::try_from(vars.len()).is_err() {
             return Err("the variable table is too large".into());
         }
-        let mut sorted: Vec<(u32, u32)> = vars
+        let dense_len = vars
             .iter()
-            .enumerate()
-            .map(|(i, v)| (v.vr, i as u32))
-            .collect();
+            .map(|v| v.vr)
+            .filter(|&vr| vr < DENSE_LIMIT)
+            .max()
+            .map_or(0, |m| m as usize + 1);
+        let mut dense = vec![u32::MAX; dense_len];
+        let mut sorted = Vec::new();
+        for (i, v) in vars.iter().enumerate() {
+            match dense.get_mut(v.vr as usize) {
+                Some(slot) => *slot = i as u32,
+                None => sorted.push((v.vr, i as u32)),
+            }
+        }
         sorted.sort_unstable();
-        Ok(VrIndex { vars, sorted })
+        Ok(VrIndex {
+            vars,
+            dense,
+            sorted,
+        })
     }
 
+    #[inline]
     pub fn get(&self, vr: u32) -> Option<&'static Variable> {
         let vars = self.vars;
-        self.sorted
-            .binary_search_by_key(&vr, |&(k, _)| k)
-            .ok()
-            .and_then(|i| vars.get(self.sorted[i].1 as usize))
+        let row = match self.dense.get(vr as usize) {
+            Some(&row) if row != u32::MAX => row,
+            Some(_) => return None,
+            None => {
+                let i = self.sorted.binary_search_by_key(&vr, |&(k, _)| k).ok()?;
+                self.sorted[i].1
+            }
+        };
+        vars.get(row as usize)
     }
 
     pub fn variables(&self) -> &'static [Variable] {

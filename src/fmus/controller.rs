@@ -6,6 +6,7 @@
 
 use super::{
     bool_of, check_step_work, decode, encode, int_of, param_index, real_of, variable_table, Signal,
+    Table,
 };
 use crate::controller_filter::config::ControllerConfig;
 use crate::controller_filter::{ControllerFilter, ControllerInputs, StepFault};
@@ -13,7 +14,6 @@ use crate::fmi2::{Causality, Model, ModelInfo, StepError, Variability, Variable}
 use crate::models::State;
 use crate::params::{ParamTable, ParamValue};
 use serde::{Deserialize, Serialize};
-use std::sync::OnceLock;
 
 const INPUTS: [&str; 7] = [
     "z_pos", "z_vel", "xd_pos", "xd_vel", "xd_acc", "z_acc", "u_ext",
@@ -166,8 +166,9 @@ const SIGNALS: &[Signal] = &[
     },
 ];
 
+pub(super) static TABLE: Table = Table::new();
+
 fn variables() -> &'static [Variable] {
-    static TABLE: OnceLock<Vec<Variable>> = OnceLock::new();
     TABLE.get_or_init(|| variable_table(SIGNALS, ControllerConfig::specs()))
 }
 
@@ -195,17 +196,15 @@ pub struct EhaController {
 
 impl EhaController {
     fn output(&self, vr: u32) -> f64 {
-        let (o, xhat0) = match &self.core {
-            Some(c) => (*c.outputs(), State::zeros()),
-            None => {
-                return if (11..=13).contains(&vr) {
-                    self.cfg.xhat0[(vr - 11) as usize]
-                } else {
-                    0.0
-                }
-            }
+        // Before ExitInitializationMode: u = 0 and the initial estimate.
+        let Some(core) = &self.core else {
+            return if (11..=13).contains(&vr) {
+                self.cfg.xhat0[(vr - 11) as usize]
+            } else {
+                0.0
+            };
         };
-        let _ = xhat0;
+        let o = core.outputs();
         match vr {
             10 => o.u,
             11..=13 => o.xhat[(vr - 11) as usize],
