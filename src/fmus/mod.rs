@@ -11,6 +11,7 @@ pub mod plant;
 
 use crate::fmi2::{Causality, VarType, Variability, Variable};
 use crate::params::{ParamSpec, ParamType, ParamValue};
+use std::sync::atomic::{AtomicPtr, Ordering};
 
 pub const PARAM_VR0: u32 = 100;
 
@@ -30,6 +31,69 @@ pub fn check_step_work(what: &str, needed: f64, period: f64, h: f64) -> Result<(
             "a communication step of h = {h:?} s needs {needed:.3e} {what} of {period:?} s; \
              at most {MAX_SAMPLES_PER_STEP:e} per fmi2DoStep: use shorter communication steps"
         ))
+    }
+}
+
+/// A model's variable table, built on first use and freed when the library
+/// is unloaded. Importers dlclose the library after use (fmpy at every
+/// fmi2FreeInstance), and a `OnceLock` static is never dropped, so each load
+/// of the library used to leak both tables (about 16 kB).
+pub struct Table(AtomicPtr<Vec<Variable>>);
+
+impl Table {
+    pub const fn new() -> Table {
+        Table(AtomicPtr::new(std::ptr::null_mut()))
+    }
+
+    pub fn get_or_init(
+        &'static self,
+        build: impl FnOnce() -> Vec<Variable>,
+    ) -> &'static [Variable] {
+        let p = self.0.load(Ordering::Acquire);
+        if !p.is_null() {
+            // SAFETY: set once below, freed only at unload.
+            return unsafe { &*p };
+        }
+        let new = Box::into_raw(Box::new(build()));
+        match self.0.compare_exchange(
+            std::ptr::null_mut(),
+            new,
+            Ordering::AcqRel,
+            Ordering::Acquire,
+        ) {
+            // SAFETY: `new` is ours and now published.
+            Ok(_) => unsafe { &*new },
+            Err(first) => {
+                // Another thread won the race: keep its table.
+                // SAFETY: `new` was never published.
+                drop(unsafe { Box::from_raw(new) });
+                unsafe { &*first }
+            }
+        }
+    }
+
+    /// # Safety
+    /// Nothing may use a table returned before (the library is being unloaded).
+    unsafe fn free(&self) {
+        let p = self.0.swap(std::ptr::null_mut(), Ordering::AcqRel);
+        if !p.is_null() {
+            drop(Box::from_raw(p));
+        }
+    }
+}
+
+/// Runs when the library is unloaded (dlclose) or the process exits.
+#[cfg(target_os = "linux")]
+#[used]
+#[link_section = ".fini_array"]
+static FREE_TABLES_AT_UNLOAD: extern "C" fn() = free_tables;
+
+#[cfg(target_os = "linux")]
+extern "C" fn free_tables() {
+    // SAFETY: after the library's destructors, no code of it runs any more.
+    unsafe {
+        controller::TABLE.free();
+        plant::TABLE.free();
     }
 }
 

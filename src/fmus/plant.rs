@@ -4,13 +4,13 @@
 
 use super::{
     bool_of, check_step_work, decode, encode, int_of, param_index, real_of, variable_table, Signal,
+    Table,
 };
 use crate::fmi2::{Causality, Model, ModelInfo, StepError, Variability, Variable};
 use crate::models::plant::{Integration, Plant};
 use crate::models::plant_config::PlantConfig;
 use crate::params::{ParamTable, ParamValue};
 use serde::{Deserialize, Serialize};
-use std::sync::OnceLock;
 
 const SIGNALS: &[Signal] = &[
     Signal {
@@ -63,8 +63,9 @@ const SIGNALS: &[Signal] = &[
     },
 ];
 
+pub(super) static TABLE: Table = Table::new();
+
 fn variables() -> &'static [Variable] {
-    static TABLE: OnceLock<Vec<Variable>> = OnceLock::new();
     TABLE.get_or_init(|| variable_table(SIGNALS, PlantConfig::specs()))
 }
 
