@@ -40,6 +40,12 @@ pub fn check_step_work(what: &str, needed: f64, period: f64, h: f64) -> Result<(
 /// of the library used to leak both tables (about 16 kB).
 pub struct Table(AtomicPtr<Vec<Variable>>);
 
+impl Default for Table {
+    fn default() -> Table {
+        Table::new()
+    }
+}
+
 impl Table {
     pub const fn new() -> Table {
         Table(AtomicPtr::new(std::ptr::null_mut()))

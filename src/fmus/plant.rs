@@ -192,7 +192,8 @@ impl Model for EhaPlant {
         // The plant keeps its own clock; it disagrees with the layer's only
         // after a restored FMU state whose bytes were tampered with.
         let own = p.time() + self.start_time;
-        if !((own - t).abs() <= 1e-6 * (t.abs() + h)) {
+        let off = (own - t).abs();
+        if off.is_nan() || off > 1e-6 * (t.abs() + h) {
             return Err(StepError::Error(format!(
                 "the plant's own time {own:?} does not match the communication point {t:?}: the restored FMU state is not valid"
             )));
@@ -200,7 +201,8 @@ impl Model for EhaPlant {
         check_step_work("integration substeps", h / dt, dt, h).map_err(StepError::Error)?;
         if !p.advance(self.u, h) {
             return Err(StepError::Discard(format!(
-                "plant state diverged (no longer finite) after t = {}",
+                "plant state diverged (not finite, or |x| >= {:e}) after t = {}",
+                crate::models::plant::DIVERGED,
                 p.time()
             )));
         }
