@@ -13,6 +13,7 @@ mod driver;
 
 use std::panic::{catch_unwind, resume_unwind, AssertUnwindSafe};
 use std::path::{Path, PathBuf};
+use std::sync::{mpsc, Arc, Mutex};
 use std::time::{Duration, Instant};
 
 fn root() -> &'static Path {
@@ -53,27 +54,48 @@ fn random_call_sequences_for_a_few_seconds() {
         .ok()
         .and_then(|s| s.parse().ok())
         .unwrap_or(0x5eed_f00d_cafe_babe);
-    let mut rng = seed | 1;
-    let deadline = Instant::now() + Duration::from_secs_f64(seconds);
-    let mut total = driver::Stats::default();
-    let mut runs = 0u64;
-    while Instant::now() < deadline {
-        let n = (xorshift(&mut rng) % 1500) as usize;
-        let tail: Vec<u8> = (0..n).map(|_| xorshift(&mut rng) as u8).collect();
-        // Half start from instances already stepping, half from scratch.
-        let data = if runs.is_multiple_of(2) {
-            driver::seed(&tail)
-        } else {
-            tail
-        };
-        let s = run_keeping(&data);
-        runs += 1;
-        total.calls += s.calls;
-        total.errors += s.errors;
-        total.discards += s.discards;
-        total.steps_ok += s.steps_ok;
-        total.instances += s.instances;
-    }
+    // The current input, for the watchdog: a hang is a failure too.
+    let current = Arc::new(Mutex::new(Vec::new()));
+    let (tx, rx) = mpsc::channel();
+    let cur = current.clone();
+    std::thread::spawn(move || {
+        let mut rng = seed | 1;
+        let deadline = Instant::now() + Duration::from_secs_f64(seconds);
+        let mut total = driver::Stats::default();
+        let mut runs = 0u64;
+        while Instant::now() < deadline {
+            let n = (xorshift(&mut rng) % 1500) as usize;
+            let tail: Vec<u8> = (0..n).map(|_| xorshift(&mut rng) as u8).collect();
+            // Half start from instances already stepping, half from scratch.
+            let data = if runs.is_multiple_of(2) {
+                driver::seed(&tail)
+            } else {
+                tail
+            };
+            *cur.lock().unwrap() = data.clone();
+            let s = run_keeping(&data);
+            runs += 1;
+            total.calls += s.calls;
+            total.errors += s.errors;
+            total.discards += s.discards;
+            total.steps_ok += s.steps_ok;
+            total.instances += s.instances;
+        }
+        let _ = tx.send((runs, total));
+    });
+    let (runs, total) = match rx.recv_timeout(Duration::from_secs_f64(seconds + 60.0)) {
+        Ok(r) => r,
+        Err(mpsc::RecvTimeoutError::Timeout) => {
+            let data = current.lock().map(|d| d.clone()).unwrap_or_default();
+            let path = root().join("target/fmi_fuzz_failure.bin");
+            let _ = std::fs::write(&path, &data);
+            panic!(
+                "an input made the FMU hang for over a minute; written to {}",
+                path.display()
+            );
+        }
+        Err(mpsc::RecvTimeoutError::Disconnected) => panic!("a check failed (see above)"),
+    };
     eprintln!("fmi_fuzz: {runs} sequences in {seconds} s (seed {seed}): {total:?}");
     assert!(runs > 10, "too few runs: {runs}");
     assert!(
