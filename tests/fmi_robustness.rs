@@ -1398,9 +1398,7 @@ fn invalid_parameter_values_are_refused_at_exit_naming_the_parameter() {
     }
 }
 
-/// The linear SMC's "C G = 0" names a switching coefficient. (The
-/// coefficient that makes C G vanish is c_acc, since G = (0, 0, g3); the core
-/// names c_pos. Accepted here as "a surface coefficient is named".)
+/// The linear SMC's "C G = 0" names c_acc: G = (0, 0, g3).
 #[test]
 fn a_degenerate_linear_surface_is_refused() {
     for alg in [1.0, 3.0] {
@@ -1414,10 +1412,7 @@ fn a_degenerate_linear_surface_is_refused() {
         assert_eq!(r, fmi2Error);
         let e = f.log.errors().join("\n");
         assert!(
-            e.contains("C G = 0")
-                && ["'c_pos'", "'c_vel'", "'c_acc'"]
-                    .iter()
-                    .any(|c| e.contains(c)),
+            e.contains("C G = c_acc Ts gain = 0") && e.contains("'c_acc'"),
             "{e}"
         );
     }
@@ -1543,20 +1538,35 @@ fn a_step_beyond_the_work_bound_is_refused_not_hung() {
 }
 
 #[test]
-fn the_seed_euler_plant_refuses_off_grid_steps() {
-    let mut f = Fmu::new(Api::rlib(), Which::Plant);
-    f.init_with(&[("integration", 2.0)]);
-    f.h = 0.5e-3;
-    refused(
-        &f,
-        f.step_at(0.0),
-        "fmi2DoStep",
-        &["'integration'", "multiples of Ts"],
-    );
-    let mut f = Fmu::new(Api::rlib(), Which::Plant);
-    f.init_with(&[("integration", 2.0)]);
-    f.h = 2e-3;
-    ok(f.step(), &f);
+fn the_seed_euler_plant_moves_at_sample_instants_for_off_grid_steps() {
+    // h = Ts/2: the map fires at each Ts grid crossing, so every other
+    // communication point equals the h = Ts run.
+    let mut half = Fmu::new(Api::rlib(), Which::Plant);
+    half.init_with(&[
+        ("integration", 2.0),
+        ("model", 1.0),
+        ("process_noise", 0.0),
+        ("measurement_noise", 0.0),
+    ]);
+    half.h = 0.5e-3;
+    let mut full = Fmu::new(Api::rlib(), Which::Plant);
+    full.init_with(&[
+        ("integration", 2.0),
+        ("model", 1.0),
+        ("process_noise", 0.0),
+        ("measurement_noise", 0.0),
+    ]);
+    full.h = 1e-3;
+    for f in [&half, &full] {
+        ok(f.set("u", 5.0), f);
+    }
+    for _ in 0..20 {
+        ok(half.step(), &half);
+        ok(half.step(), &half);
+        ok(full.step(), &full);
+        assert_eq!(half.get("x_vel").to_bits(), full.get("x_vel").to_bits());
+    }
+    assert!(full.get("x_vel") > 0.0);
 }
 
 // ----- FMU state ------------------------------------------------------------------

@@ -213,7 +213,12 @@ fn linear_smc(
         model.phi,
         model.g,
     )
-    .ok_or_else(|| ConfigError::new("c_pos", "C G = 0: no equivalent control exists"))
+    .ok_or_else(|| {
+        ConfigError::new(
+            "c_acc",
+            "C G = c_acc Ts gain = 0: no equivalent control exists",
+        )
+    })
 }
 
 fn misawa_design(cfg: &ControllerConfig) -> Result<MisawaDesign, ConfigError> {
@@ -718,7 +723,7 @@ impl ControllerFilter {
                 rng,
                 value,
             } => {
-                if self.k % *hold == 0 {
+                if *hold == 0 || self.k % *hold == 0 {
                     *value = *amplitude * (2.0 * rng.uniform() - 1.0);
                 }
                 ControlOutput {
@@ -817,7 +822,7 @@ mod tests {
                 c.surface = 0;
                 c.c = [1.0, 1.0, 0.0]
             }),
-            "c_pos"
+            "c_acc"
         );
         assert_eq!(
             refused(|c| {

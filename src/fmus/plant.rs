@@ -175,19 +175,7 @@ impl Model for EhaPlant {
         let spec = p.spec();
         let dt = match spec.integration {
             Integration::Faithful => spec.ts / spec.substeps as f64,
-            Integration::SeedEuler => {
-                // models::plant keeps no clock between sample instants with
-                // the seed's Euler map: a step that ends off the Ts grid
-                // would be lost and the plant would stall silently.
-                let n = h / spec.ts;
-                if (n - n.round()).abs() > 1e-9 * n.max(1.0) {
-                    return Err(StepError::Error(format!(
-                        "parameter 'integration' = 2 (the seed's Euler map at Ts = {:?} s) needs communication steps that are multiples of Ts, got h = {h:?} s",
-                        spec.ts
-                    )));
-                }
-                spec.ts
-            }
+            Integration::SeedEuler => spec.ts,
         };
         // The plant keeps its own clock; it disagrees with the layer's only
         // after a restored FMU state whose bytes were tampered with.

@@ -168,11 +168,12 @@ impl Plant {
             } else {
                 let rest = end - self.time();
                 if rest > tol {
+                    // The seed's Euler map only moves at sample instants;
+                    // its clock still advances in between.
                     if self.spec.integration == Integration::Faithful {
                         self.integrate(rest);
-                        self.offset += rest;
                     }
-                    // The seed's Euler map only moves at sample instants.
+                    self.offset += rest;
                 }
                 break;
             }
@@ -311,6 +312,24 @@ mod tests {
         }
         assert!((a.true_state() - b.true_state()).norm() < 1e-9 * (1.0 + a.true_state().norm()));
         assert!((a.time() - 0.1).abs() < 1e-12);
+    }
+
+    #[test]
+    fn seed_euler_plant_steps_at_sample_instants_for_any_h() {
+        // h = 0.4 Ts: the map fires once per Ts grid crossing, so after 25
+        // calls (10 Ts) the state equals 10 maps.
+        let mut sp = spec(PlantKind::Linear, Integration::SeedEuler);
+        sp.process_noise = NoiseKind::None;
+        let mut a = Plant::new(sp.clone());
+        let mut b = Plant::new(sp);
+        for _ in 0..25 {
+            a.advance(3.0, 0.4e-3);
+        }
+        for _ in 0..10 {
+            b.advance(3.0, 1e-3);
+        }
+        assert_eq!(a.true_state(), b.true_state());
+        assert!((a.time() - 0.01).abs() < 1e-15);
     }
 
     #[test]
