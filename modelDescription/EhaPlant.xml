@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="EhaPlant" guid="{e5dad985-e691-8aba-ba43-002aa8e14139}" description="Electrohydraulic actuator: linear, nonlinear reduced or physical model with noise, encoder quantisation and pump saturation" generationTool="eha_fmu 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="EhaPlant" guid="{f935b5ff-b45a-847b-9f1f-c7a31065b1f7}" description="Electrohydraulic actuator: linear, nonlinear reduced or physical model with noise, encoder quantisation and pump saturation" generationTool="eha_fmu 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="EhaPlant" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1/m">
@@ -110,8 +110,8 @@
       <Integer start="1"/>
     </ScalarVariable>
     <!-- index 10 -->
-    <ScalarVariable name="substeps" valueReference="103" description="RK4 substeps per Ts (faithful integration)" causality="parameter" variability="fixed" initial="exact">
-      <Integer start="10"/>
+    <ScalarVariable name="substeps" valueReference="103" description="RK4 substeps per Ts (faithful integration; 4 moves the default loop&apos;s position by &lt; 4e-8 m from 40, and keeps h = Ts/2 on the substep grid)" causality="parameter" variability="fixed" initial="exact">
+      <Integer start="4"/>
     </ScalarVariable>
     <!-- index 11 -->
     <ScalarVariable name="seed" valueReference="104" description="Seed of the noise generator" causality="parameter" variability="fixed" initial="exact">

@@ -41,7 +41,7 @@ impl Default for PlantConfig {
             ts: 1e-3,
             model: 2,
             integration: 1,
-            substeps: 10,
+            substeps: 4,
             seed: 1,
             lin: [
                 LinearEha::SEED.omega_n2,
@@ -79,7 +79,7 @@ crate::param_table!(PlantConfig {
     real "Ts" ["s"] fixed ts "Sample period: process noise enters and sensors are read once per Ts";
     int "model" [""] fixed model "Plant model: 1 linear (2.1), 2 nonlinear reduced (2.3), 3 physical (SPEC 2.3)";
     int "integration" [""] fixed integration "1 faithful continuous time (exact ZOH / RK4 substeps), 2 the seed's forward-Euler map at Ts";
-    int "substeps" [""] fixed substeps "RK4 substeps per Ts (faithful integration)";
+    int "substeps" [""] fixed substeps "RK4 substeps per Ts (faithful integration; 4 moves the default loop's position by < 4e-8 m from 40, and keeps h = Ts/2 on the substep grid)";
     int "seed" [""] fixed seed "Seed of the noise generator";
     real "lin_omega_n2" ["1/s2"] fixed lin(0) "Linear model omega_n^2, A(47)";
     real "lin_two_zeta_omega_n" ["1/s"] fixed lin(1) "Linear model 2 zeta omega_n, A(47)";
