@@ -18,7 +18,7 @@ use crate::estimators::vsf::{Vsf, VsfDesign};
 use crate::estimators::{Correction, Estimator};
 use crate::models::linear::{LinearEha, LinearEuler};
 use crate::models::noise::Prng;
-use crate::models::nonlinear::{Friction, NonlinearEha, NonlinearEuler, ParameterSet};
+use crate::models::nonlinear::{Friction, NonlinearEha, NonlinearEuler};
 use crate::models::{DiscreteModel, State};
 use crate::params::ConfigError;
 use crate::reference::{extrapolate, Reference, ReferenceKind};
@@ -122,34 +122,18 @@ fn check(name: &'static str, ok: bool, reason: impl Into<String>) -> Result<(), 
 }
 
 fn nonlinear_model(cfg: &ControllerConfig) -> Result<NonlinearEha, ConfigError> {
-    let c = match cfg.param_set {
-        0 => cfg.coeffs,
-        code => ParameterSet::from_code(code)
-            .ok_or_else(|| ConfigError::new("param_set", format!("{code} is not 0..4")))?
-            .coefficients(),
-    };
     check(
         "tanh_lambda",
         cfg.tanh_lambda > 0.0,
         format!("{} must be > 0", cfg.tanh_lambda),
     )?;
-    let [a3, a2, a11, a12, a13, b] = c;
-    check(
-        "b",
-        b != 0.0,
-        "input gain b = 0: C b^ = 0, no control law exists",
-    )?;
-    Ok(NonlinearEha {
-        a3,
-        a2,
-        a11,
-        a12,
-        a13,
-        b,
-        friction: Friction::Tanh {
+    NonlinearEha::from_params(
+        cfg.param_set,
+        cfg.coeffs,
+        Friction::Tanh {
             lambda: cfg.tanh_lambda,
         },
-    })
+    )
 }
 
 /// The seed's Euler map of the linear model inside the controller (2.1).

@@ -63,6 +63,38 @@ impl ParameterSet {
 }
 
 impl NonlinearEha {
+    /// The model of the named parameters `param_set` (0: the custom
+    /// coefficients (a3, a2, a11, a12, a13, b) given) with `friction`;
+    /// a ConfigError names `param_set` or `b` (b = 0 cannot be controlled).
+    pub fn from_params(
+        param_set: i32,
+        custom: [f64; 6],
+        friction: Friction,
+    ) -> Result<Self, crate::params::ConfigError> {
+        use crate::params::ConfigError;
+        let [a3, a2, a11, a12, a13, b] = match param_set {
+            0 => custom,
+            code => ParameterSet::from_code(code)
+                .ok_or_else(|| ConfigError::new("param_set", format!("{code} is not 0..4")))?
+                .coefficients(),
+        };
+        if b == 0.0 {
+            return Err(ConfigError::new(
+                "b",
+                "input gain b = 0: the actuator cannot be controlled (C b^ = 0)",
+            ));
+        }
+        Ok(NonlinearEha {
+            a3,
+            a2,
+            a11,
+            a12,
+            a13,
+            b,
+            friction,
+        })
+    }
+
     pub fn from_set(set: ParameterSet, friction: Friction) -> Self {
         let [a3, a2, a11, a12, a13, b] = set.coefficients();
         NonlinearEha {

@@ -135,28 +135,7 @@ fn non_negative(name: &'static str, v: f64) -> Result<f64, ConfigError> {
 
 impl PlantConfig {
     pub fn nonlinear(&self, friction: Friction) -> Result<NonlinearEha, ConfigError> {
-        let c = match self.param_set {
-            0 => self.coeffs,
-            code => ParameterSet::from_code(code)
-                .ok_or_else(|| ConfigError::new("param_set", format!("{code} is not 0..4")))?
-                .coefficients(),
-        };
-        let [a3, a2, a11, a12, a13, b] = c;
-        if b == 0.0 {
-            return Err(ConfigError::new(
-                "b",
-                "input gain b = 0: the plant cannot be controlled",
-            ));
-        }
-        Ok(NonlinearEha {
-            a3,
-            a2,
-            a11,
-            a12,
-            a13,
-            b,
-            friction,
-        })
+        NonlinearEha::from_params(self.param_set, self.coeffs, friction)
     }
 
     pub fn build(&self) -> Result<PlantSpec, ConfigError> {
