@@ -47,7 +47,13 @@ impl Trace {
     /// The values of one of `COLUMNS`; empty for any other name.
     pub fn column(&self, name: &str) -> Vec<f64> {
         match COLUMNS.iter().position(|n| *n == name) {
-            Some(c) => self.data.iter().skip(c).step_by(COLUMNS.len()).copied().collect(),
+            Some(c) => self
+                .data
+                .iter()
+                .skip(c)
+                .step_by(COLUMNS.len())
+                .copied()
+                .collect(),
             None => Vec::new(),
         }
     }
