@@ -3,6 +3,7 @@
 # print the metrics table and write CSV + PNG to out/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+scripts/system_deps.sh
 scripts/venv.sh
 scripts/build_fmus.sh
 venv/bin/python scripts/cosim.py "$@"

@@ -2,6 +2,7 @@
 # The whole test suite: Rust unit and integration tests, then the FMUs from fmpy.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+scripts/system_deps.sh --tests
 scripts/venv.sh
 scripts/build_fmus.sh
 cargo test --release --locked
