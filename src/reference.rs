@@ -63,7 +63,7 @@ impl Reference {
     pub fn restart(&mut self) {
         self.k = 0;
         self.current = match self.kind {
-            ReferenceKind::Sine { .. } => self.from_position(0),
+            ReferenceKind::Sine { .. } => self.sampled(0),
             ReferenceKind::Constant { value } => Vector3::new(value, 0.0, 0.0),
             _ => Vector3::new(0.0, 0.0, self.acceleration(0)),
         };
@@ -89,7 +89,7 @@ impl Reference {
     fn successor(&self) -> State {
         let k = self.k + 1;
         match self.kind {
-            ReferenceKind::Sine { .. } => self.from_position(k),
+            ReferenceKind::Sine { .. } => self.sampled(k),
             ReferenceKind::Constant { .. } => self.current,
             _ => {
                 let c = self.current;
@@ -142,7 +142,7 @@ impl Reference {
     }
 
     /// (x_k, forward-difference velocity, second forward difference).
-    fn from_position(&self, k: u64) -> State {
+    fn sampled(&self, k: u64) -> State {
         let (p0, p1, p2) = (self.position(k), self.position(k + 1), self.position(k + 2));
         let v0 = (p1 - p0) / self.ts;
         let v1 = (p2 - p1) / self.ts;

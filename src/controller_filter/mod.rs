@@ -493,14 +493,11 @@ impl ControllerFilter {
             6 => Pipeline::Spc(spc(cfg)?),
             a => return Err(ConfigError::new("algorithm", format!("{a} is not 1..7"))),
         };
-        if cfg.velocity_source == 2
-            && cfg.coeffs_open_loop_unstable(&model)
-            && matches!(cfg.algorithm, 2 | 4)
-        {
+        if cfg.velocity_source == 2 && model.model.a3 < 0.0 && matches!(cfg.algorithm, 2 | 4) {
             warnings.push("velocity_source = 2: the model reference runs the internal model open loop, which is unstable for a3 < 0 (SPEC 4); expect it to diverge".into());
         }
         if cfg.algorithm == 2 && cfg.gain_feedforward == 1 {
-            warnings.push("gain_feedforward = 1 with the SVSF: K_k in place of K_{k+1} made the measured SSMCF loop diverge (see the tests); 0 is the measured default".into());
+            warnings.push("gain_feedforward = 1 with the SVSF: K_k in place of K_{k+1} made the SSMCF loop diverge on the default scenario (measured with `eha run`); 0 is the measured default".into());
         }
         let input = match cfg.input_mode {
             0 => InputMode::ControlLaw,
@@ -743,12 +740,6 @@ impl ControllerFilter {
         }
         self.k += 1;
         Ok(&self.out)
-    }
-}
-
-impl ControllerConfig {
-    fn coeffs_open_loop_unstable(&self, model: &NonlinearEuler) -> bool {
-        model.model.a3 < 0.0
     }
 }
 
