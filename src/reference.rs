@@ -135,7 +135,7 @@ impl Reference {
     fn position(&self, k: u64) -> f64 {
         match self.kind {
             ReferenceKind::Sine { amplitude, period } => {
-                amplitude * (2.0 * std::f64::consts::PI * k as f64 * self.ts / period).sin()
+                amplitude * libm::sin(2.0 * std::f64::consts::PI * k as f64 * self.ts / period)
             }
             _ => 0.0,
         }

@@ -141,7 +141,7 @@ mod tests {
             f.predict(u_prev);
             f.correct(&Vector2::new(x[0], 0.0));
             err = f.posterior() - x;
-            let u = 10.0 * (k as f64 * 0.01).sin();
+            let u = 10.0 * libm::sin(k as f64 * 0.01);
             x = m.step(&x, u);
             u_prev = u;
         }

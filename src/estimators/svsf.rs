@@ -204,7 +204,7 @@ mod tests {
         let mut checked = 0;
         let mut u_prev = 0.0;
         for k in 0..200 {
-            let u = 50.0 * (k as f64 * 0.05).sin();
+            let u = 50.0 * libm::sin(k as f64 * 0.05);
             f.predict(u_prev);
             u_prev = u;
             f.correct(&Vector2::new(x[0], x[1]));

@@ -115,7 +115,7 @@ impl NonlinearEha {
     fn s(&self, x2: f64) -> f64 {
         match self.friction {
             Friction::Sign => sgn(x2),
-            Friction::Tanh { lambda } => (lambda * x2).tanh(),
+            Friction::Tanh { lambda } => libm::tanh(lambda * x2),
         }
     }
 
@@ -124,7 +124,7 @@ impl NonlinearEha {
             // The derivative of sign is dropped, as B(8) does.
             Friction::Sign => 0.0,
             Friction::Tanh { lambda } => {
-                let t = (lambda * x2).tanh();
+                let t = libm::tanh(lambda * x2);
                 lambda * (1.0 - t * t)
             }
         }
@@ -251,7 +251,7 @@ mod tests {
             .iter()
             .map(|e| e.norm())
             .fold(0.0, f64::max);
-        let rate = rho.ln() / 1e-3;
+        let rate = libm::log(rho) / 1e-3;
         assert!(rate > 30.0, "growth rate {rate}");
     }
 

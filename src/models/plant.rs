@@ -274,7 +274,7 @@ mod tests {
         let mut p = Plant::new(sp.clone());
         let mut x = Vector3::zeros();
         for k in 0..100 {
-            let u = (k as f64 * 0.1).sin();
+            let u = libm::sin(k as f64 * 0.1);
             p.advance(u, 1e-3);
             x = sp.nonlinear.euler_step(&x, u, 1e-3);
         }
