@@ -1,7 +1,104 @@
 #!/usr/bin/env bash
-# Build the FMU library and package fmu/EhaController.fmu and fmu/EhaPlant.fmu.
+# Build the FMU library for every platform this machine can build, and
+# package fmu/EhaController.fmu and fmu/EhaPlant.fmu carrying all of them:
+#
+#   binaries/linux64/        x86_64 Linux, glibc 2.17 or later (cargo-zigbuild + zig)
+#   binaries/win64/          x86_64 Windows (rustup target x86_64-pc-windows-gnu + MinGW)
+#   binaries/aarch64-linux/  arm64 Linux, glibc 2.17 or later (zig, or gcc-aarch64-linux-gnu);
+#                            FMI 2.0 names no arm64 folder: this is FMI 3.0's name
+#   binaries/darwin64/       x86_64 macOS   } cargo-zigbuild; built and checked
+#   binaries/aarch64-darwin/ arm64 macOS    } statically only, never run here
+#
+# A platform whose tool is missing is skipped with a message saying what to
+# install (scripts/system_deps.sh --tests installs them all on Debian); with
+# CI=true a skipped linux64, win64 or aarch64-linux is an error.
+# fmu/platforms.txt lists what was built and how; tests/platform.rs reads it.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+# cargo-zigbuild and zig (ziglang) come from scripts/requirements.txt
+[ -d venv/bin ] && export PATH="$PWD/venv/bin:$PATH"
+
 cargo build --release --locked --lib --bins
 ./target/release/fmu_package check modelDescription
-./target/release/fmu_package package target/release/libeha_fmu.so fmu
+
+specs=()   # FOLDER=LIB for fmu_package
+notes=()   # lines of fmu/platforms.txt
+skipped=()
+claimed=(linux64 win64 aarch64-linux)
+
+have() { command -v "$1" >/dev/null 2>&1; }
+have_target() { rustup target list --installed 2>/dev/null | grep -qx "$1"; }
+zig_ok() { have cargo-zigbuild && { have zig || python3 -c "import ziglang" 2>/dev/null; }; }
+skip() { skipped+=("$1: $2"); echo "build_fmus: SKIP $1: $2" >&2; }
+# build FOLDER TRIPLE NOTE CARGO-ARGS...: one release build of the library
+build() {
+  local folder=$1 triple=$2 note=$3 file
+  shift 3
+  local t0=$SECONDS
+  echo "build_fmus: $folder ($note)" >&2
+  "$@" --release --locked --lib --target "$triple"
+  case $folder in
+    win64) file=eha_fmu.dll ;;
+    darwin64 | aarch64-darwin) file=libeha_fmu.dylib ;;
+    *) file=libeha_fmu.so ;;
+  esac
+  specs+=("$folder=target/${triple%.2.17}/release/$file")
+  notes+=("$folder $note ($((SECONDS - t0)) s)")
+}
+
+# linux64 against glibc 2.17 (what RHEL 7 and every later distribution have)
+if zig_ok; then
+  build linux64 x86_64-unknown-linux-gnu.2.17 "glibc2.17 cargo-zigbuild" cargo zigbuild
+else
+  skip "linux64 against glibc 2.17" "no cargo-zigbuild/zig (pip install -r scripts/requirements.txt); packaging the native build, which needs this machine's glibc $(ldd --version | head -1 | awk '{print $NF}')"
+  specs+=("linux64=target/release/libeha_fmu.so")
+  notes+=("linux64 native-glibc")
+fi
+
+if ! have_target x86_64-pc-windows-gnu; then
+  skip win64 "no Rust target (rustup target add x86_64-pc-windows-gnu)"
+elif ! have x86_64-w64-mingw32-gcc; then
+  skip win64 "no MinGW linker (Debian: apt-get install gcc-mingw-w64-x86-64)"
+else
+  build win64 x86_64-pc-windows-gnu "mingw" cargo build
+fi
+
+if ! have_target aarch64-unknown-linux-gnu; then
+  skip aarch64-linux "no Rust target (rustup target add aarch64-unknown-linux-gnu)"
+elif zig_ok; then
+  build aarch64-linux aarch64-unknown-linux-gnu.2.17 "glibc2.17 cargo-zigbuild" cargo zigbuild
+elif have aarch64-linux-gnu-gcc; then
+  CARGO_TARGET_AARCH64_UNKNOWN_LINUX_GNU_LINKER=aarch64-linux-gnu-gcc \
+    build aarch64-linux aarch64-unknown-linux-gnu "gcc-aarch64-linux-gnu" cargo build
+else
+  skip aarch64-linux "no linker (pip install -r scripts/requirements.txt for zig, or apt-get install gcc-aarch64-linux-gnu)"
+fi
+
+for mac in "darwin64 x86_64-apple-darwin" "aarch64-darwin aarch64-apple-darwin"; do
+  set -- $mac
+  if [ "${EHA_SKIP_MACOS:-}" = 1 ]; then
+    skip "$1" "EHA_SKIP_MACOS=1"
+  elif ! have_target "$2"; then
+    skip "$1" "no Rust target (rustup target add $2)"
+  elif ! zig_ok; then
+    skip "$1" "no cargo-zigbuild/zig (pip install -r scripts/requirements.txt)"
+  else
+    build "$1" "$2" "cargo-zigbuild, static checks only" cargo zigbuild
+  fi
+done
+
+mkdir -p fmu
+./target/release/fmu_package package fmu "${specs[@]}"
+printf '%s\n' "${notes[@]}" >fmu/platforms.txt
+echo "build_fmus: platforms: ${notes[*]}" >&2
+if [ ${#skipped[@]} -gt 0 ]; then
+  echo "build_fmus: skipped:" >&2
+  printf '  %s\n' "${skipped[@]}" >&2
+  if [ "${CI:-}" = true ]; then
+    for p in "${claimed[@]}"; do
+      for s in "${skipped[@]}"; do
+        case $s in "$p"*) echo "build_fmus: CI=true and a claimed platform was skipped: $s" >&2; exit 1 ;; esac
+      done
+    done
+  fi
+fi

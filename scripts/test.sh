@@ -1,9 +1,13 @@
 #!/usr/bin/env bash
-# The whole test suite: Rust unit and integration tests, then the FMUs from fmpy.
+# The whole test suite: Rust unit and integration tests (with every platform
+# binary scripts/build_fmus.sh built, natively, under Wine and under qemu:
+# tests/platform.rs), then the FMUs from fmpy.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/system_deps.sh --tests
 scripts/venv.sh
+# No transcendental function from the platform's maths library (clippy.toml)
+cargo clippy --release --locked --lib --bins -- -A clippy::all -D clippy::disallowed_methods
 scripts/build_fmus.sh
 cargo test --release --locked
 venv/bin/python -m pytest -q tests/python

@@ -80,6 +80,8 @@ impl Table {
 
     /// # Safety
     /// Nothing may use a table returned before (the library is being unloaded).
+    // macOS has no unload hook here (the tables stay until the process exits).
+    #[cfg_attr(not(any(target_os = "linux", windows)), allow(dead_code))]
     unsafe fn free(&self) {
         let p = self.0.swap(std::ptr::null_mut(), Ordering::AcqRel);
         if !p.is_null() {
@@ -94,7 +96,28 @@ impl Table {
 #[link_section = ".fini_array"]
 static FREE_TABLES_AT_UNLOAD: extern "C" fn() = free_tables;
 
-#[cfg(target_os = "linux")]
+/// Windows has no .fini_array: a TLS callback in `.CRT$XLB` (the mechanism
+/// std uses for its own thread-local destructors, and which needs no export,
+/// so the DLL still exports exactly the fmi2 functions) is called by the
+/// loader with DLL_PROCESS_DETACH when FreeLibrary unloads the DLL.
+#[cfg(windows)]
+#[used]
+#[link_section = ".CRT$XLB"]
+static FREE_TABLES_AT_UNLOAD: unsafe extern "system" fn(*mut u8, u32, *mut u8) = on_dll_event;
+
+#[cfg(windows)]
+unsafe extern "system" fn on_dll_event(_module: *mut u8, reason: u32, reserved: *mut u8) {
+    const DLL_PROCESS_DETACH: u32 = 0;
+    // `reserved` is null for FreeLibrary and non-null at process exit, when
+    // other threads were stopped wherever they were: then the OS reclaims
+    // the memory and nothing is freed here. No panic can occur (a swap and
+    // two deallocations), so none crosses into the loader.
+    if reason == DLL_PROCESS_DETACH && reserved.is_null() {
+        free_tables();
+    }
+}
+
+#[cfg(any(target_os = "linux", windows))]
 extern "C" fn free_tables() {
     // SAFETY: after the library's destructors, no code of it runs any more.
     unsafe {

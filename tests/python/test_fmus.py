@@ -30,7 +30,11 @@ def test_fmutool_check_reports_no_problem(fmus, name):
 def test_archive_layout_libraries_and_symbols(fmus, name, tmp_path):
     with zipfile.ZipFile(fmus[name]) as z:
         names = sorted(z.namelist())
-        assert names == ["binaries/linux64/%s.so" % name, "modelDescription.xml"]
+        # linux64 always; the other platforms scripts/build_fmus.sh could build
+        # (tests/platform.rs checks each of them)
+        ext = {"linux64": "so", "win64": "dll", "aarch64-linux": "so", "darwin64": "dylib", "aarch64-darwin": "dylib"}
+        assert "binaries/linux64/%s.so" % name in names
+        assert set(names) <= {"modelDescription.xml"} | {f"binaries/{p}/{name}.{e}" for p, e in ext.items()}, names
         z.extractall(tmp_path)
     so = tmp_path / "binaries" / "linux64" / f"{name}.so"
     ldd = subprocess.run(["ldd", str(so)], capture_output=True, text=True, check=True).stdout
