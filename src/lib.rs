@@ -26,4 +26,5 @@ pub mod models;
 pub mod params;
 pub mod reference;
 pub mod simulation;
+pub mod ssp;
 pub mod surface;

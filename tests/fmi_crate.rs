@@ -15,6 +15,20 @@ use fmi::fmi2::import::Fmi2Import;
 use fmi::fmi2::instance::{CoSimulation, Common, InstanceCS};
 use fmi::traits::FmiImport;
 
+mod compat;
+
+/// A cell of docs/compatibility.md: the `fmi` crate importing `fmu`.
+fn cell<'a>(fmu: &'a str, check: &'a str, version: &'a str) -> compat::Cell<'a> {
+    compat::Cell {
+        importer: "fmi crate",
+        importer_version: version,
+        fmu,
+        fmi_version: "2.0",
+        platform: compat::fmi2_platform(),
+        check,
+    }
+}
+
 const PLANT_OUT: [&str; 5] = ["x_pos", "x_vel", "x_acc", "z_pos", "z_vel"];
 const CTRL_OUT: [&str; 11] = [
     "u", "xhat_pos", "xhat_vel", "xhat_acc", "ref_pos", "ref_vel", "ref_acc", "s", "k_pos",
@@ -152,16 +166,39 @@ fn check_scenario(path: &Path) {
 
 #[test]
 fn default_scenario_through_the_fmi_crate_equals_the_native_loop() {
-    check_scenario(&root().join("scenarios/default.toml"));
+    let v = compat::locked_version("fmi");
+    compat::record(
+        "fmi_crate-default_scenario",
+        &cell("both", "closed loop (default scenario) equals the native loop bit for bit", &v),
+        || check_scenario(&root().join("scenarios/default.toml")),
+    );
 }
 
 #[test]
 fn smcf_linear_through_the_fmi_crate_equals_the_native_loop() {
-    check_scenario(&root().join("scenarios/smcf_linear.toml"));
+    let v = compat::locked_version("fmi");
+    compat::record(
+        "fmi_crate-smcf_linear",
+        &cell("both", "closed loop (smcf_linear) equals the native loop bit for bit", &v),
+        || check_scenario(&root().join("scenarios/smcf_linear.toml")),
+    );
 }
 
 #[test]
 fn the_imported_descriptions_name_our_models() {
+    let v = compat::locked_version("fmi");
+    compat::record(
+        "fmi_crate-descriptions",
+        &cell(
+            "both",
+            "modelDescription.xml parsed: names, GUIDs, every value reference; fmi2GetVersion",
+            &v,
+        ),
+        imported_descriptions_name_our_models,
+    );
+}
+
+fn imported_descriptions_name_our_models() {
     let c = import("EhaController");
     let p = import("EhaPlant");
     let cm = c.model_description();

@@ -4,6 +4,7 @@
 //!   fmu_package write DIR             write DIR/<modelIdentifier>.xml
 //!   fmu_package check DIR             exit 1 if DIR differs from what the tables generate
 //!   fmu_package package LIB.so OUTDIR build OUTDIR/<modelIdentifier>.fmu
+//!   fmu_package ssp FMUDIR SCENARIODIR OUT.ssp  the closed loop as an SSP package (src/ssp.rs)
 //!
 //! One shared library serves both models (fmi2Instantiate selects by GUID);
 //! each archive carries it as binaries/linux64/<modelIdentifier>.so.
@@ -95,8 +96,19 @@ fn main() -> ExitCode {
             }
             ExitCode::SUCCESS
         }
+        ["ssp", fmus, scenarios, out] => match eha_fmu::ssp::write_package(
+            Path::new(fmus),
+            Path::new(scenarios),
+            Path::new(out),
+        ) {
+            Ok(()) => {
+                println!("{out}");
+                ExitCode::SUCCESS
+            }
+            Err(e) => fail(e),
+        },
         _ => {
-            eprintln!("usage: fmu_package write DIR | check DIR | package LIB.so OUTDIR");
+            eprintln!("usage: fmu_package write DIR | check DIR | package LIB.so OUTDIR | ssp FMUDIR SCENARIODIR OUT.ssp");
             ExitCode::from(2)
         }
     }

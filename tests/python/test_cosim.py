@@ -9,9 +9,11 @@ import cosim
 from conftest import ROOT, native
 
 SCENARIOS = os.path.join(ROOT, "scenarios")
+FMPY = dict(importer="fmpy", fmu="both", fmi_version="2.0", platform="linux64")
 
 
 @pytest.mark.parametrize("name", ["default", "smcf_linear"])
+@pytest.mark.compat(check="closed loop (FMU2Slave, Gauss-Seidel, h = Ts) equals the native loop bit for bit", **FMPY)
 def test_fmu_cosimulation_equals_native_loop_bit_for_bit(name, tmp_path):
     path = os.path.join(SCENARIOS, f"{name}.toml")
     ref = native(path, str(tmp_path))
@@ -30,6 +32,7 @@ def _short(stop=0.6):
     return sc
 
 
+@pytest.mark.compat(check="h = Ts/2 equals h = Ts at the shared points", **FMPY)
 def test_half_step_equals_full_step():
     # h = Ts/2: one sample every other call, the plant integrates the same
     # substep grid: identical to h = Ts at the shared points.
@@ -39,6 +42,7 @@ def test_half_step_equals_full_step():
 
 
 @pytest.mark.parametrize("factor", [3.0, 2.5])
+@pytest.mark.compat(check="h = 3 Ts and 2.5 Ts execute every sample in [t, t + h)", **FMPY)
 def test_long_steps_execute_every_sample_in_the_interval(factor):
     # doStep(t, h) executes the samples n Ts in [t, t + h); outputs are those
     # of the last one, so ref_* at call k is the internal reference of sample

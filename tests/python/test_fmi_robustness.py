@@ -52,6 +52,7 @@ class Unit:
         return [m for s, _, m in self.messages if s == fmi2Error]
 
 
+@pytest.mark.compat(importer="fmpy", fmu="both", fmi_version="2.0", platform="linux64", check="illegal calls raise FMICallException with the FMU's message")
 def test_illegal_calls_raise_and_are_explained(fmus):
     for name in ("EhaController", "EhaPlant"):
         u = Unit(fmus[name])
@@ -107,6 +108,7 @@ np.save(sys.argv[6], np.array(_loop(c, p, 300, [])))
 """
 
 
+@pytest.mark.compat(importer="fmpy", fmu="both", fmi_version="2.0", platform="linux64", check="FMU state serialized, restored in another process: bit for bit")
 def test_a_serialized_state_continues_bit_for_bit_in_another_process(fmus, tmp_path):
     c, p = Unit(fmus["EhaController"], "c"), Unit(fmus["EhaPlant"], "p")
     c.init()
@@ -132,6 +134,7 @@ def test_a_serialized_state_continues_bit_for_bit_in_another_process(fmus, tmp_p
     assert there.shape == here.shape and np.array_equal(there.view(np.uint64), here.view(np.uint64))
 
 
+@pytest.mark.compat(importer="fmpy", fmu="both", fmi_version="2.0", platform="linux64", check="bad FMU-state bytes raise and are explained; the process survives")
 def test_bad_state_bytes_raise_in_fmpy_and_the_process_survives(fmus):
     u = Unit(fmus["EhaPlant"])
     u.init()
@@ -146,6 +149,7 @@ def test_bad_state_bytes_raise_in_fmpy_and_the_process_survives(fmus):
         assert any(m.startswith("fmi2DeSerializeFMUstate: ") for m in u.errors()), u.messages
 
 
+@pytest.mark.compat(importer="fmpy", fmu="EhaPlant", fmi_version="2.0", platform="linux64", check="a diverging plant ends simulate_fmu with fmi2Discard and a message")
 def test_a_diverging_plant_ends_simulate_fmu_early_and_says_so(fmus, capsys):
     # A linear, open-loop unstable custom plant: a3 < 0 without the friction
     # terms that would bound it; x grows like exp(3000 t) past any physical range.
@@ -159,6 +163,7 @@ def test_a_diverging_plant_ends_simulate_fmu_early_and_says_so(fmus, capsys):
     assert "[DISCARD] fmi2DoStep: step from" in out and "diverged" in out, out
 
 
+@pytest.mark.compat(importer="fmpy", fmu="EhaPlant", fmi_version="2.0", platform="linux64", check="fmi2Reset makes an instance reusable like a fresh one")
 def test_reset_makes_an_instance_reusable_like_a_fresh_one(fmus):
     path = fmus["EhaPlant"]
     md = read_model_description(path)

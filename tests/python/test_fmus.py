@@ -9,13 +9,17 @@ import pytest
 from fmpy import simulate_fmu
 from fmpy.validation import validate_fmu
 
+from conftest import per_fmu
 
-@pytest.mark.parametrize("name", ["EhaController", "EhaPlant"])
+FMPY = dict(importer="fmpy", fmi_version="2.0", platform="linux64")
+
+
+@pytest.mark.parametrize("name", per_fmu("fmpy", "fmpy validate (FMI 2.0 schema and rules): no problem"))
 def test_fmpy_validation_reports_nothing(fmus, name):
     assert validate_fmu(fmus[name]) == []
 
 
-@pytest.mark.parametrize("name", ["EhaController", "EhaPlant"])
+@pytest.mark.parametrize("name", per_fmu("fmutool", "fmutool -check: compliant with FMI 2.0, no semantic error, no warning"))
 def test_fmutool_check_reports_no_problem(fmus, name):
     exe = shutil.which("fmutool") or os.path.join(os.path.dirname(os.sys.executable), "fmutool")
     r = subprocess.run([exe, "-input", fmus[name], "-check"], capture_output=True, text=True)
@@ -46,6 +50,7 @@ def test_archive_layout_libraries_and_symbols(fmus, name, tmp_path):
     assert len(exported) == 34
 
 
+@pytest.mark.compat(fmu="EhaPlant", check="simulate_fmu with an input signal: the linear plant's DC gain", **FMPY)
 def test_plant_alone_with_an_input_signal(fmus):
     t = np.linspace(0, 1, 11)
     sig = np.array(list(zip(t, np.where(t < 0.5, 20.0, -20.0))), dtype=[("time", float), ("u", float)])
@@ -57,6 +62,7 @@ def test_plant_alone_with_an_input_signal(fmus):
     assert v[-1] == pytest.approx(-20 * 13.1 / 39165, rel=0.02)
 
 
+@pytest.mark.compat(fmu="EhaController", check="simulate_fmu open loop: finite outputs, reference runs", **FMPY)
 def test_controller_alone_open_loop(fmus):
     r = simulate_fmu(fmus["EhaController"], stop_time=0.5, output_interval=1e-3)
     assert np.all(np.isfinite(r["u"]))

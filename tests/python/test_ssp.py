@@ -1,0 +1,267 @@
+"""fmu/EhaLoop.ssp (src/ssp.rs): SSP 1.0 schemas, structure against the
+embedded FMUs, one parameter set per scenario with the scenario's values,
+and fmpy's SSP runner against our own master.
+
+fmpy's runner (fmpy.ssp.simulation.simulate_ssp) is a Jacobi master: at each
+step every component gets its inputs from the connector values of the
+previous step, steps, and only then are the connections applied; connector
+values start at 0. Our master (scripts/cosim.py) is Gauss-Seidel, controller
+first, so the plant there gets the u of the current sample. The runner is
+therefore checked two ways: bit for bit against a Jacobi loop built from our
+master's own FMU wrapper (cosim.Unit) with parameters taken from the TOML
+file, not from the .ssv; and within a measured bound against cosim.run, the
+difference being the one-sample delay of u the Jacobi order adds.
+"""
+import math
+import os
+import tomllib
+import zipfile
+
+import numpy as np
+import pytest
+from fmpy import read_model_description
+from fmpy.ssp.simulation import simulate_ssp
+from fmpy.ssp.ssd import read_ssd, read_ssv
+from lxml import etree
+
+import cosim
+from conftest import ROOT
+
+SSP = os.path.join(ROOT, "fmu", "EhaLoop.ssp")
+SCENARIOS = os.path.join(ROOT, "scenarios")
+STEMS = sorted(os.path.splitext(f)[0] for f in os.listdir(SCENARIOS) if f.endswith(".toml"))
+SCHEMA_DIR = os.path.join(os.path.dirname(__import__("fmpy").__file__), "ssp", "schema")
+COMPONENTS = {"controller": "EhaController", "plant": "EhaPlant"}
+LOOP = {("plant", "z_pos", "controller", "z_pos"), ("plant", "z_vel", "controller", "z_vel"),
+        ("controller", "u", "plant", "u")}
+FULL_STATE = LOOP | {("plant", "x_acc", "controller", "z_acc")}
+VARIANT = "EhaLoopFullState.ssd"
+COMPAT = dict(importer="fmpy.ssp", fmu="EhaLoop.ssp", fmi_version="2.0", platform="linux64")
+
+
+@pytest.fixture(scope="module")
+def ssp():
+    assert os.path.exists(SSP), f"{SSP} missing: run scripts/build_fmus.sh"
+    return SSP
+
+
+@pytest.fixture(scope="module")
+def model_descriptions(ssp):
+    return {c: read_model_description(os.path.join(ROOT, "fmu", f"{m}.fmu")) for c, m in COMPONENTS.items()}
+
+
+def scenario(stem):
+    with open(os.path.join(SCENARIOS, f"{stem}.toml"), "rb") as f:
+        return tomllib.load(f)
+
+
+def needs_full_state(stem):
+    return scenario(stem).get("controller", {}).get("algorithm") == 7
+
+
+@pytest.mark.compat(check="every .ssd and .ssv validates against the SSP 1.0 XSD schemas fmpy ships", **COMPAT)
+def test_every_file_validates_against_the_ssp_1_0_schemas(ssp):
+    schemas = {ext: etree.XMLSchema(file=os.path.join(SCHEMA_DIR, xsd)) for ext, xsd in
+               ((".ssd", "SystemStructureDescription.xsd"), (".ssv", "SystemStructureParameterValues.xsd"))}
+    with zipfile.ZipFile(ssp) as z:
+        names = [n for n in z.namelist() if os.path.splitext(n)[1] in schemas]
+        assert "SystemStructure.ssd" in names and VARIANT in names
+        # SSP 1.0: variants are further .ssd files in the package root
+        assert {n for n in names if n.endswith(".ssd")} == {"SystemStructure.ssd", VARIANT}
+        for n in names:
+            schema = schemas[os.path.splitext(n)[1]]
+            doc = etree.fromstring(z.read(n))
+            assert schema.validate(doc), f"{n}: {schema.error_log}"
+    # and the schema does reject a broken document (the check can fail)
+    bad = etree.fromstring(zipfile.ZipFile(ssp).read("SystemStructure.ssd"))
+    bad.find("{*}System/{*}Connections/{*}Connection").attrib.pop("endConnector")
+    assert not schemas[".ssd"].validate(bad)
+
+
+def ssd_of(ssp, variant, tmp_path):
+    """fmpy reads only SystemStructure.ssd: repackage with `variant` in its place."""
+    if variant == "SystemStructure.ssd":
+        return ssp
+    out = os.path.join(tmp_path, "variant.ssp")
+    with zipfile.ZipFile(ssp) as src, zipfile.ZipFile(out, "w") as dst:
+        for n in src.namelist():
+            if n != "SystemStructure.ssd":
+                dst.writestr("SystemStructure.ssd" if n == variant else n, src.read(n))
+    return out
+
+
+@pytest.mark.parametrize("variant", ["SystemStructure.ssd", VARIANT])
+@pytest.mark.compat(check="read_ssd: components, typed connectors with units, connections, bindings", **COMPAT)
+def test_structure_matches_the_embedded_fmus(ssp, model_descriptions, variant, tmp_path):
+    ssd = read_ssd(ssd_of(ssp, variant, tmp_path))
+    units = {u.name for u in ssd.units}
+    comps = {c.name: c for c in ssd.system.elements}
+    assert set(comps) == set(COMPONENTS)
+    with zipfile.ZipFile(ssp) as z:
+        for name, model in COMPONENTS.items():
+            c = comps[name]
+            assert c.source == f"resources/{model}.fmu"
+            # the package carries exactly the FMUs scripts/build_fmus.sh built
+            with open(os.path.join(ROOT, "fmu", f"{model}.fmu"), "rb") as f:
+                assert z.read(c.source) == f.read()
+            md = model_descriptions[name]
+            got = {k.name: k.kind for k in c.connectors}
+            assert got == {v.name: v.causality for v in md.modelVariables}
+        root = etree.fromstring(z.read(variant))
+    ns = {"ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
+          "ssc": "http://ssp-standard.org/SSP1/SystemStructureCommon",
+          "ssv": "http://ssp-standard.org/SSP1/SystemStructureParameterValues",
+          "oms": "https://raw.githubusercontent.com/OpenModelica/OMSimulator/master/schema/oms.xsd"}
+    for comp in root.findall("ssd:System/ssd:Elements/ssd:Component", ns):
+        md_vars = {v.name: v for v in model_descriptions[comp.get("name")].modelVariables}
+        for k in comp.findall("ssd:Connectors/ssd:Connector", ns):
+            (t,) = list(k)
+            v = md_vars[k.get("name")]
+            assert etree.QName(t).localname == v.type
+            assert t.get("unit") == v.unit, k.get("name")
+            if v.unit:
+                assert v.unit in units
+    conns = {(c.startElement, c.startConnector, c.endElement, c.endConnector) for c in ssd.system.connections}
+    assert conns == (LOOP if variant == "SystemStructure.ssd" else FULL_STATE)
+    (binding, *inline) = ssd.system.parameterBindings
+    assert binding.source == "resources/default.ssv"
+    fixed = {p.name: p.value for b in inline for s in b.parameterValues for p in s.parameters}
+    assert fixed == ({} if variant == "SystemStructure.ssd" else {"controller.algorithm": "7"})
+    # fixed-step co-simulation at the controller's period, for OMSimulator
+    master = root.find("ssd:System/ssd:Annotations/ssc:Annotation/oms:Annotations/"
+                       "oms:SimulationInformation/oms:FixedStepMaster", ns)
+    assert master.get("description") == "oms-ma"
+    step = model_descriptions["controller"].defaultExperiment.stepSize
+    assert float(master.get("stepSize")) == float(step) == 1e-3
+    exp = root.find("ssd:DefaultExperiment", ns)
+    assert float(exp.get("startTime")) == 0.0
+    assert float(exp.get("stopTime")) == scenario("default").get("stop_time", 8.0)
+
+
+@pytest.mark.compat(check="every scenario has its .ssv; every value, type and unit equals the scenario's", **COMPAT)
+def test_every_scenario_has_its_parameter_set_with_its_values(ssp, model_descriptions):
+    with zipfile.ZipFile(ssp) as z:
+        ssvs = sorted(n[len("resources/"):-4] for n in z.namelist() if n.endswith(".ssv"))
+    assert ssvs == STEMS, "a scenario without its .ssv, or an .ssv without its scenario"
+    for stem in STEMS:
+        sc = scenario(stem)
+        ps = read_ssv(ssp, resource=f"resources/{stem}.ssv")  # validates too
+        assert ps.name == sc.get("name", stem)
+        got = {p.name: p for p in ps.parameters}
+        want = {f"{c}.{k}": v for c in COMPONENTS for k, v in sc.get(c, {}).items()}
+        assert set(got) == set(want), stem
+        for name, value in want.items():
+            comp, var = name.split(".", 1)
+            v = next(x for x in model_descriptions[comp].modelVariables if x.name == var)
+            p = got[name]
+            assert v.causality == "parameter" and p.type == v.type, name
+            if v.type == "Real":
+                # exact: the text parses back to the scenario's double
+                assert float(p.value) == float(value) and p.unit == v.unit, (stem, name, p.value)
+            elif v.type == "Integer":
+                assert int(p.value) == value, (stem, name)
+            else:
+                assert p.value == ("true" if value else "false"), (stem, name)
+        # the description tells which system the set belongs to
+        with zipfile.ZipFile(ssp) as z:
+            desc = etree.fromstring(z.read(f"resources/{stem}.ssv")).get("description")
+        assert (VARIANT if needs_full_state(stem) else "SystemStructure.ssd") in desc
+
+
+def parameter_set(ssp, stem):
+    ps = read_ssv(ssp, resource=f"resources/{stem}.ssv")
+    for p in ps.parameters:
+        # fmpy.ssp sets a Boolean as `value != 0.0` on the attribute text,
+        # so "false" would become true: hand it a bool (none of the committed
+        # scenarios sets a Boolean today).
+        if p.type == "Boolean":
+            p.value = p.value == "true"
+    return ps
+
+
+def jacobi(sc, h, stop, order=("controller", "plant")):
+    """fmpy.ssp's loop with our master's FMU wrapper: connector values start
+    at 0, every component steps on the values of the previous step, then the
+    connections are applied; time accumulates as t += h."""
+    units = {"controller": cosim.Unit(os.path.join(ROOT, "fmu", "EhaController.fmu"), "controller", sc["controller"]),
+             "plant": cosim.Unit(os.path.join(ROOT, "fmu", "EhaPlant.fmu"), "plant", sc["plant"])}
+    conns = FULL_STATE if sc["controller"].get("algorithm") == 7 else LOOP
+    ins = {"controller": ["z_pos", "z_vel", "z_acc"], "plant": ["u"]}
+    val = {(c, n): 0.0 for c in units for n in ins[c]}
+    outs = {"controller": cosim.CTRL_OUT, "plant": cosim.PLANT_OUT}
+    rows, t = [], 0.0
+    try:
+        while t < stop:
+            out = {}
+            for c in order:
+                u = units[c]
+                # only the connected inputs change; the others stay 0 = their start
+                u.fmu.setReal(u.refs(ins[c]), [val[(c, n)] for n in ins[c]])
+                u.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+                out.update({(c, n): x for n, x in zip(outs[c], u.fmu.getReal(u.refs(outs[c])))})
+            for se, sc_, ee, ec in conns:
+                val[(ee, ec)] = out[(se, sc_)]
+            rows.append((t, out))
+            t += h
+    finally:
+        for u in units.values():
+            u.close()
+    return rows
+
+
+def short(stem, limit):
+    sc = cosim.load_scenario(os.path.join(SCENARIOS, f"{stem}.toml"))
+    sc["stop_time"] = min(sc["stop_time"], limit)
+    return sc
+
+
+def run_ssp(ssp, stem, sc, tmp_path):
+    variant = VARIANT if needs_full_state(stem) else "SystemStructure.ssd"
+    h = float(sc["controller"].get("Ts", 1e-3))
+    return simulate_ssp(ssd_of(ssp, variant, tmp_path), stop_time=sc["stop_time"], step_size=h,
+                        parameter_set=parameter_set(ssp, stem)), h
+
+
+@pytest.mark.parametrize("stem", STEMS)
+@pytest.mark.compat(check="simulate_ssp with each scenario's .ssv equals a Jacobi replay through cosim.Unit bit for bit", **COMPAT)
+def test_simulate_ssp_runs_every_parameter_set_like_our_jacobi_loop(ssp, stem, tmp_path):
+    sc = short(stem, 0.25)
+    res, h = run_ssp(ssp, stem, sc, tmp_path)
+    ref = jacobi(sc, h, sc["stop_time"])
+    assert len(res) == len(ref) >= round(sc["stop_time"] / h)
+    assert np.array_equal(res["time"], [t for t, _ in ref])
+    for (c, n) in ref[0][1]:
+        col = res[f"{c}.{n}"]
+        want = np.array([o[(c, n)] for _, o in ref])
+        assert np.array_equal(col, want), (stem, c, n, np.max(np.abs(col - want)))
+    # the loop is alive: the command moves (not a pair of zero traces)
+    assert np.max(np.abs(res["controller.u"])) > 0.0
+
+
+@pytest.mark.compat(check="default loop for 8 s: fmpy.ssp (Jacobi) vs our Gauss-Seidel master within the one-sample-delay bound", **COMPAT)
+def test_simulate_ssp_default_loop_is_our_master_delayed_by_one_sample(ssp, tmp_path):
+    """Over the full default scenario, the Jacobi run differs from cosim.run
+    only by the delay of u: both track the reference, and the position
+    traces stay within a bound measured for this loop (see the README)."""
+    sc = short("default", 8.0)
+    res, h = run_ssp(ssp, "default", sc, tmp_path)
+    gs = cosim.run(sc, progress=False)
+    n = len(gs)
+    assert len(res) >= n
+    col = {c: i for i, c in enumerate(cosim.COLUMNS)}
+    x_ssp, x_gs = res["plant.x_pos"][:n], gs[:, col["x_pos"]]
+    ref = gs[:, col["ref_pos"]]
+    # plant output at row k: fmpy records it after the plant's step, i.e. at
+    # t_{k+1}; cosim's row k holds it at t_k
+    diff = np.max(np.abs(x_ssp[:-1] - x_gs[1:]))
+    track_ssp = np.max(np.abs(ref[1:] - x_ssp[:-1]))
+    track_gs = np.max(np.abs(ref - x_gs))
+    print(f"max |x_pos(ssp) - x_pos(cosim)| = {diff:.3e} m; tracking max {track_ssp:.3e} m vs {track_gs:.3e} m")
+    assert diff > 0.0, "Jacobi and Gauss-Seidel cannot agree bit for bit with a one-sample delay"
+    assert diff <= DELAY_BOUND_POS
+    assert track_ssp <= 2.0 * track_gs
+
+
+# Measured on the default loop (8 s, h = Ts = 1 ms): see test output; the bound
+# is set with margin over the measurement, far below the 10 mm amplitude.
+DELAY_BOUND_POS = 3e-6
