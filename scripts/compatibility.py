@@ -20,6 +20,7 @@ import glob
 import json
 import os
 import platform
+import re
 import subprocess
 import sys
 
@@ -30,12 +31,13 @@ MARK = {"pass": "pass", "fail": "**FAIL**", "skip": "skip"}
 # Importers the project publishes results for; a row says so when the suite
 # that ran left no record of one of them.
 EXPECTED = {
-    "fmpy": "fmpy (Python importer)",
-    "fmi crate": "the `fmi` crate (Rust importer, tests/fmi_crate.rs)",
-    "fmutool": "fmutool -check (fmu-manipulation-toolbox)",
-    "fmpy.ssp": "fmpy's SSP runner (fmpy.ssp.simulation.simulate_ssp)",
-    "C master (Wine)": "the C master hosted under Wine (win64 binaries)",
-    "native C master": "the native dlopen master of the benchmarks",
+    # name: (what it is, words by which a recorded importer name is recognised)
+    "fmpy": ("fmpy (Python importer)", ("fmpy",)),
+    "fmi crate": ("the `fmi` crate (Rust importer, tests/fmi_crate.rs)", ("fmi crate",)),
+    "fmutool": ("fmutool -check (fmu-manipulation-toolbox)", ("fmutool",)),
+    "fmpy.ssp": ("fmpy's SSP runner (fmpy.ssp.simulation.simulate_ssp)", ("fmpy.ssp",)),
+    "C master (Wine)": ("the C master hosted under Wine (win64 binaries)", ("wine",)),
+    "native C master": ("the native dlopen master of the benchmarks (scripts/bench.sh)", ("native", "dlopen")),
 }
 
 
@@ -63,11 +65,11 @@ def read_records(directory):
                     continue
                 rec = {k: str(rec[k]) for k in KEYS}
                 rec["source"] = os.path.basename(path)
-                key = tuple(rec[k] for k in ("importer", "fmu", "fmi_version", "platform", "check", "detail"))
-                # parametrised tests record the same check once per case:
-                # keep the cases apart by their detail prefix "[case] "
-                case = rec["detail"].split("] ", 1)[0] + "]" if rec["detail"].startswith("[") else ""
-                key = key[:5] + (case,)
+                # a parametrised test records one check once per case, its
+                # detail starting "[case] ": keep the cases apart
+                m = re.match(r"\[([^\]]*)\] ?(.*)$", rec["detail"], re.S)
+                rec["case"], rec["detail"] = (m.group(1), m.group(2)) if m else ("", rec["detail"])
+                key = tuple(rec[k] for k in ("importer", "fmu", "fmi_version", "platform", "check", "case"))
                 latest[key] = rec
     return list(latest.values()), problems
 
@@ -124,22 +126,38 @@ def render(records, problems):
         summary = ", ".join(f"{counts[o]} {o}" for o in OUTCOMES if counts[o])
         out.append(f"| {key[0]} | {versions} | {key[1]} | {key[2]} | {key[3]} | {summary} | {cell_outcome(recs)} |")
     seen = {k[0] for k in cells}
-    for imp, what in EXPECTED.items():
-        if imp not in seen:
+    for imp, (what, words) in EXPECTED.items():
+        if not any(w in s.lower() for s in seen for w in words):
             out.append(f"| {imp} | - | - | - | - | no record: not run by this suite ({what}) | - |")
     out.append("")
 
     out += ["## Checks", ""]
     for key in sorted(cells):
         out += [f"### {key[0]} x {key[1]} x FMI {key[2]} x {key[3]}", "",
-                "| check | outcome | detail | recorded by |", "|---|---|---|---|"]
-        for r in sorted(cells[key], key=lambda r: (r["check"], r["detail"])):
-            detail = r["detail"].replace("|", "\\|").replace("\n", " ")
-            out.append(f"| {r['check']} | {MARK[r['outcome']]} | {detail} | `{r['source']}` |")
+                "| check | outcome | cases, detail | recorded by |", "|---|---|---|---|"]
+        checks = {}
+        for r in cells[key]:
+            checks.setdefault(r["check"], []).append(r)
+        for check in sorted(checks):
+            recs = sorted(checks[check], key=lambda r: r["case"])
+            outcome = cell_outcome(recs)
+            bad = [r for r in recs if r["outcome"] != "pass"]
+            if len(recs) > 1:
+                outcome += f" ({sum(r['outcome'] == 'pass' for r in recs)} of {len(recs)} cases)"
+            parts = [f"{r['case']}: {r['outcome']}: {r['detail']}" if r["case"] else f"{r['outcome']}: {r['detail']}"
+                     for r in bad]
+            cases = [r["case"] for r in recs if r["case"] and r["outcome"] == "pass"]
+            if cases:
+                parts.append("passed: " + ", ".join(cases))
+            elif not bad and recs[0]["detail"]:
+                parts.append(recs[0]["detail"])
+            text = "; ".join(parts).replace("|", "\\|").replace("\n", " ")
+            sources = ", ".join(sorted({f"`{r['source']}`" for r in recs}))
+            out.append(f"| {check} | {outcome} | {text} | {sources} |")
         out.append("")
 
     out += ["## Importers", ""]
-    for imp, what in EXPECTED.items():
+    for imp, (what, _) in EXPECTED.items():
         out.append(f"* `{imp}`: {what}")
     for imp in sorted(seen - set(EXPECTED)):
         out.append(f"* `{imp}`")

@@ -663,4 +663,26 @@ mod tests {
         assert_eq!(sets.len(), n);
         assert!(sets.iter().any(|s| s.full_state));
     }
+
+    #[test]
+    fn the_package_refuses_fmus_that_are_not_the_tables() {
+        let dir = std::env::temp_dir().join(format!("eha_ssp_test_{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let scenarios = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios");
+        let out = dir.join("x.ssp");
+        let e = write_package(&dir, &scenarios, &out).unwrap_err();
+        assert!(e.contains("EhaController.fmu"), "{e}");
+        for id in ["EhaController", "EhaPlant"] {
+            let f = std::fs::File::create(dir.join(format!("{id}.fmu"))).unwrap();
+            let mut z = zip::ZipWriter::new(f);
+            z.start_file("modelDescription.xml", zip::write::SimpleFileOptions::default())
+                .unwrap();
+            z.write_all(b"<fmiModelDescription/>").unwrap();
+            z.finish().unwrap();
+        }
+        let e = write_package(&dir, &scenarios, &out).unwrap_err();
+        assert!(e.contains("EhaController.fmu") && e.contains("not what the variable table generates"), "{e}");
+        assert!(!out.exists());
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }

@@ -95,14 +95,8 @@ pub fn write(test: &str, cell: &Cell, outcome: &str, detail: &str) {
 /// Run `body`, record "pass" or "fail" (with the panic message), and fail
 /// the test if the body did.
 pub fn record(test: &str, cell: &Cell, body: impl FnOnce() + UnwindSafe) {
-    let start = std::time::Instant::now();
     match catch_unwind(body) {
-        Ok(()) => write(
-            test,
-            cell,
-            "pass",
-            &format!("{:.1} s", start.elapsed().as_secs_f64()),
-        ),
+        Ok(()) => write(test, cell, "pass", ""),
         Err(e) => {
             let msg = e
                 .downcast_ref::<String>()

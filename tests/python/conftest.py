@@ -90,7 +90,7 @@ def _compat_write(item, outcome, detail):
     mode = "a" if path in _compat_files_this_session else "w"
     _compat_files_this_session.add(path)
     params = getattr(item, "callspec", None)
-    prefix = f"[{item.name[len(func) + 1:-1]}] " if params is not None else ""
+    prefix = f"[{item.name[len(func) + 1:-1]}] " if params is not None else ""  # the case, e.g. [EhaPlant]
     with open(path, mode) as f:
         for mark in marks:
             f.write(json.dumps(compat_record(mark, outcome, prefix + detail)) + "\n")
@@ -101,7 +101,7 @@ def pytest_runtest_makereport(item, call):
     report = (yield).get_result()
     if report.when == "call" or (report.when == "setup" and not report.passed):
         if report.passed:
-            outcome, detail = "pass", f"{report.duration:.1f} s"
+            outcome, detail = "pass", ""
         elif report.skipped:
             outcome = "skip"
             lr = report.longrepr

@@ -265,3 +265,32 @@ def test_simulate_ssp_default_loop_is_our_master_delayed_by_one_sample(ssp, tmp_
 # Measured on the default loop (8 s, h = Ts = 1 ms): see test output; the bound
 # is set with margin over the measurement, far below the 10 mm amplitude.
 DELAY_BOUND_POS = 3e-6
+
+
+PACKAGER = os.path.join(ROOT, "target", "release", "fmu_package")
+
+
+def test_the_packager_reproduces_the_package_byte_for_byte(ssp, tmp_path):
+    import subprocess
+    out = tmp_path / "again.ssp"
+    subprocess.run([PACKAGER, "ssp", os.path.join(ROOT, "fmu"), SCENARIOS, str(out)], check=True, capture_output=True)
+    with open(ssp, "rb") as f:
+        assert out.read_bytes() == f.read(), "fmu/EhaLoop.ssp is not what the packager generates"
+
+
+@pytest.mark.parametrize("text, named", [
+    ("[controller]\nalgorithm = 2\nnot_a_parameter = 1\n", "not_a_parameter"),
+    ("[plant]\nmodel = 1.5\n", "model"),
+    ("[controller]\nu = 1.0\n", "u"),
+    ("[extra]\nx = 1\n", "extra"),
+])
+def test_the_packager_refuses_a_bad_scenario_and_names_it(tmp_path, text, named):
+    import shutil
+    import subprocess
+    d = tmp_path / "scenarios"
+    d.mkdir()
+    shutil.copy(os.path.join(SCENARIOS, "default.toml"), d)
+    (d / "broken.toml").write_text(text)
+    r = subprocess.run([PACKAGER, "ssp", os.path.join(ROOT, "fmu"), str(d), str(tmp_path / "x.ssp")],
+                       capture_output=True, text=True)
+    assert r.returncode == 1 and "broken.toml" in r.stderr and named in r.stderr, r.stderr
