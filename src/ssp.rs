@@ -34,7 +34,8 @@ pub const NS_SSC: &str = "http://ssp-standard.org/SSP1/SystemStructureCommon";
 pub const NS_SSD: &str = "http://ssp-standard.org/SSP1/SystemStructureDescription";
 pub const NS_SSV: &str = "http://ssp-standard.org/SSP1/SystemStructureParameterValues";
 /// The namespace OMSimulator writes and reads for its annotations.
-pub const NS_OMS: &str = "https://raw.githubusercontent.com/OpenModelica/OMSimulator/master/schema/oms.xsd";
+pub const NS_OMS: &str =
+    "https://raw.githubusercontent.com/OpenModelica/OMSimulator/master/schema/oms.xsd";
 
 /// One FMU of the system: its element name in the SSD (also the prefix of
 /// its parameters in every .ssv) and the model it instantiates.
@@ -99,15 +100,15 @@ pub const VARIANTS: [Variant; 2] = [
         name: "EhaLoopFullState",
         description: "EHA closed loop for algorithm 7 (full-state DSMC): EhaPlant z_pos, z_vel, x_acc -> EhaController z_pos, z_vel, z_acc; EhaController u -> EhaPlant",
         connections: &[LOOP[0], LOOP[1], LOOP[2], FULL_STATE],
-        fixed: &[("controller.algorithm", 7)],
+        fixed: &[("controller.algorithm", FULL_STATE_ALGORITHM)],
     },
 ];
 
 /// The parameter set the default .ssd binds: the embedded default scenario.
 pub const DEFAULT_SET: &str = "default";
 
-/// The FMU algorithm value that needs the full-state variant.
-const FULL_STATE_ALGORITHM: i64 = 7;
+/// The controller algorithm that reads z_acc (the full-state DSMC).
+const FULL_STATE_ALGORITHM: i32 = 7;
 
 /// Resource path of a scenario's parameter set inside the package.
 pub fn ssv_path(stem: &str) -> String {
@@ -208,7 +209,10 @@ fn variable<'a>(c: &Component, name: &str) -> Result<&'a Variable, String> {
 
 /// Check a connection against the tables: output to input, same type and unit.
 fn check_connection(comps: &[Component], &(se, sc, ee, ec): &Connection) -> Result<(), String> {
-    let (from, to) = (variable(find(comps, se)?, sc)?, variable(find(comps, ee)?, ec)?);
+    let (from, to) = (
+        variable(find(comps, se)?, sc)?,
+        variable(find(comps, ee)?, ec)?,
+    );
     let what = format!("connection {se}.{sc} -> {ee}.{ec}");
     if from.causality != Causality::Output || to.causality != Causality::Input {
         return Err(format!("{what}: must run from an output to an input"));
@@ -266,10 +270,8 @@ pub fn system_structure(variant: &Variant) -> Result<String, String> {
                     }
                     nested(w, "ssd:ParameterBinding", &vec![], |w| {
                         nested(w, "ssd:ParameterValues", &vec![], |w| {
-                            let set: Attrs = vec![
-                                ("version", "1.0".into()),
-                                ("name", variant.name.into()),
-                            ];
+                            let set: Attrs =
+                                vec![("version", "1.0".into()), ("name", variant.name.into())];
                             nested(w, "ssv:ParameterSet", &set, |w| {
                                 nested(w, "ssv:Parameters", &vec![], |w| {
                                     for (name, value) in variant.fixed {
@@ -297,7 +299,10 @@ pub fn system_structure(variant: &Variant) -> Result<String, String> {
                         let attrs: Attrs = vec![
                             ("name", c.name.into()),
                             ("type", "application/x-fmu-sharedlibrary".into()),
-                            ("source", format!("resources/{}.fmu", c.info.model_identifier)),
+                            (
+                                "source",
+                                format!("resources/{}.fmu", c.info.model_identifier),
+                            ),
                             ("implementation", "CoSimulation".into()),
                             ("description", c.info.description.into()),
                         ];
@@ -363,6 +368,7 @@ pub fn system_structure(variant: &Variant) -> Result<String, String> {
 }
 
 /// One scenario file as a parameter set.
+#[derive(Debug)]
 pub struct ParameterSet {
     /// The scenario file's stem: the .ssv is `resources/<stem>.ssv`.
     pub stem: String,
@@ -371,13 +377,12 @@ pub struct ParameterSet {
     pub full_state: bool,
 }
 
-fn toml_value(section: &str, v: &Variable, value: &toml::Value) -> Result<(&'static str, String), String> {
-    let bad = || {
-        format!(
-            "[{section}] {}: {value} is not a {:?} value",
-            v.name, v.ty
-        )
-    };
+fn toml_value(
+    section: &str,
+    v: &Variable,
+    value: &toml::Value,
+) -> Result<(&'static str, String), String> {
+    let bad = || format!("[{section}] {}: {value} is not a {:?} value", v.name, v.ty);
     Ok(match (v.ty, value) {
         (VarType::Real, toml::Value::Float(x)) => ("ssv:Real", format_real(*x)),
         // Scenario files write 3 for 3.0 (ParamTable::set_by_name accepts it too).
@@ -404,7 +409,7 @@ pub fn parameter_set(stem: &str, text: &str) -> Result<ParameterSet, String> {
     let comps = components();
     let mut params: Vec<(String, &'static str, String, &'static str)> = Vec::new();
     let mut units = BTreeSet::new();
-    let mut full_state = false;
+    let full_state = scenario.controller.algorithm == FULL_STATE_ALGORITHM;
     for c in &comps {
         let Some(section) = doc.get(c.section) else {
             continue;
@@ -425,9 +430,6 @@ pub fn parameter_set(stem: &str, text: &str) -> Result<ParameterSet, String> {
             }
             let (element, text) = toml_value(c.section, v, value)
                 .map_err(|e| format!("scenarios/{stem}.toml: {e}"))?;
-            if c.name == "controller" && v.name == "algorithm" {
-                full_state = value.as_integer() == Some(FULL_STATE_ALGORITHM);
-            }
             let unit = if v.ty == VarType::Real { v.unit } else { "" };
             if !unit.is_empty() {
                 units.insert(unit);
@@ -445,7 +447,11 @@ pub fn parameter_set(stem: &str, text: &str) -> Result<ParameterSet, String> {
             }
         }
     }
-    let variant = if full_state { &VARIANTS[1] } else { &VARIANTS[0] };
+    let variant = if full_state {
+        &VARIANTS[1]
+    } else {
+        &VARIANTS[0]
+    };
     let description = format!(
         "{} (scenario file scenarios/{stem}.toml; stop time {} s; system {})",
         scenario.description,
@@ -551,7 +557,8 @@ pub fn write_package(fmu_dir: &Path, scenario_dir: &Path, out: &Path) -> Result<
     let stored =
         zip::write::SimpleFileOptions::default().compression_method(zip::CompressionMethod::Stored);
     for variant in &VARIANTS {
-        zip.start_file(variant.file, deflated).map_err(|e| err(&e))?;
+        zip.start_file(variant.file, deflated)
+            .map_err(|e| err(&e))?;
         zip.write_all(system_structure(variant)?.as_bytes())
             .map_err(|e| err(&e))?;
     }
@@ -579,7 +586,11 @@ mod tests {
         for c in components() {
             for v in (c.info.variables)() {
                 assert!(
-                    xml.contains(&format!("<ssd:Connector name=\"{}\" kind=\"{}\"", v.name, kind(v.causality))),
+                    xml.contains(&format!(
+                        "<ssd:Connector name=\"{}\" kind=\"{}\"",
+                        v.name,
+                        kind(v.causality)
+                    )),
                     "{}.{} missing",
                     c.name,
                     v.name
@@ -632,9 +643,22 @@ mod tests {
         assert!(x.contains("<ssv:Parameter name=\"controller.Ts\">\n      <ssv:Real value=\"0.002\" unit=\"s\"/>"), "{x}");
         // integer written for a Real parameter becomes a Real
         assert!(x.contains("<ssv:Real value=\"3.0\" unit=\"1/s2\"/>"), "{x}");
-        assert!(x.contains("<ssv:Parameter name=\"controller.algorithm\">\n      <ssv:Integer value=\"7\"/>"), "{x}");
-        assert!(x.contains("<ssv:Parameter name=\"plant.stiction\">\n      <ssv:Boolean value=\"false\"/>"), "{x}");
-        assert!(x.contains("stop time 2.0 s; system EhaLoopFullState.ssd"), "{x}");
+        assert!(
+            x.contains(
+                "<ssv:Parameter name=\"controller.algorithm\">\n      <ssv:Integer value=\"7\"/>"
+            ),
+            "{x}"
+        );
+        assert!(
+            x.contains(
+                "<ssv:Parameter name=\"plant.stiction\">\n      <ssv:Boolean value=\"false\"/>"
+            ),
+            "{x}"
+        );
+        assert!(
+            x.contains("stop time 2.0 s; system EhaLoopFullState.ssd"),
+            "{x}"
+        );
         // table order: Ts (first parameter) before algorithm
         assert!(x.find("controller.Ts").unwrap() < x.find("controller.algorithm").unwrap());
         assert_eq!(x.matches("<ssv:Parameter ").count(), 5);
@@ -658,7 +682,13 @@ mod tests {
         let sets = parameter_sets(&dir).unwrap();
         let n = std::fs::read_dir(&dir)
             .unwrap()
-            .filter(|e| e.as_ref().unwrap().path().extension().is_some_and(|x| x == "toml"))
+            .filter(|e| {
+                e.as_ref()
+                    .unwrap()
+                    .path()
+                    .extension()
+                    .is_some_and(|x| x == "toml")
+            })
             .count();
         assert_eq!(sets.len(), n);
         assert!(sets.iter().any(|s| s.full_state));
@@ -675,13 +705,19 @@ mod tests {
         for id in ["EhaController", "EhaPlant"] {
             let f = std::fs::File::create(dir.join(format!("{id}.fmu"))).unwrap();
             let mut z = zip::ZipWriter::new(f);
-            z.start_file("modelDescription.xml", zip::write::SimpleFileOptions::default())
-                .unwrap();
+            z.start_file(
+                "modelDescription.xml",
+                zip::write::SimpleFileOptions::default(),
+            )
+            .unwrap();
             z.write_all(b"<fmiModelDescription/>").unwrap();
             z.finish().unwrap();
         }
         let e = write_package(&dir, &scenarios, &out).unwrap_err();
-        assert!(e.contains("EhaController.fmu") && e.contains("not what the variable table generates"), "{e}");
+        assert!(
+            e.contains("EhaController.fmu") && e.contains("not what the variable table generates"),
+            "{e}"
+        );
         assert!(!out.exists());
         std::fs::remove_dir_all(&dir).unwrap();
     }

@@ -169,7 +169,11 @@ fn default_scenario_through_the_fmi_crate_equals_the_native_loop() {
     let v = compat::locked_version("fmi");
     compat::record(
         "fmi_crate-default_scenario",
-        &cell("both", "closed loop (default scenario) equals the native loop bit for bit", &v),
+        &cell(
+            "both",
+            "closed loop (default scenario) equals the native loop bit for bit",
+            &v,
+        ),
         || check_scenario(&root().join("scenarios/default.toml")),
     );
 }
@@ -179,7 +183,11 @@ fn smcf_linear_through_the_fmi_crate_equals_the_native_loop() {
     let v = compat::locked_version("fmi");
     compat::record(
         "fmi_crate-smcf_linear",
-        &cell("both", "closed loop (smcf_linear) equals the native loop bit for bit", &v),
+        &cell(
+            "both",
+            "closed loop (smcf_linear) equals the native loop bit for bit",
+            &v,
+        ),
         || check_scenario(&root().join("scenarios/smcf_linear.toml")),
     );
 }

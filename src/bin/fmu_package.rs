@@ -96,17 +96,16 @@ fn main() -> ExitCode {
             }
             ExitCode::SUCCESS
         }
-        ["ssp", fmus, scenarios, out] => match eha_fmu::ssp::write_package(
-            Path::new(fmus),
-            Path::new(scenarios),
-            Path::new(out),
-        ) {
-            Ok(()) => {
-                println!("{out}");
-                ExitCode::SUCCESS
+        ["ssp", fmus, scenarios, out] => {
+            match eha_fmu::ssp::write_package(Path::new(fmus), Path::new(scenarios), Path::new(out))
+            {
+                Ok(()) => {
+                    println!("{out}");
+                    ExitCode::SUCCESS
+                }
+                Err(e) => fail(e),
             }
-            Err(e) => fail(e),
-        },
+        }
         _ => {
             eprintln!("usage: fmu_package write DIR | check DIR | package LIB.so OUTDIR | ssp FMUDIR SCENARIODIR OUT.ssp");
             ExitCode::from(2)

@@ -12,7 +12,6 @@ master's own FMU wrapper (cosim.Unit) with parameters taken from the TOML
 file, not from the .ssv; and within a measured bound against cosim.run, the
 difference being the one-sample delay of u the Jacobi order adds.
 """
-import math
 import os
 import tomllib
 import zipfile
@@ -179,7 +178,7 @@ def parameter_set(ssp, stem):
     return ps
 
 
-def jacobi(sc, h, stop, order=("controller", "plant")):
+def jacobi(sc, h, stop):
     """fmpy.ssp's loop with our master's FMU wrapper: connector values start
     at 0, every component steps on the values of the previous step, then the
     connections are applied; time accumulates as t += h."""
@@ -193,7 +192,7 @@ def jacobi(sc, h, stop, order=("controller", "plant")):
     try:
         while t < stop:
             out = {}
-            for c in order:
+            for c in ("controller", "plant"):  # the order of the .ssd's Elements
                 u = units[c]
                 # only the connected inputs change; the others stay 0 = their start
                 u.fmu.setReal(u.refs(ins[c]), [val[(c, n)] for n in ins[c]])
@@ -262,8 +261,8 @@ def test_simulate_ssp_default_loop_is_our_master_delayed_by_one_sample(ssp, tmp_
     assert track_ssp <= 2.0 * track_gs
 
 
-# Measured on the default loop (8 s, h = Ts = 1 ms): see test output; the bound
-# is set with margin over the measurement, far below the 10 mm amplitude.
+# Measured on the default loop (8 s, h = Ts = 1 ms): 1.49e-6 m (printed by the
+# test); the bound leaves a factor 2, and is 3e-4 of the 10 mm amplitude.
 DELAY_BOUND_POS = 3e-6
 
 
