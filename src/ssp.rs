@@ -15,8 +15,8 @@
 //!
 //! Everything is generated from the FMUs' variable tables and the scenario
 //! files; the XML goes through quick-xml. The package is deterministic (zip
-//! entries carry the 1980 DOS epoch, no generation date is written), so two
-//! builds from the same sources are byte-identical.
+//! entries are stored and carry the 1980 DOS epoch, no generation date is
+//! written), so two builds from the same sources are byte-identical.
 
 use std::collections::BTreeSet;
 use std::io::{self, Write};
@@ -551,13 +551,14 @@ pub fn write_package(fmu_dir: &Path, scenario_dir: &Path, out: &Path) -> Result<
     let file = std::fs::File::create(out).map_err(|e| format!("{}: {e}", out.display()))?;
     let err = |e: &dyn std::fmt::Display| format!("{}: {e}", out.display());
     let mut zip = zip::ZipWriter::new(file);
-    let deflated = zip::write::SimpleFileOptions::default()
-        .compression_method(zip::CompressionMethod::Deflated);
-    // FMUs are zip archives already.
+    // Every entry is stored: the FMUs are zip archives already, and the XML
+    // is small. Deflate output depends on the compression backend Cargo's
+    // feature unification picks, stored entries do not, so the package is
+    // the same byte for byte whichever build of the packager wrote it.
     let stored =
         zip::write::SimpleFileOptions::default().compression_method(zip::CompressionMethod::Stored);
     for variant in &VARIANTS {
-        zip.start_file(variant.file, deflated)
+        zip.start_file(variant.file, stored)
             .map_err(|e| err(&e))?;
         zip.write_all(system_structure(variant)?.as_bytes())
             .map_err(|e| err(&e))?;
@@ -568,7 +569,7 @@ pub fn write_package(fmu_dir: &Path, scenario_dir: &Path, out: &Path) -> Result<
         zip.write_all(bytes).map_err(|e| err(&e))?;
     }
     for s in &sets {
-        zip.start_file(ssv_path(&s.stem), deflated)
+        zip.start_file(ssv_path(&s.stem), stored)
             .map_err(|e| err(&e))?;
         zip.write_all(s.xml.as_bytes()).map_err(|e| err(&e))?;
     }
