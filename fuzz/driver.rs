@@ -27,11 +27,11 @@ use std::os::raw::{c_char, c_void};
 use std::ptr::{null, null_mut};
 use std::sync::Mutex;
 
-use eha_fmu::fmi2::exports::*;
-use eha_fmu::fmi2::instance::Instance;
-use eha_fmu::fmi2::model::{Causality, ModelInfo, VarType, Variable};
-use eha_fmu::fmi2::state_machine::FmiState;
-use eha_fmu::fmi2::types::*;
+use eha_fmu::fmi::fmi2::exports::*;
+use eha_fmu::fmi::instance::Instance;
+use eha_fmu::fmi::model::{Causality, ModelInfo, VarType, Variable};
+use eha_fmu::fmi::state_machine::FmiState;
+use eha_fmu::fmi::fmi2::types::*;
 
 // ----- input ---------------------------------------------------------------------
 
@@ -416,8 +416,8 @@ impl Driver {
         let model = inp.below(2);
         let log = Box::<Log>::default();
         let cb = callbacks(&log);
-        let guid = CString::new(eha_fmu::fmi2::guid(models()[model])).unwrap();
-        let other = CString::new(eha_fmu::fmi2::guid(models()[1 - model])).unwrap();
+        let guid = CString::new(eha_fmu::fmi::guid(models()[model])).unwrap();
+        let other = CString::new(eha_fmu::fmi::guid(models()[1 - model])).unwrap();
         let v = inp.u8();
         let (name, name_ok): (*const c_char, bool) = match v % 16 {
             0 => (null(), false),
@@ -928,7 +928,7 @@ impl Driver {
                 None => {
                     let log = Box::<Log>::default();
                     let cb = callbacks(&log);
-                    let guid = CString::new(eha_fmu::fmi2::guid(models()[st.model])).unwrap();
+                    let guid = CString::new(eha_fmu::fmi::guid(models()[st.model])).unwrap();
                     let c = fmi2Instantiate(
                         c"tmp".as_ptr(),
                         fmi2CoSimulation,
@@ -982,7 +982,7 @@ fn mutate(b: &mut Vec<u8>, inp: &mut Input) {
                 b[i] ^= inp.u8() | 1;
             }
             let n = b.len() - 8;
-            let sum = eha_fmu::fmi2::state::fnv1a64(&b[..n]);
+            let sum = eha_fmu::fmi::state::fnv1a64(&b[..n]);
             b[n..].copy_from_slice(&sum.to_le_bytes());
         }
         _ => {}

@@ -5,16 +5,16 @@
 //! * the numerical core — [`models`], [`estimators`], [`control`],
 //!   [`surface`], [`controller_filter`], [`reference`], [`simulation`] —
 //!   knows nothing about FMI;
-//! * [`fmi2`] is a generic FMI 2.0 Co-Simulation layer that knows nothing
+//! * [`fmi`] is a generic FMI Co-Simulation layer that knows nothing
 //!   about hydraulics;
 //! * [`fmus`] holds the two thin adapters (controller, plant), each with the
 //!   one variable table its modelDescription.xml is generated from.
 
-pub mod fmi2;
+pub mod fmi;
 
 /// The models this library exports; fmi2Instantiate picks one by GUID.
-pub fn exported_models() -> &'static [&'static fmi2::model::ModelInfo] {
-    static MODELS: [&fmi2::model::ModelInfo; 2] = [&fmus::controller::INFO, &fmus::plant::INFO];
+pub fn exported_models() -> &'static [&'static fmi::ModelInfo] {
+    static MODELS: [&fmi::ModelInfo; 2] = [&fmus::controller::INFO, &fmus::plant::INFO];
     &MODELS
 }
 

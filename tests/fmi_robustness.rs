@@ -17,8 +17,8 @@ mod fmi_support;
 
 use std::ptr::{null, null_mut};
 
-use eha_fmu::fmi2::model::{Causality, VarType, Variability};
-use eha_fmu::fmi2::types::*;
+use eha_fmu::fmi::model::{Causality, VarType, Variability};
+use eha_fmu::fmi::fmi2::types::*;
 use fmi_support::*;
 
 fn ok(s: fmi2Status, f: &Fmu) {
@@ -1158,7 +1158,7 @@ fn outputs_cannot_be_set_in_any_state() {
 }
 
 /// The current value of a parameter, set again with its own type.
-unsafe fn set_same(f: &Fmu, v: &eha_fmu::fmi2::model::Variable) -> (&'static str, fmi2Status) {
+unsafe fn set_same(f: &Fmu, v: &eha_fmu::fmi::model::Variable) -> (&'static str, fmi2Status) {
     let api = f.api;
     match v.ty {
         VarType::Real => {
@@ -1704,7 +1704,7 @@ fn bad_serialized_bytes_are_refused_never_crash() {
         let mut v2 = good.clone();
         v2[8..12].copy_from_slice(&2u32.to_le_bytes());
         let n = v2.len() - 8;
-        let sum = eha_fmu::fmi2::state::fnv1a64(&v2[..n]);
+        let sum = eha_fmu::fmi::state::fnv1a64(&v2[..n]);
         v2[n..].copy_from_slice(&sum.to_le_bytes());
         bad(&v2, "other version", "format version 2");
         bad(b"", "empty", "magic");
@@ -1767,7 +1767,7 @@ fn tampered_states_with_a_valid_checksum_never_crash_or_hang() {
                     let mut b = good.clone();
                     b[i] ^= x;
                     let n = b.len() - 8;
-                    let sum = eha_fmu::fmi2::state::fnv1a64(&b[..n]);
+                    let sum = eha_fmu::fmi::state::fnv1a64(&b[..n]);
                     b[n..].copy_from_slice(&sum.to_le_bytes());
                     let mut g = Fmu::new(api, w);
                     let (r, s) = g.deserialize(&b);

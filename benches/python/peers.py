@@ -889,7 +889,7 @@ def report(d, out_md):
             dso = "fmi_master (native core step)" if dso.startswith("fmi_master") else dso
             w(f"| {p:.1f} % | {dso} | `{s_}` |")
         lib = [(p, s_) for p, dso, s_ in sym if dso == "libeha_fmu.so"]
-        layer = sum(p for p, s_ in lib if "fmi2::" in s_ or s_.startswith("fmi2") or "panicking" in s_
+        layer = sum(p for p, s_ in lib if "fmi::" in s_ or s_.startswith("fmi2") or "panicking" in s_
                     or "catch_unwind" in s_)
         adapter = sum(p for p, s_ in lib if "fmus::" in s_)
         total = sum(p for p, _ in lib)
@@ -898,7 +898,7 @@ def report(d, out_md):
             w(f"Of the samples in libeha_fmu.so ({total:.1f} % of the run): FMI layer (`eha_fmu::fmi2`, the")
             w(f"`fmi2*` exports) {100 * layer / total:.0f} %, adapter (`eha_fmu::fmus`) {100 * adapter / total:.0f} %,")
             w(f"numerical core {100 * (total - layer - adapter) / total:.0f} % (libm, called by the core, is listed apart).")
-            top = max((r for r in lib if "fmi2::" in r[1] or "fmus::" in r[1]), default=None)
+            top = max((r for r in lib if "fmi::" in r[1] or "fmus::" in r[1]), default=None)
             if top:
                 w(f"The largest FMI-side item is `{top[1]}` ({top[0]:.1f} % of the run).")
     w("")

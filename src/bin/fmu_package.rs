@@ -9,7 +9,7 @@
 //! each archive carries it as binaries/linux64/<modelIdentifier>.so.
 
 use eha_fmu::exported_models;
-use eha_fmu::fmi2::model_description_xml;
+use eha_fmu::fmi::fmi2::model_description_xml;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;

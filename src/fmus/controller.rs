@@ -10,7 +10,7 @@ use super::{
 };
 use crate::controller_filter::config::ControllerConfig;
 use crate::controller_filter::{ControllerFilter, ControllerInputs, StepFault};
-use crate::fmi2::{Causality, Model, ModelInfo, StepError, Variability, Variable};
+use crate::fmi::{Causality, Model, ModelInfo, StepError, Variability, Variable};
 use crate::models::State;
 use crate::params::{ParamTable, ParamValue};
 use serde::{Deserialize, Serialize};

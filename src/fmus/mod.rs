@@ -9,7 +9,7 @@
 pub mod controller;
 pub mod plant;
 
-use crate::fmi2::{Causality, VarType, Variability, Variable};
+use crate::fmi::{Causality, VarType, Variability, Variable};
 use crate::params::{ParamSpec, ParamType, ParamValue};
 use std::sync::atomic::{AtomicPtr, Ordering};
 

@@ -6,7 +6,7 @@ use super::{
     bool_of, check_step_work, decode, encode, int_of, param_index, real_of, variable_table, Signal,
     Table,
 };
-use crate::fmi2::{Causality, Model, ModelInfo, StepError, Variability, Variable};
+use crate::fmi::{Causality, Model, ModelInfo, StepError, Variability, Variable};
 use crate::models::plant::{Integration, Plant};
 use crate::models::plant_config::PlantConfig;
 use crate::params::{ParamTable, ParamValue};

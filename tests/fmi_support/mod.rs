@@ -8,9 +8,9 @@ use std::ffi::{CStr, CString};
 use std::os::raw::{c_char, c_int, c_void};
 use std::sync::Mutex;
 
-use eha_fmu::fmi2::exports;
-use eha_fmu::fmi2::model::{ModelInfo, VarType, Variable};
-use eha_fmu::fmi2::types::*;
+use eha_fmu::fmi::fmi2::exports;
+use eha_fmu::fmi::model::{ModelInfo, VarType, Variable};
+use eha_fmu::fmi::fmi2::types::*;
 
 // ----- the API ----------------------------------------------------------------
 
@@ -156,7 +156,7 @@ impl Which {
     }
 
     pub fn guid(self) -> &'static str {
-        eha_fmu::fmi2::guid(self.info())
+        eha_fmu::fmi::guid(self.info())
     }
 
     pub fn variables(self) -> &'static [Variable] {
@@ -184,7 +184,7 @@ impl Which {
     pub fn outputs(self) -> Vec<u32> {
         self.variables()
             .iter()
-            .filter(|v| v.causality == eha_fmu::fmi2::Causality::Output)
+            .filter(|v| v.causality == eha_fmu::fmi::Causality::Output)
             .map(|v| v.vr)
             .collect()
     }
@@ -200,7 +200,7 @@ impl Which {
     pub fn first_of_type(self, ty: VarType) -> &'static Variable {
         self.variables()
             .iter()
-            .find(|v| v.ty == ty && v.causality == eha_fmu::fmi2::Causality::Parameter)
+            .find(|v| v.ty == ty && v.causality == eha_fmu::fmi::Causality::Parameter)
             .unwrap_or_else(|| panic!("{} has no {ty:?} parameter", self.name()))
     }
 }

@@ -24,14 +24,14 @@ use std::os::raw::c_void;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::ptr;
 
-use super::guid::guid;
-use super::instance::{Instance, INSTANCE_MAGIC};
-use super::logging::Logger;
-use super::model::ModelInfo;
-use super::resource::path_from_file_uri;
-use super::state_machine::{self as sm, FmiState, States};
+use crate::fmi::guid::guid;
+use crate::fmi::instance::{Instance, INSTANCE_MAGIC};
+use crate::fmi::logging::Logger;
+use crate::fmi::model::ModelInfo;
+use crate::fmi::resource::path_from_file_uri;
+use crate::fmi::state_machine::{self as sm, FmiState, States};
 use super::types::*;
-use super::variables::VrIndex;
+use crate::fmi::variables::VrIndex;
 
 // ----- helpers --------------------------------------------------------------
 

@@ -12,11 +12,11 @@ use std::io;
 use quick_xml::events::{BytesDecl, BytesText, Event};
 use quick_xml::Writer;
 
-pub use super::guid::guid;
-use super::logging::CATEGORIES;
-use super::model::{Causality, ModelInfo, VarType};
-use super::units::{base_unit, BASE_NAMES};
-use super::variables::{causality_name, start_value, validate_table, variability_name, StartValue};
+pub use crate::fmi::guid::guid;
+use crate::fmi::logging::CATEGORIES;
+use crate::fmi::model::{Causality, ModelInfo, VarType};
+use crate::fmi::units::{base_unit, BASE_NAMES};
+use crate::fmi::variables::{causality_name, start_value, validate_table, variability_name, StartValue};
 
 /// The generator named in modelDescription.xml.
 pub const GENERATION_TOOL: &str = concat!("eha_fmu ", env!("CARGO_PKG_VERSION"));
@@ -251,7 +251,7 @@ pub fn model_description_xml(info: &ModelInfo) -> Result<String, String> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::fmi2::test_support::{COUNTER_INFO, OTHER_INFO};
+    use crate::fmi::test_support::{COUNTER_INFO, OTHER_INFO};
     use quick_xml::events::BytesStart;
     use quick_xml::Reader;
     use std::collections::HashMap;
@@ -428,7 +428,7 @@ mod tests {
                 }
             }
             let ty = path.rsplit('/').next().unwrap();
-            assert_eq!(ty, crate::fmi2::variables::type_name(v.ty));
+            assert_eq!(ty, crate::fmi::variables::type_name(v.ty));
             if v.ty == VarType::Real && !v.unit.is_empty() {
                 assert_eq!(a["unit"], v.unit);
             }

@@ -127,7 +127,7 @@ fn format_braced(b: &[u8; 16]) -> [u8; GUID_LEN] {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::fmi2::test_support::{COUNTER_INFO, OTHER_INFO};
+    use crate::fmi::test_support::{COUNTER_INFO, OTHER_INFO};
 
     #[test]
     fn guid_is_well_formed_stable_and_distinct() {
@@ -154,6 +154,6 @@ mod tests {
     /// change for the same table, i.e. the hash scheme changed.
     #[test]
     fn guid_is_pinned() {
-        assert_eq!(guid(&COUNTER_INFO), crate::fmi2::test_support::COUNTER_GUID);
+        assert_eq!(guid(&COUNTER_INFO), crate::fmi::test_support::COUNTER_GUID);
     }
 }

@@ -6,9 +6,9 @@ use std::ffi::{CStr, CString};
 use std::os::raw::c_void;
 use std::sync::{Mutex, OnceLock};
 
-use super::exports::instantiate_from;
+use super::fmi2::exports::instantiate_from;
 use super::model::*;
-use super::types::*;
+use super::fmi2::types::*;
 
 /// GUID of COUNTER_INFO, pinned by `guid::tests::guid_is_pinned`.
 pub const COUNTER_GUID: &str = "{fe11da40-4867-8eb6-abbd-c5e2b4b90284}";
@@ -530,33 +530,33 @@ impl Fmu {
     }
 
     pub fn set_real(&self, vr: u32, x: f64) -> fmi2Status {
-        unsafe { super::exports::fmi2SetReal(self.c, &vr, 1, &x) }
+        unsafe { super::fmi2::exports::fmi2SetReal(self.c, &vr, 1, &x) }
     }
     pub fn get_real(&self, vr: u32) -> (fmi2Status, f64) {
         let mut x = f64::NAN;
-        let s = unsafe { super::exports::fmi2GetReal(self.c, &vr, 1, &mut x) };
+        let s = unsafe { super::fmi2::exports::fmi2GetReal(self.c, &vr, 1, &mut x) };
         (s, x)
     }
     pub fn set_integer(&self, vr: u32, x: i32) -> fmi2Status {
-        unsafe { super::exports::fmi2SetInteger(self.c, &vr, 1, &x) }
+        unsafe { super::fmi2::exports::fmi2SetInteger(self.c, &vr, 1, &x) }
     }
     pub fn get_integer(&self, vr: u32) -> (fmi2Status, i32) {
         let mut x = 0;
-        let s = unsafe { super::exports::fmi2GetInteger(self.c, &vr, 1, &mut x) };
+        let s = unsafe { super::fmi2::exports::fmi2GetInteger(self.c, &vr, 1, &mut x) };
         (s, x)
     }
     pub fn set_boolean(&self, vr: u32, x: bool) -> fmi2Status {
         let v = x as fmi2Boolean;
-        unsafe { super::exports::fmi2SetBoolean(self.c, &vr, 1, &v) }
+        unsafe { super::fmi2::exports::fmi2SetBoolean(self.c, &vr, 1, &v) }
     }
     pub fn get_boolean(&self, vr: u32) -> (fmi2Status, fmi2Boolean) {
         let mut x = -1;
-        let s = unsafe { super::exports::fmi2GetBoolean(self.c, &vr, 1, &mut x) };
+        let s = unsafe { super::fmi2::exports::fmi2GetBoolean(self.c, &vr, 1, &mut x) };
         (s, x)
     }
     pub fn setup(&self, start: f64, stop: Option<f64>) -> fmi2Status {
         unsafe {
-            super::exports::fmi2SetupExperiment(
+            super::fmi2::exports::fmi2SetupExperiment(
                 self.c,
                 fmi2False,
                 0.0,
@@ -567,10 +567,10 @@ impl Fmu {
         }
     }
     pub fn enter(&self) -> fmi2Status {
-        unsafe { super::exports::fmi2EnterInitializationMode(self.c) }
+        unsafe { super::fmi2::exports::fmi2EnterInitializationMode(self.c) }
     }
     pub fn exit(&self) -> fmi2Status {
-        unsafe { super::exports::fmi2ExitInitializationMode(self.c) }
+        unsafe { super::fmi2::exports::fmi2ExitInitializationMode(self.c) }
     }
     /// Setup (start 0, no stop time), enter, exit: StepComplete.
     pub fn initialize(&self) {
@@ -579,13 +579,13 @@ impl Fmu {
         assert_eq!(self.exit(), fmi2OK);
     }
     pub fn step(&self, t: f64, h: f64) -> fmi2Status {
-        unsafe { super::exports::fmi2DoStep(self.c, t, h, fmi2True) }
+        unsafe { super::fmi2::exports::fmi2DoStep(self.c, t, h, fmi2True) }
     }
     pub fn terminate(&self) -> fmi2Status {
-        unsafe { super::exports::fmi2Terminate(self.c) }
+        unsafe { super::fmi2::exports::fmi2Terminate(self.c) }
     }
     pub fn reset(&self) -> fmi2Status {
-        unsafe { super::exports::fmi2Reset(self.c) }
+        unsafe { super::fmi2::exports::fmi2Reset(self.c) }
     }
     pub fn state(&self) -> super::state_machine::FmiState {
         unsafe { (*(self.c as *const super::instance::Instance)).state() }
@@ -598,7 +598,7 @@ impl Fmu {
 
 impl Drop for Fmu {
     fn drop(&mut self) {
-        unsafe { super::exports::fmi2FreeInstance(self.c) }
+        unsafe { super::fmi2::exports::fmi2FreeInstance(self.c) }
     }
 }
 

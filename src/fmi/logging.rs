@@ -13,7 +13,7 @@
 
 use std::ffi::{CStr, CString};
 
-use super::types::*;
+use super::fmi2::types::*;
 
 /// One declared log category.
 pub struct CategoryInfo {

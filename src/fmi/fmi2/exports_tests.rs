@@ -5,11 +5,11 @@ use std::ffi::CString;
 use std::ptr;
 
 use super::*;
-use crate::fmi2::state_machine::FmiState;
-use crate::fmi2::test_support::*;
+use crate::fmi::state_machine::FmiState;
+use crate::fmi::test_support::*;
 
 fn guid_c(info: &'static ModelInfo) -> CString {
-    CString::new(crate::fmi2::guid::guid(info)).unwrap()
+    CString::new(crate::fmi::guid::guid(info)).unwrap()
 }
 
 #[test]

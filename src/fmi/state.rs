@@ -30,7 +30,7 @@ use super::guid::GUID_LEN;
 use super::instance::{Instance, LayerFields};
 use super::model::Model;
 use super::state_machine::{self as sm, FmiState};
-use super::types::*;
+use super::fmi2::types::*;
 
 pub const STATE_TAG: u64 = u64::from_le_bytes(*b"ehaFMU2s");
 pub const MAGIC: [u8; 8] = *b"EHAFMI2S";
@@ -462,7 +462,7 @@ impl Instance {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::fmi2::test_support::Counter;
+    use crate::fmi::test_support::Counter;
 
     fn fields() -> LayerFields {
         LayerFields {

@@ -152,7 +152,7 @@ pub fn may_set(var: &Variable, state: FmiState) -> Result<(), &'static str> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::fmi2::model::VarType;
+    use crate::fmi::model::VarType;
 
     fn var(c: Causality, v: Variability) -> Variable {
         Variable {

@@ -1,0 +1,31 @@
+//! The generic FMI Co-Simulation layer: one instance runtime shared by the
+//! ABI faces of each FMI version. Models implement `model::Model` and
+//! describe themselves with a `model::ModelInfo`; this module keeps
+//! per-instance state (`instance`), saves and restores FMU states (`state`),
+//! logs (`logging`), indexes value references (`variables`), derives the
+//! GUID (`guid`) and the unit definitions (`units`). Nothing here knows what
+//! a model computes.
+//!
+//! The faces turn the C ABI of one FMI version into calls of that runtime:
+//! * [`fmi2`]: the FMI 2.0 exports, C types and modelDescription.xml 2.0.
+//!
+//! The crate root provides `crate::exported_models()`, the models this
+//! binary serves; instantiation picks one by GUID.
+
+pub mod fmi2;
+pub mod guid;
+pub mod instance;
+pub mod logging;
+pub mod model;
+pub mod resource;
+pub mod state;
+pub mod state_machine;
+pub mod units;
+pub mod variables;
+
+#[cfg(test)]
+pub(crate) mod test_support;
+
+// What a model adapter needs.
+pub use guid::guid;
+pub use model::{Causality, Model, ModelInfo, StepError, VarType, Variability, Variable};
