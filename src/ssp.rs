@@ -25,9 +25,10 @@ use std::path::Path;
 use quick_xml::events::{BytesDecl, Event};
 use quick_xml::Writer;
 
-use crate::fmi2::model_description::{format_real, GENERATION_TOOL};
-use crate::fmi2::units::{base_unit, BASE_NAMES};
-use crate::fmi2::{model_description_xml, Causality, ModelInfo, VarType, Variable};
+use crate::fmi::fmi2::model_description::{format_real, GENERATION_TOOL};
+use crate::fmi::fmi2::model_description_xml;
+use crate::fmi::units::{base_unit, BASE_NAMES};
+use crate::fmi::{Causality, ModelInfo, VarType, Variable};
 use crate::simulation::scenario::Scenario;
 
 pub const NS_SSC: &str = "http://ssp-standard.org/SSP1/SystemStructureCommon";
