@@ -3,11 +3,17 @@
 
 Gauss-Seidel master, controller first (SPEC 5): at each communication point
 plant outputs -> controller inputs -> controller doStep -> controller outputs
--> plant inputs -> plant doStep. Row k of the result holds the plant outputs
-at t_k and the controller outputs of the doStep at t_k, like the native
-runner's trace.
+-> plant inputs -> plant doStep. Jacobi master (scenario key
+master = "jacobi", or --master jacobi): both units step from the values
+available at t_k, so the plant integrates [t_k, t_k+1) with the controller
+output of the previous step (before the first: its output after
+initialisation). Row k of the result holds the plant outputs at t_k and the
+controller outputs of the doStep at t_k, like the native runner's trace.
 
-    python scripts/cosim.py [SCENARIO.toml] [--out DIR] [--step H] [--no-plots]
+`run(scenario)` and `metrics(rows)` are the loop and the metrics that the
+campaign engine (scripts/campaign_engines.py) calls for every FMU run.
+
+    python scripts/cosim.py [SCENARIO.toml] [--out DIR] [--step H] [--master ORDER] [--no-plots]
 """
 import argparse
 import os
@@ -25,23 +31,53 @@ CTRL_OUT = ["u", "xhat_pos", "xhat_vel", "xhat_acc", "ref_pos", "ref_vel", "ref_
 PLANT_OUT = ["x_pos", "x_vel", "x_acc", "z_pos", "z_vel"]
 
 
+MASTERS = ("gauss-seidel", "jacobi")
+
+
+class Refused(Exception):
+    """An FMU refused the scenario's parameters (instantiation or initialisation)."""
+
+
+class Diverged(Exception):
+    """A doStep failed (fmi2Discard: the loop diverged); `rows` holds the steps before it."""
+
+    def __init__(self, message, rows, step):
+        super().__init__(message)
+        self.rows, self.step = rows, step
+
+_EXTRACTED = {}  # FMU path -> (model description, unzip dir): one extraction per process
+
+
+def _extracted(path):
+    path = os.path.abspath(path)
+    key = (path, os.path.getmtime(path))
+    if key not in _EXTRACTED:
+        _EXTRACTED[key] = (read_model_description(path), extract(path))
+    return _EXTRACTED[key]
+
+
 class Unit:
     """One FMU instance with name-based access."""
 
     def __init__(self, path, name, params):
-        self.md = read_model_description(path)
+        self.md, self.dir = _extracted(path)
         self.vars = {v.name: v for v in self.md.modelVariables}
-        self.dir = extract(path)
         self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self.dir,
                              modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=name)
         self.fmu.instantiate()
         self.fmu.setupExperiment(startTime=0.0)
         self.fmu.enterInitializationMode()
-        for k, v in params.items():
-            self.set(k, v)
-        self.fmu.exitInitializationMode()
+        try:
+            for k, v in params.items():
+                self.set(k, v)
+            self.fmu.exitInitializationMode()
+        except Exception:
+            self.fmu.freeInstance()
+            raise
 
     def set(self, name, value):
+        if name not in self.vars:
+            raise KeyError(f"{self.md.modelName} has no variable '{name}'")
         var = self.vars[name]
         if var.type == "Real":
             self.fmu.setReal([var.valueReference], [float(value)])
@@ -54,8 +90,10 @@ class Unit:
         return [self.vars[n].valueReference for n in names]
 
     def close(self):
-        self.fmu.terminate()
-        self.fmu.freeInstance()
+        try:
+            self.fmu.terminate()
+        finally:
+            self.fmu.freeInstance()
 
 
 def load_scenario(path):
@@ -70,11 +108,23 @@ def load_scenario(path):
     return s
 
 
-def run(scenario, fmu_dir=None, step=None, progress=True):
+def run(scenario, fmu_dir=None, step=None, progress=True, master=None):
+    """Co-simulate a scenario (dict as load_scenario returns); the rows of the trace."""
     # EHA_FMU_DIR points at another build of the two FMUs (default: fmu/)
     fmu_dir = fmu_dir or os.environ.get("EHA_FMU_DIR", os.path.join(ROOT, "fmu"))
-    ctrl = Unit(os.path.join(fmu_dir, "EhaController.fmu"), "controller", scenario["controller"])
-    plant = Unit(os.path.join(fmu_dir, "EhaPlant.fmu"), "plant", scenario["plant"])
+    master = master or scenario.get("master", "gauss-seidel")
+    if master not in MASTERS:
+        raise ValueError(f"master '{master}' is not one of {MASTERS}")
+    jacobi = master == "jacobi"
+    try:
+        ctrl = Unit(os.path.join(fmu_dir, "EhaController.fmu"), "controller", scenario["controller"])
+    except Exception as e:
+        raise Refused(f"EhaController: {e}") from e
+    try:
+        plant = Unit(os.path.join(fmu_dir, "EhaPlant.fmu"), "plant", scenario["plant"])
+    except Exception as e:
+        ctrl.close()
+        raise Refused(f"EhaPlant: {e}") from e
     ts = float(scenario["controller"].get("Ts", 1e-3))
     h = ts if step is None else step
     n = int(np.ceil(scenario["stop_time"] / h - 1e-9))
@@ -83,18 +133,24 @@ def run(scenario, fmu_dir=None, step=None, progress=True):
     u_in, p_out = plant.refs(["u"]), plant.refs(PLANT_OUT)
     rows = np.empty((n, len(COLUMNS)))
     every = max(n // 20, 1)
+    c = ctrl.fmu.getReal(c_out)  # Jacobi: the output the plant sees first
     try:
         for k in range(n):
             t = k * h  # drift-free communication points
             x = plant.fmu.getReal(p_out)
             ctrl.fmu.setReal(z_in, [x[3], x[4], x[2]])
+            if jacobi:  # both inputs from the values at t_k
+                plant.fmu.setReal(u_in, c[:1])
             ctrl.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
             c = ctrl.fmu.getReal(c_out)
-            plant.fmu.setReal(u_in, c[:1])
+            if not jacobi:
+                plant.fmu.setReal(u_in, c[:1])
             plant.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
             rows[k] = [t, c[0], *x, *c[1:]]
             if progress and k % every == 0:
                 print(f"\r{scenario['name']}: {100 * k / n:3.0f} %", end="", file=sys.stderr, flush=True)
+    except Exception as e:
+        raise Diverged(f"step {k} at t = {k * h}: {e}", rows[:k], k) from e
     finally:
         ctrl.close()
         plant.close()
@@ -105,9 +161,16 @@ def run(scenario, fmu_dir=None, step=None, progress=True):
 
 def converge_steps(v):
     """First index after which |v| stays within the envelope of its second half."""
-    bound = np.max(np.abs(v[len(v) // 2:]))
+    bound = np.max(np.abs(v[len(v) // 2:]), initial=0.0)
     over = np.nonzero(np.abs(v) > bound)[0]
     return int(over[-1] + 1) if len(over) else 0
+
+
+def rms(v):
+    """RMS with the native metrics' rounding: a sequential sum (np.cumsum
+    accumulates left to right like the Rust fold; np.mean sums pairwise),
+    so both engines report the same bits."""
+    return float(np.sqrt(np.cumsum(v * v)[-1] / len(v))) if len(v) else 0.0
 
 
 def metrics(rows):
@@ -116,12 +179,12 @@ def metrics(rows):
     for s in ("pos", "vel", "acc"):
         ec = col[f"ref_{s}"] - col[f"x_{s}"]
         ef = col[f"xhat_{s}"] - col[f"x_{s}"]
-        m[f"tracking_max_{s}"] = float(np.max(np.abs(ec)))
-        m[f"tracking_rms_{s}"] = float(np.sqrt(np.mean(ec ** 2)))
-        m[f"estimation_max_{s}"] = float(np.max(np.abs(ef)))
-        m[f"estimation_rms_{s}"] = float(np.sqrt(np.mean(ef ** 2)))
-    m["u_rms"] = float(np.sqrt(np.mean(col["u"] ** 2)))
-    m["u_max"] = float(np.max(np.abs(col["u"])))
+        m[f"tracking_max_{s}"] = float(np.max(np.abs(ec), initial=0.0))
+        m[f"tracking_rms_{s}"] = rms(ec)
+        m[f"estimation_max_{s}"] = float(np.max(np.abs(ef), initial=0.0))
+        m[f"estimation_rms_{s}"] = rms(ef)
+    m["u_rms"] = rms(col["u"])
+    m["u_max"] = float(np.max(np.abs(col["u"]), initial=0.0))
     m["converge_steps_pos"] = converge_steps(col["xhat_pos"] - col["x_pos"])
     m["converge_steps_acc"] = converge_steps(col["xhat_acc"] - col["x_acc"])
     return m
@@ -175,10 +238,12 @@ def main():
     ap.add_argument("scenario", nargs="?", help="scenario TOML (default: the embedded default scenario)")
     ap.add_argument("--out", default=os.path.join(ROOT, "out"))
     ap.add_argument("--step", type=float, default=None, help="communication step h (default Ts)")
+    ap.add_argument("--master", choices=MASTERS, default=None,
+                    help="master order (default: the scenario's, else gauss-seidel)")
     ap.add_argument("--no-plots", action="store_true")
     a = ap.parse_args()
     sc = load_scenario(a.scenario)
-    rows = run(sc, step=a.step)
+    rows = run(sc, step=a.step, master=a.master)
     os.makedirs(a.out, exist_ok=True)
     csv = os.path.join(a.out, f"{sc['name']}_fmu.csv")
     np.savetxt(csv, rows, delimiter=",", header=",".join(COLUMNS), comments="")

@@ -1,6 +1,8 @@
 //! Native runner: `eha run [SCENARIO.toml] [--out DIR]` runs a scenario in
 //! the native closed loop, prints the metrics table and writes a CSV;
-//! `eha params` lists every controller and plant parameter.
+//! `eha params` lists every controller and plant parameter;
+//! `eha campaign BATCH.toml` runs a batch of runs (scenario + overrides) and
+//! prints one JSON metrics line per run (see simulation::campaign).
 
 use eha_fmu::controller_filter::config::ControllerConfig;
 use eha_fmu::models::plant_config::PlantConfig;
@@ -13,7 +15,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 fn usage() -> ExitCode {
-    eprintln!("usage: eha run [SCENARIO.toml] [--out DIR] [--set controller.NAME=VALUE ...]\n       eha params\n       eha surface TS Q_POS Q_VEL Q_ACC");
+    eprintln!("usage: eha run [SCENARIO.toml] [--out DIR] [--set controller.NAME=VALUE ...]\n       eha params\n       eha campaign BATCH.toml|- [--check]   (one JSON outcome line per run)\n       eha campaign --describe [SCENARIO.toml]\n       eha surface TS Q_POS Q_VEL Q_ACC");
     ExitCode::from(2)
 }
 
@@ -64,6 +66,7 @@ fn main() -> ExitCode {
                 }
             }
         }
+        Some("campaign") => campaign(&args[1..]),
         Some("run") => {
             let mut scenario_path = None;
             let mut out = PathBuf::from("out");
@@ -233,4 +236,61 @@ where
         out.push('\n');
     }
     std::fs::write(output, out).map_err(|e| format!("{output}: {e}"))
+}
+
+/// `eha campaign BATCH.toml|- [--check]`: every run of the batch, one JSON
+/// line each on stdout, in batch order (refused and diverged runs included);
+/// `--check` validates each run's configuration without running it.
+/// `eha campaign --describe [SCENARIO.toml]`: the scenario's parameters.
+/// Exit 2 when the batch itself is malformed (nothing runs then).
+fn campaign(args: &[String]) -> ExitCode {
+    use eha_fmu::simulation::campaign::{execute, parse_batch, scenario_json};
+    if args.first().map(String::as_str) == Some("--describe") {
+        let s = match args.get(1) {
+            Some(p) => Scenario::load(std::path::Path::new(p)),
+            None => Ok(Scenario::default()),
+        };
+        return match s {
+            Ok(s) => {
+                println!("{}", scenario_json(&s));
+                ExitCode::SUCCESS
+            }
+            Err(e) => {
+                eprintln!("error: {e}");
+                ExitCode::from(2)
+            }
+        };
+    }
+    let check = args.iter().any(|a| a == "--check");
+    let Some(path) = args.iter().find(|a| *a != "--check") else {
+        return usage();
+    };
+    let text = if path == "-" {
+        let mut t = String::new();
+        match std::io::Read::read_to_string(&mut std::io::stdin(), &mut t) {
+            Ok(_) => Ok(t),
+            Err(e) => Err(format!("stdin: {e}")),
+        }
+    } else {
+        std::fs::read_to_string(path).map_err(|e| format!("{path}: {e}"))
+    };
+    let runs = match text.and_then(|t| {
+        parse_batch(&t, |p| Scenario::load(std::path::Path::new(p)))
+    }) {
+        Ok(r) => r,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    let mut out = std::io::BufWriter::new(std::io::stdout().lock());
+    for r in &runs {
+        if writeln!(out, "{}", execute(r, check).to_json()).is_err() {
+            return ExitCode::from(1);
+        }
+    }
+    match out.flush() {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(_) => ExitCode::from(1),
+    }
 }

@@ -1,11 +1,13 @@
 //! The native closed loop, in the master order of SPEC 5 with h = Ts:
 //! at t_k the plant's held measurement z_k goes to the controller, which
 //! executes sample k and outputs u_k; the plant integrates [t_k, t_k+1) with
-//! u_k held. An FMU co-simulation in the same order must match this to the
-//! last bit. Row k of the trace holds the plant outputs at t_k and the
-//! controller outputs of sample k.
+//! u_k held (Gauss-Seidel) or with u_{k-1} held (Jacobi: both units step
+//! from the values available at t_k, so the plant sees the command one
+//! sample late). An FMU co-simulation in the same order must match this to
+//! the last bit. Row k of the trace holds the plant outputs at t_k and the
+//! controller outputs of sample k; `u_applied` is what the plant applied.
 
-use super::scenario::Scenario;
+use super::scenario::{MasterOrder, Scenario};
 use crate::controller_filter::{ControllerFilter, ControllerInputs};
 use crate::models::plant::Plant;
 
@@ -109,6 +111,11 @@ pub struct Loop {
     pub controller: ControllerFilter,
     pub plant: Plant,
     pub ts: f64,
+    pub master: MasterOrder,
+    /// Jacobi: the controller output of the previous sample, which the plant
+    /// integrates next (initially the controller's output before its first
+    /// sample, as an FMU reports it after initialisation).
+    u_held: f64,
 }
 
 impl Loop {
@@ -120,11 +127,24 @@ impl Loop {
                 .build()
                 .map_err(|e| RunError::Config(format!("plant {e}")))?,
         );
+        let u_held = controller.outputs().u;
         Ok(Loop {
             controller,
             plant,
             ts: s.controller.ts,
+            master: s.master,
+            u_held,
         })
+    }
+
+    /// The command the plant integrates over the next sample, given the
+    /// controller's new output u_k (SPEC 5 master orders).
+    #[inline]
+    fn plant_input(&mut self, u: f64) -> f64 {
+        match self.master {
+            MasterOrder::GaussSeidel => u,
+            MasterOrder::Jacobi => std::mem::replace(&mut self.u_held, u),
+        }
     }
 
     /// One closed-loop sample; returns false on divergence.
@@ -135,6 +155,7 @@ impl Loop {
             .step_with(&inputs_of(&self.plant))
             .map_err(|e| format!("{e:?}"))?
             .u;
+        let u = self.plant_input(u);
         if !self.plant.advance(u, self.ts) {
             return Err("plant state is no longer finite".into());
         }
@@ -164,7 +185,8 @@ pub fn run(s: &Scenario, mut progress: impl FnMut(f64)) -> Result<Trace, RunErro
                 })
             }
         };
-        if !lp.plant.advance(out.u, lp.ts) {
+        let u = lp.plant_input(out.u);
+        if !lp.plant.advance(u, lp.ts) {
             return Err(RunError::Diverged {
                 sample: k,
                 message: "plant state is no longer finite".into(),
@@ -198,4 +220,38 @@ pub fn run(s: &Scenario, mut progress: impl FnMut(f64)) -> Result<Trace, RunErro
     }
     progress(1.0);
     Ok(trace)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn col(t: &Trace, name: &str) -> Vec<f64> {
+        t.column(name)
+    }
+
+    #[test]
+    fn jacobi_applies_the_previous_command() {
+        let mut s = Scenario::default();
+        s.stop_time = 0.3;
+        s.master = MasterOrder::Jacobi;
+        let j = run(&s, |_| {}).unwrap();
+        s.master = MasterOrder::GaussSeidel;
+        let g = run(&s, |_| {}).unwrap();
+        let (ju, ja) = (col(&j, "u"), col(&j, "u_applied"));
+        // u_{-1}: the controller's output before its first sample
+        assert_eq!(ja[0], 0.0);
+        for k in 1..ju.len() {
+            let limit = s.plant.u_max;
+            assert_eq!(ja[k], ju[k - 1].clamp(-limit, limit), "sample {k}");
+        }
+        // Gauss-Seidel applies u_k itself, and the two loops differ from
+        // the first sample the delay reaches the plant's output on
+        let (gu, ga) = (col(&g, "u"), col(&g, "u_applied"));
+        assert!(gu.iter().zip(&ga).all(|(u, a)| u == a));
+        assert_eq!(col(&j, "x_pos")[0], col(&g, "x_pos")[0]);
+        assert_ne!(col(&j, "x_pos"), col(&g, "x_pos"));
+        // the controller's first sample sees the same measurement in both
+        assert_eq!(ju[0], gu[0]);
+    }
 }

@@ -1,5 +1,6 @@
 //! Native closed loop (SPEC 5 master order with h = Ts), scenarios and metrics.
 
+pub mod campaign;
 pub mod closed_loop;
 pub mod metrics;
 pub mod scenario;

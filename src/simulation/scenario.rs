@@ -24,6 +24,39 @@ pub struct Scenario {
     pub stop_time: f64,
     pub controller: ControllerConfig,
     pub plant: PlantConfig,
+    /// The order in which the master exchanges values (SPEC 5).
+    pub master: MasterOrder,
+}
+
+/// Master algorithm of the co-simulation (SPEC 5).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum MasterOrder {
+    /// plant outputs -> controller doStep -> controller outputs -> plant
+    /// doStep: the plant integrates [t_k, t_k+1) with u_k (the seed's loop).
+    #[default]
+    GaussSeidel,
+    /// Both units step from the values available at t_k: the plant
+    /// integrates [t_k, t_k+1) with u_{k-1}, a one-sample delay (u_{-1} is
+    /// the controller's output before its first sample, 0).
+    Jacobi,
+}
+
+impl MasterOrder {
+    pub fn parse(name: &str) -> Result<MasterOrder, String> {
+        match name {
+            "gauss-seidel" => Ok(MasterOrder::GaussSeidel),
+            "jacobi" => Ok(MasterOrder::Jacobi),
+            other => Err(format!(
+                "master '{other}' is not \"gauss-seidel\" or \"jacobi\""
+            )),
+        }
+    }
+    pub fn name(self) -> &'static str {
+        match self {
+            MasterOrder::GaussSeidel => "gauss-seidel",
+            MasterOrder::Jacobi => "jacobi",
+        }
+    }
 }
 
 impl Default for Scenario {
@@ -37,11 +70,12 @@ impl Default for Scenario {
             stop_time: 8.0,
             controller: ControllerConfig::default(),
             plant: PlantConfig::default(),
+            master: MasterOrder::GaussSeidel,
         }
     }
 }
 
-fn value(v: &toml::Value) -> Option<ParamValue> {
+pub(crate) fn value(v: &toml::Value) -> Option<ParamValue> {
     match v {
         toml::Value::Float(f) => Some(ParamValue::Real(*f)),
         toml::Value::Integer(i) => i32::try_from(*i).ok().map(ParamValue::Integer),
@@ -50,7 +84,7 @@ fn value(v: &toml::Value) -> Option<ParamValue> {
     }
 }
 
-fn apply<T: ParamTable>(
+pub(crate) fn apply<T: ParamTable>(
     cfg: &mut T,
     section: &str,
     table: Option<&toml::Value>,
@@ -80,6 +114,7 @@ impl Scenario {
                 "stop_time",
                 "controller",
                 "plant",
+                "master",
                 "report",
             ]
             .contains(&key.as_str())
@@ -101,6 +136,9 @@ impl Scenario {
         }
         if !(s.stop_time > 0.0 && s.stop_time.is_finite()) {
             return Err(format!("stop_time {} must be > 0", s.stop_time));
+        }
+        if let Some(m) = doc.get("master") {
+            s.master = MasterOrder::parse(m.as_str().ok_or("master must be a string")?)?;
         }
         apply(&mut s.controller, "controller", doc.get("controller"))?;
         apply(&mut s.plant, "plant", doc.get("plant"))?;
@@ -151,5 +189,12 @@ mod tests {
             .unwrap_err()
             .contains("model"));
         assert!(Scenario::parse("stop_time = -1\n").is_err());
+        assert_eq!(
+            Scenario::parse("master = \"jacobi\"\n").unwrap().master,
+            MasterOrder::Jacobi
+        );
+        assert!(Scenario::parse("master = \"parallel\"\n")
+            .unwrap_err()
+            .contains("parallel"));
     }
 }

@@ -1,0 +1,208 @@
+"""Run a validated campaign on dask.distributed and write its results.
+
+The runs are split into batches (one dask task each, executed by one of the
+engines of campaign_engines.py). As each batch completes, its rows are
+added to OUT/results.parquet (rewritten atomically: the file on disk is
+always a complete Parquet file holding every finished batch), so an
+interrupted campaign resumes where it stopped without redoing a finished
+batch. A batch whose worker dies is retried on another worker; a batch
+that cannot complete after its retries is recorded run by run with status
+"error" and the reason. Rows are keyed by run id: none is lost, none is
+written twice.
+"""
+import hashlib
+import math
+import os
+import sys
+import tempfile
+import time
+
+import pyarrow as pa
+import pyarrow.parquet as pq
+
+from campaign_engines import METRICS, run_batch
+
+SCRIPTS = os.path.dirname(os.path.abspath(__file__))
+RESULTS = "results.parquet"
+RETRIES = 3
+
+
+def _base_file(text):
+    """The base scenario's text as a file on this worker (cached by content)."""
+    h = hashlib.sha256(text.encode()).hexdigest()[:16]
+    path = os.path.join(tempfile.gettempdir(), f"eha-campaign-base-{h}.toml")
+    if not os.path.exists(path):
+        tmp = f"{path}.{os.getpid()}"
+        with open(tmp, "w") as f:
+            f.write(text)
+        os.replace(tmp, path)
+    return path
+
+
+def batch_task(engine, base_text, runs, fmu_dir=None):
+    """One dask task: a batch of runs through one engine."""
+    t0 = time.perf_counter()
+    out = run_batch(engine, _base_file(base_text), runs, fmu_dir=fmu_dir)
+    return out, time.perf_counter() - t0, os.getpid()
+
+
+def schema(campaign):
+    fields = [pa.field("run_id", pa.int64()), pa.field("batch_id", pa.int64()), pa.field("point", pa.int64()),
+              pa.field("engine", pa.string()), pa.field("master", pa.string())]
+    types = {"Real": pa.float64(), "Integer": pa.int64(), "Boolean": pa.bool_()}
+    for key, section, name in [(c[0], c[1], c[2]) for c in campaign.cross] + \
+                              [(p.key, p.section, p.name) for p in campaign.params]:
+        fields.append(pa.field(key, types[campaign.core[section][name]["type"]]))
+    fields += [pa.field("status", pa.string()), pa.field("message", pa.string()), pa.field("samples", pa.int64())]
+    fields += [pa.field(m, pa.int64() if m.startswith("converge") else pa.float64()) for m in METRICS]
+    fields += [pa.field("worker_pid", pa.int64()), pa.field("batch_seconds", pa.float64())]
+    return pa.schema(fields)
+
+
+def _rows(campaign, engine, batch_id, runs, outcomes, seconds, pid):
+    rows = []
+    by_id = {o["run_id"]: o for o in outcomes}
+    for r in runs:
+        o = by_id.get(r["run_id"]) or {"status": "error", "message": "no outcome returned", "samples": 0}
+        row = {"run_id": r["run_id"], "batch_id": batch_id, "point": r["point"], "engine": engine,
+               "master": r["master"], "status": o["status"], "message": o["message"],
+               "samples": o.get("samples", 0), "worker_pid": pid, "batch_seconds": seconds}
+        for key in campaign.columns():
+            s, n = key.split(".")
+            row[key] = r[s][n]
+        for m in METRICS:
+            row[m] = o.get(m)
+        rows.append(row)
+    return rows
+
+
+class Results:
+    """OUT/results.parquet: every finished batch, rewritten atomically per batch."""
+
+    def __init__(self, out_dir, campaign, engine, batch_size, restart=False):
+        self.path = os.path.join(out_dir, RESULTS)
+        self.schema = schema(campaign).with_metadata({
+            "campaign": campaign.name, "digest": campaign.digest(), "engine": engine,
+            "batch_size": str(batch_size), "runs": str(len(campaign.runs))})
+        self.tables = []
+        if os.path.exists(self.path) and not restart:
+            t = pq.read_table(self.path)
+            md = {k.decode(): v.decode() for k, v in (t.schema.metadata or {}).items()}
+            for key in ("digest", "engine", "batch_size"):
+                if md.get(key) != self.schema.metadata[key.encode()].decode():
+                    raise SystemExit(f"{self.path} holds a different campaign ({key} {md.get(key)!r} != "
+                                     f"{self.schema.metadata[key.encode()].decode()!r}): use another --out or --restart")
+            self.tables.append(t.cast(self.schema))
+        self.done = set(self.tables[0].column("batch_id").to_pylist()) if self.tables else set()
+
+    def add(self, rows):
+        self.tables.append(pa.Table.from_pylist(rows, schema=self.schema))
+        self.write()
+
+    def write(self):
+        table = pa.concat_tables(self.tables) if self.tables else self.schema.empty_table()
+        self.tables = [table]
+        tmp = self.path + ".tmp"
+        pq.write_table(table, tmp)
+        os.replace(tmp, self.path)
+
+    def table(self):
+        t = pa.concat_tables(self.tables) if self.tables else self.schema.empty_table()
+        return t.sort_by("run_id")
+
+
+def default_batch_size(total, workers, engine):
+    cap = 200 if engine == "native" else 20
+    return max(1, min(cap, math.ceil(total / (8 * max(workers, 1)))))
+
+
+def client_for(scheduler=None, workers=None):
+    """A client of the scheduler at `scheduler`, or of a new LocalCluster."""
+    from dask.distributed import Client, LocalCluster
+    if scheduler:
+        return Client(scheduler), None
+    # the workers import campaign_engines and cosim from scripts/
+    os.environ["PYTHONPATH"] = os.pathsep.join(filter(None, [SCRIPTS, os.environ.get("PYTHONPATH")]))
+    cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
+                           dashboard_address=None, silence_logs=40)
+    return Client(cluster), cluster
+
+
+def run_campaign(campaign, out_dir, engine="native", scheduler=None, workers=None, batch_size=None,
+                 restart=False, progress=True, on_batch=None, fmu_dir=None, client=None):
+    """Run every batch not yet in OUT/results.parquet. Returns a summary dict;
+    `on_batch(client, summary)` is called after each batch is written."""
+    from dask.distributed import as_completed
+    os.makedirs(out_dir, exist_ok=True)
+    own = client is None
+    cluster = None
+    if own:
+        client, cluster = client_for(scheduler, workers)
+    try:
+        nworkers = len(client.scheduler_info().get("workers", {})) or (workers or 1)
+        if batch_size is None:
+            existing = os.path.join(out_dir, RESULTS)
+            if os.path.exists(existing) and not restart:
+                md = pq.read_schema(existing).metadata or {}
+                batch_size = int(md.get(b"batch_size", b"0")) or None
+        batch_size = batch_size or default_batch_size(len(campaign.runs), nworkers, engine)
+        results = Results(out_dir, campaign, engine, batch_size, restart)
+        runs = campaign.runs
+        batches = {b: runs[b * batch_size:(b + 1) * batch_size] for b in range(math.ceil(len(runs) / batch_size))}
+        todo = [b for b in batches if b not in results.done]
+        with open(campaign.base) as f:
+            base_text = f.read()
+        summary = {"runs": len(runs), "batches": len(batches), "batch_size": batch_size,
+                   "skipped_batches": len(batches) - len(todo), "executed_batches": 0, "retried_batches": 0,
+                   "failed_batches": 0, "workers": nworkers, "engine": engine, "seconds": 0.0,
+                   "path": results.path}
+        bar = None
+        if progress:
+            from tqdm import tqdm
+            bar = tqdm(total=len(runs), initial=len(runs) - sum(len(batches[b]) for b in todo), unit="run",
+                       desc=campaign.name, file=sys.stderr, smoothing=0.1)
+        t0 = time.perf_counter()
+        futures = {}
+        for b in todo:
+            fut = client.submit(batch_task, engine, base_text, batches[b], fmu_dir, key=f"{campaign.name}-{b}-0",
+                                pure=False, retries=RETRIES)
+            futures[fut] = (b, 0)
+        ac = as_completed(list(futures))
+        written = set(results.done)
+        for fut in ac:
+            b, attempt = futures.pop(fut)
+            if b in written:  # a duplicate result of a retried batch
+                continue
+            try:
+                outcomes, seconds, pid = fut.result()
+            except Exception as e:  # a batch that failed on every worker it was given
+                if attempt < RETRIES:
+                    summary["retried_batches"] += 1
+                    nf = client.submit(batch_task, engine, base_text, batches[b], fmu_dir,
+                                       key=f"{campaign.name}-{b}-{attempt + 1}", pure=False, retries=RETRIES)
+                    futures[nf] = (b, attempt + 1)
+                    ac.add(nf)
+                    continue
+                summary["failed_batches"] += 1
+                outcomes = [{"run_id": r["run_id"], "status": "error", "samples": 0,
+                             "message": f"batch failed after {RETRIES} resubmissions: {type(e).__name__}: {e}"}
+                            for r in batches[b]]
+                seconds, pid = math.nan, -1
+            results.add(_rows(campaign, engine, b, batches[b], outcomes, seconds, pid))
+            written.add(b)
+            summary["executed_batches"] += 1
+            if bar is not None:
+                bar.update(len(batches[b]))
+            if on_batch is not None:
+                on_batch(client, summary)
+        summary["seconds"] = time.perf_counter() - t0
+        if bar is not None:
+            bar.close()
+        if not todo:
+            results.write()
+        return summary
+    finally:
+        if own:
+            client.close()
+            if cluster is not None:
+                cluster.close()
