@@ -101,6 +101,7 @@ class Results:
 
     def write(self):
         table = pa.concat_tables(self.tables) if self.tables else self.schema.empty_table()
+        table = table.sort_by("run_id")  # rows in run order, whatever order batches finish in
         self.tables = [table]
         tmp = self.path + ".tmp"
         pq.write_table(table, tmp)

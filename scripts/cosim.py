@@ -22,7 +22,7 @@ import tomllib
 
 import numpy as np
 from fmpy import extract, read_model_description
-from fmpy.fmi2 import FMU2Slave
+from fmpy.fmi2 import FMU2Slave, defaultCallbacks, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 COLUMNS = ["time", "u", "x_pos", "x_vel", "x_acc", "z_pos", "z_vel", "xhat_pos", "xhat_vel", "xhat_acc",
@@ -59,21 +59,41 @@ def _extracted(path):
 class Unit:
     """One FMU instance with name-based access."""
 
-    def __init__(self, path, name, params):
+    STATUS = ("ok", "warning", "discard", "error", "fatal", "pending")
+
+    def __init__(self, path, name, params, echo=True):
         self.md, self.dir = _extracted(path)
         self.vars = {v.name: v for v in self.md.modelVariables}
+        self.messages = []  # (status, category, message) as the FMU logged them
+
+        def logger(env, instance, status, category, message):
+            m = (self.STATUS[status] if 0 <= status < 6 else str(status), category.decode(), message.decode())
+            self.messages.append(m)
+            if echo:
+                print(f"{self.md.modelName} [{m[0]}] {m[1]}: {m[2]}", file=sys.stderr)
+
+        # the ctypes objects live as long as the instance
+        self._logger = fmi2CallbackLoggerTYPE(logger)
+        self.callbacks = fmi2CallbackFunctions()
+        self.callbacks.logger = self._logger
+        self.callbacks.allocateMemory = defaultCallbacks.allocateMemory
+        self.callbacks.freeMemory = defaultCallbacks.freeMemory
         self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self.dir,
                              modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=name)
-        self.fmu.instantiate()
+        self.fmu.instantiate(callbacks=self.callbacks)
         self.fmu.setupExperiment(startTime=0.0)
         self.fmu.enterInitializationMode()
         try:
             for k, v in params.items():
                 self.set(k, v)
             self.fmu.exitInitializationMode()
-        except Exception:
+        except Exception as e:
             self.fmu.freeInstance()
-            raise
+            raise Refused(f"{self.md.modelName}: {e} {self.errors()}".strip()) from e
+
+    def errors(self):
+        """The FMU's logged errors and discards, for the exception that reports a failed call."""
+        return "; ".join(m for st, _, m in self.messages if st in ("discard", "error", "fatal"))
 
     def set(self, name, value):
         if name not in self.vars:
@@ -116,15 +136,12 @@ def run(scenario, fmu_dir=None, step=None, progress=True, master=None):
     if master not in MASTERS:
         raise ValueError(f"master '{master}' is not one of {MASTERS}")
     jacobi = master == "jacobi"
+    ctrl = Unit(os.path.join(fmu_dir, "EhaController.fmu"), "controller", scenario["controller"], echo=progress)
     try:
-        ctrl = Unit(os.path.join(fmu_dir, "EhaController.fmu"), "controller", scenario["controller"])
-    except Exception as e:
-        raise Refused(f"EhaController: {e}") from e
-    try:
-        plant = Unit(os.path.join(fmu_dir, "EhaPlant.fmu"), "plant", scenario["plant"])
-    except Exception as e:
+        plant = Unit(os.path.join(fmu_dir, "EhaPlant.fmu"), "plant", scenario["plant"], echo=progress)
+    except Exception:
         ctrl.close()
-        raise Refused(f"EhaPlant: {e}") from e
+        raise
     ts = float(scenario["controller"].get("Ts", 1e-3))
     h = ts if step is None else step
     n = int(np.ceil(scenario["stop_time"] / h - 1e-9))
@@ -150,7 +167,8 @@ def run(scenario, fmu_dir=None, step=None, progress=True, master=None):
             if progress and k % every == 0:
                 print(f"\r{scenario['name']}: {100 * k / n:3.0f} %", end="", file=sys.stderr, flush=True)
     except Exception as e:
-        raise Diverged(f"step {k} at t = {k * h}: {e}", rows[:k], k) from e
+        why = "; ".join(filter(None, [ctrl.errors(), plant.errors()]))
+        raise Diverged(f"step {k} at t = {k * h}: {e} {why}".strip(), rows[:k], k) from e
     finally:
         ctrl.close()
         plant.close()
