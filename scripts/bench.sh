@@ -99,4 +99,11 @@ grep -E "^test |test result" "$OUT/allocation.txt" >&2 || true
 echo "{\"total_s\": $(($(date +%s) - start)), \"load_start\": \"$load_start\"}" >"$OUT/timing.json"
 step "report"
 $PEERS report "$OUT" docs/performance.md
+# The campaign throughput section: measured by scripts/campaign_bench.py (minutes;
+# CAMPAIGN_BENCH=1 re-measures it here), otherwise put back from its last data.
+if [ "${CAMPAIGN_BENCH:-0}" = 1 ]; then
+  $PY scripts/campaign_bench.py
+elif [ -f docs/metrics/campaign_bench.json ]; then
+  $PY scripts/campaign_bench.py --section
+fi
 echo "wrote docs/performance.md ($(($(date +%s) - start)) s)"
