@@ -76,19 +76,32 @@ def _rows(campaign, engine, batch_id, runs, outcomes, seconds, pid):
     return rows
 
 
+def build_id(engine, fmu_dir=None):
+    """What computed the rows: the eha binary, or the two FMUs."""
+    from campaign_engines import EHA, ROOT as R
+    files = [EHA] if engine == "native" else [os.path.join(fmu_dir or os.path.join(R, "fmu"), f"{m}.fmu")
+                                              for m in ("EhaController", "EhaPlant")]
+    h = hashlib.sha256()
+    for f in files:
+        with open(f, "rb") as fh:
+            h.update(hashlib.sha256(fh.read()).digest())
+    return h.hexdigest()[:16]
+
+
 class Results:
     """OUT/results.parquet: every finished batch, rewritten atomically per batch."""
 
-    def __init__(self, out_dir, campaign, engine, batch_size, restart=False):
+    def __init__(self, out_dir, campaign, engine, batch_size, restart=False, fmu_dir=None):
         self.path = os.path.join(out_dir, RESULTS)
         self.schema = schema(campaign).with_metadata({
             "campaign": campaign.name, "digest": campaign.digest(), "engine": engine,
+            "build": build_id(engine, fmu_dir),
             "batch_size": str(batch_size), "runs": str(len(campaign.runs))})
         self.tables = []
         if os.path.exists(self.path) and not restart:
             t = pq.read_table(self.path)
             md = {k.decode(): v.decode() for k, v in (t.schema.metadata or {}).items()}
-            for key in ("digest", "engine", "batch_size"):
+            for key in ("digest", "engine", "build", "batch_size"):
                 if md.get(key) != self.schema.metadata[key.encode()].decode():
                     raise SystemExit(f"{self.path} holds a different campaign ({key} {md.get(key)!r} != "
                                      f"{self.schema.metadata[key.encode()].decode()!r}): use another --out or --restart")
@@ -147,7 +160,7 @@ def run_campaign(campaign, out_dir, engine="native", scheduler=None, workers=Non
                 md = pq.read_schema(existing).metadata or {}
                 batch_size = int(md.get(b"batch_size", b"0")) or None
         batch_size = batch_size or default_batch_size(len(campaign.runs), nworkers, engine)
-        results = Results(out_dir, campaign, engine, batch_size, restart)
+        results = Results(out_dir, campaign, engine, batch_size, restart, fmu_dir)
         runs = campaign.runs
         batches = {b: runs[b * batch_size:(b + 1) * batch_size] for b in range(math.ceil(len(runs) / batch_size))}
         todo = [b for b in batches if b not in results.done]

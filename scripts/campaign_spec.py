@@ -503,8 +503,9 @@ class Campaign:
     # -- identity ----------------------------------------------------------
     def digest(self):
         """Identifies the expanded runs: a resumed campaign must have the same."""
-        h = hashlib.sha256(json.dumps({"base": open(self.base, "rb").read().decode(), "runs": self.runs},
-                                      sort_keys=True).encode())
+        # the base's parameters as the core reads them: a change of defaults changes the digest
+        h = hashlib.sha256(json.dumps({"base": open(self.base, "rb").read().decode(), "core": self.core,
+                                       "runs": self.runs}, sort_keys=True).encode())
         return h.hexdigest()[:16]
 
     def columns(self):

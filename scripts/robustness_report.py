@@ -48,9 +48,9 @@ B_TABLE1 = [("SPC", "spc", 3.5e-4, "nominal"), ("SMC", "dsmc_ekf", 3e-4, "nomina
             ("SMC, 20 % parameter error", "dsmc_ekf", 4e-4, "worst")]
 
 
-def results(name, client, out, campaign_path=None):
+def results(name, client, out, campaign_path=None, resume=False):
     c = Campaign(campaign_path or os.path.join(CAMPAIGNS, f"{name}.toml"))
-    s = run_campaign(c, os.path.join(out, name), engine="native", client=client, progress=True)
+    s = run_campaign(c, os.path.join(out, name), engine="native", client=client, progress=True, restart=not resume)
     t = pq.read_table(s["path"]).to_pandas()
     if "controller.algorithm" in t:
         t["alg"] = t["controller.algorithm"].map(NAMES)
@@ -159,6 +159,8 @@ def main():
     ap.add_argument("--scheduler")
     ap.add_argument("--workers", type=int)
     ap.add_argument("--out", default=os.path.join(ROOT, "out", "robustness"))
+    ap.add_argument("--resume", action="store_true",
+                    help="keep finished batches in OUT (same campaign and binary) instead of running everything")
     ap.add_argument("--before", action="append", help="override of the 'before' transient (repeatable)")
     ap.add_argument("--after", action="append", help="override of the 'after' transient (repeatable)")
     a = ap.parse_args()
@@ -173,13 +175,13 @@ def main():
     client, cluster = client_for(a.scheduler, a.workers)
     tmp = tempfile.mkdtemp(prefix="robustness-")
     try:
-        red_c, red = results("reduced_box", client, a.out)
-        phy_c, phy = results("physical_box", client, a.out)
-        _, h2 = results("heat_b_a2", client, a.out)
-        h3c, h3 = results("heat_b_a3f", client, a.out)
-        sens_c, sens = results("physical_sensitivity", client, a.out)
+        red_c, red = results("reduced_box", client, a.out, resume=a.resume)
+        phy_c, phy = results("physical_box", client, a.out, resume=a.resume)
+        _, h2 = results("heat_b_a2", client, a.out, resume=a.resume)
+        h3c, h3 = results("heat_b_a3f", client, a.out, resume=a.resume)
+        sens_c, sens = results("physical_sensitivity", client, a.out, resume=a.resume)
         _, base = results("b_table1", client, a.out, nominal_campaign(tmp, "b_table1", ["spc", "dsmc_ekf", "ssmcf"],
-                                                                    "{ model = 3, stiction = true }"))
+                                                                    "{ model = 3, stiction = true }"), a.resume)
         nworkers = len(client.scheduler_info()["workers"])
     finally:
         client.close()
