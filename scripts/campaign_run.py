@@ -16,6 +16,7 @@ import os
 import sys
 import tempfile
 import time
+import uuid
 
 import pyarrow as pa
 import pyarrow.parquet as pq
@@ -176,9 +177,12 @@ def run_campaign(campaign, out_dir, engine="native", scheduler=None, workers=Non
             bar = tqdm(total=len(runs), initial=len(runs) - sum(len(batches[b]) for b in todo), unit="run",
                        desc=campaign.name, file=sys.stderr, smoothing=0.1)
         t0 = time.perf_counter()
+        # task keys unique to this call: a client that ran another engine or
+        # campaign of the same name must never hand back that call's results
+        token = uuid.uuid4().hex[:12]
         futures = {}
         for b in todo:
-            fut = client.submit(batch_task, engine, base_text, batches[b], fmu_dir, key=f"{campaign.name}-{b}-0",
+            fut = client.submit(batch_task, engine, base_text, batches[b], fmu_dir, key=f"{campaign.name}-{engine}-{token}-b{b}-a0",
                                 pure=False, retries=RETRIES)
             futures[fut] = (b, 0)
         ac = as_completed(list(futures))
@@ -193,7 +197,7 @@ def run_campaign(campaign, out_dir, engine="native", scheduler=None, workers=Non
                 if attempt < RETRIES:
                     summary["retried_batches"] += 1
                     nf = client.submit(batch_task, engine, base_text, batches[b], fmu_dir,
-                                       key=f"{campaign.name}-{b}-{attempt + 1}", pure=False, retries=RETRIES)
+                                       key=f"{campaign.name}-{engine}-{token}-b{b}-a{attempt + 1}", pure=False, retries=RETRIES)
                     futures[nf] = (b, attempt + 1)
                     ac.add(nf)
                     continue

@@ -69,7 +69,8 @@ PLANT_MODEL_READS = {  # plant.model -> parameters only that model reads
 CONTROLLER_ALGORITHM_READS = {  # controller parameter -> algorithms that read it
     **{n: {1, 3} for n in ("lin_omega_n2", "lin_two_zeta_omega_n", "lin_gain", "smc_kc", "smc_psi_c")},
     **{n: {2, 4, 7} for n in ("param_set", *COEFFS, "tanh_lambda", "beta", "mu", "dsmc_kc", "phi_sigma",
-                              "phi_eps", "gain_feedforward")},
+                              "phi_eps")},
+    **{n: {2, 4} for n in ("gain_feedforward", "velocity_source")},
     **{n: {1} for n in ("vsf_y", "vsf_w_pos", "vsf_w_vel", "vsf_w_acc", "vsf_v", "vsf_psi")},
     **{n: {2} for n in ("svsf_gamma_pos", "svsf_gamma_vel", "svsf_gamma_acc", "svsf_psi_pos", "svsf_psi_vel",
                         "svsf_psi_acc", "svsf_revised", "svsf_acc_scale")},
@@ -375,10 +376,18 @@ class Campaign:
             raise CampaignError(f"design.n: a Sobol design needs a power of 2 (got {self.n})")
 
     def _check_applicable(self):
-        """Every uncertain or crossed parameter must be read by every run's configuration."""
+        """Every uncertain, crossed or fixed parameter must be read by every run's configuration."""
         combos = self._cross_combos()
+        fixed = [(f"fixed.{s}.{n}", s, n) for s in SECTIONS for n in self.fixed[s]
+                 if not (s == "plant" and n in NOISE_BOUNDS + ("process_noise", "measurement_noise", "quantum"))]
+        for s in SECTIONS:
+            ps = self.fixed[s].get("param_set")
+            varied = [p.key for p in self.params if p.section == s and p.name in COEFFS]
+            if ps not in (None, 0, self.core[s]["param_set"]["value"]) and varied:
+                raise CampaignError(f"fixed.{s}.param_set = {ps} with '{varied[0]}' varied: the nominal "
+                                    f"coefficients are the base scenario's; set param_set in the base scenario")
         for key, section, name in [(p.key, p.section, p.name) for p in self.params] + \
-                                  [(c[0], c[1], c[2]) for c in self.cross]:
+                                  [(c[0], c[1], c[2]) for c in self.cross] + fixed:
             for combo in combos:
                 cfg = {s: {n: self._value(s, n) for n in ("model", "algorithm") if n in self.core[s]}
                        for s in SECTIONS}

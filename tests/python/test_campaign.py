@@ -230,6 +230,7 @@ BAD_TOP = [
     ("empty cross", '[cross]\n"controller.dsmc_kc" = []\n[design]\nplan = "nominal"', "controller.dsmc_kc"),
     ("fixed value refused", '[fixed]\ncontroller = { Ts = -1.0 }\n[design]\nplan = "nominal"', "Ts"),
     ("fixed unknown", '[fixed]\nplant = { spring = 1.0 }\n[design]\nplan = "nominal"', "fixed.plant.spring"),
+    ("fixed not read", '[fixed]\nplant = { mass = 25.0 }\n[design]\nplan = "nominal"', "fixed.plant.mass"),
     ("noise", 'noise = "loud"\n[design]\nplan = "nominal"', "noise"),
     ("sobol size", '[uncertain]\n"plant.b" = { relative = [0.8, 1.2] }\n[design]\nplan = "sobol"\nn = 10', "design.n"),
 ]
