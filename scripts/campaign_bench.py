@@ -67,7 +67,9 @@ def measure(engine, n, workers, tmp):
         cluster.close()
     import pyarrow.parquet as pq
     t = pq.read_table(s["path"]).to_pandas()
-    busy = float(t.drop_duplicates("batch_id")["batch_seconds"].sum())
+    per_batch = t.drop_duplicates("batch_id")
+    busy = float(per_batch["batch_seconds"].sum())
+    cpu = float(per_batch["batch_cpu_seconds"].sum())
     r = {"engine": engine, "runs": n, "workers": workers, "startup_s": t_up, "campaign_s": s["seconds"],
          "ok": int((t.status == "ok").sum()), "batch_size": s["batch_size"],
          "runs_per_s": n / s["seconds"], "runs_per_s_per_worker": n / s["seconds"] / workers,
@@ -85,13 +87,14 @@ def section(data):
            f"Measured at commit {data['commit']} on {data['date']}, {data['cpus']} CPUs; the machine was shared: the "
            f"load average (1, 5, 15 min) is given before and after each measurement. Wall time of the campaign "
            f"excludes the cluster start-up (given separately); 'per busy second' divides by the time the tasks "
-           f"themselves took (what one worker does when it has a core to itself).", "",
-           "| engine | workers | runs | ok | batch size | cluster start-up s | campaign wall s | runs/s | runs/s per worker | runs per busy second | load before | load after |",
-           "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+           f"themselves took; 'CPU ms per run' is the CPU time (user + system) the tasks used, engine "
+           f"processes included, which the load does not inflate.", "",
+           "| engine | workers | runs | ok | batch size | cluster start-up s | campaign wall s | runs/s | runs/s per worker | runs per busy second | CPU ms per run | load before | load after |",
+           "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         out.append(f"| {r['engine']} | {r['workers']} | {r['runs']} | {r['ok']} | {r['batch_size']} | {r['startup_s']:.1f} | "
                    f"{r['campaign_s']:.1f} | {r['runs_per_s']:.2f} | {r['runs_per_s_per_worker']:.2f} | "
-                   f"{r['runs_per_busy_s']:.2f} | {r['load_before']} | {r['load_after']} |")
+                   f"{r['runs_per_busy_s']:.2f} | {1000 * r['cpu_s_per_run']:.2f} | {r['load_before']} | {r['load_after']} |")
     out.append("")
     for e in ("native", "fmu"):
         if (e, 1) in by and (e, 2) in by:
@@ -103,10 +106,12 @@ def section(data):
             # measured at n runs, or extrapolated at the measured rate when fewer were run
             t = r["campaign_s"] if r["runs"] == n else n / r["runs_per_s"]
             how = "measured" if r["runs"] == n else f"extrapolated from {r['runs']} runs at {r['runs_per_s']:.2f} runs/s"
-            busy = n / (2 * r["runs_per_busy_s"])
+            free = n * r["cpu_s_per_run"] / 2
             out.append(f"* Target {n} {e} runs in < {limit:.0f} s on 2 workers: {t:.1f} s, {how} "
-                       f"({'met' if t < limit else '**missed**'} at the load shown; with two free cores, from the "
-                       f"tasks' own time: {busy:.1f} s, {'within' if busy < limit else 'over'} the target).")
+                       f"({'met' if t < limit else '**missed**'} at the load shown). The CPU time measured, "
+                       f"{1000 * r['cpu_s_per_run']:.2f} ms per run, on two free cores: {free:.1f} s "
+                       f"({'within' if free < limit else 'over'} the target; an estimate, not a measurement "
+                       f"of wall time).")
     out += ["", END]
     return "\n".join(out)
 

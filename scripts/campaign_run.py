@@ -42,9 +42,17 @@ def _base_file(text):
 
 def batch_task(engine, base_text, runs, fmu_dir=None):
     """One dask task: a batch of runs through one engine."""
+    import resource
     t0 = time.perf_counter()
+    c0 = time.process_time() + _children_cpu(resource)
     out = run_batch(engine, _base_file(base_text), runs, fmu_dir=fmu_dir)
-    return out, time.perf_counter() - t0, os.getpid()
+    cpu = time.process_time() + _children_cpu(resource) - c0
+    return out, time.perf_counter() - t0, os.getpid(), cpu
+
+
+def _children_cpu(resource):
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)  # the eha processes of the native engine
+    return r.ru_utime + r.ru_stime
 
 
 def schema(campaign):
@@ -56,18 +64,20 @@ def schema(campaign):
         fields.append(pa.field(key, types[campaign.core[section][name]["type"]]))
     fields += [pa.field("status", pa.string()), pa.field("message", pa.string()), pa.field("samples", pa.int64())]
     fields += [pa.field(m, pa.int64() if m.startswith("converge") else pa.float64()) for m in METRICS]
-    fields += [pa.field("worker_pid", pa.int64()), pa.field("batch_seconds", pa.float64())]
+    fields += [pa.field("worker_pid", pa.int64()), pa.field("batch_seconds", pa.float64()),
+               pa.field("batch_cpu_seconds", pa.float64())]
     return pa.schema(fields)
 
 
-def _rows(campaign, engine, batch_id, runs, outcomes, seconds, pid):
+def _rows(campaign, engine, batch_id, runs, outcomes, seconds, pid, cpu):
     rows = []
     by_id = {o["run_id"]: o for o in outcomes}
     for r in runs:
         o = by_id.get(r["run_id"]) or {"status": "error", "message": "no outcome returned", "samples": 0}
         row = {"run_id": r["run_id"], "batch_id": batch_id, "point": r["point"], "engine": engine,
                "master": r["master"], "status": o["status"], "message": o["message"],
-               "samples": o.get("samples", 0), "worker_pid": pid, "batch_seconds": seconds}
+               "samples": o.get("samples", 0), "worker_pid": pid, "batch_seconds": seconds,
+               "batch_cpu_seconds": cpu}
         for key in campaign.columns():
             s, n = key.split(".")
             row[key] = r[s][n]
@@ -192,7 +202,7 @@ def run_campaign(campaign, out_dir, engine="native", scheduler=None, workers=Non
             if b in written:  # a duplicate result of a retried batch
                 continue
             try:
-                outcomes, seconds, pid = fut.result()
+                outcomes, seconds, pid, cpu = fut.result()
             except Exception as e:  # a batch that failed on every worker it was given
                 if attempt < RETRIES:
                     summary["retried_batches"] += 1
@@ -205,8 +215,8 @@ def run_campaign(campaign, out_dir, engine="native", scheduler=None, workers=Non
                 outcomes = [{"run_id": r["run_id"], "status": "error", "samples": 0,
                              "message": f"batch failed after {RETRIES} resubmissions: {type(e).__name__}: {e}"}
                             for r in batches[b]]
-                seconds, pid = math.nan, -1
-            results.add(_rows(campaign, engine, b, batches[b], outcomes, seconds, pid))
+                seconds, pid, cpu = math.nan, -1, math.nan
+            results.add(_rows(campaign, engine, b, batches[b], outcomes, seconds, pid, cpu))
             written.add(b)
             summary["executed_batches"] += 1
             if bar is not None:

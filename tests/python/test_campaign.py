@@ -266,3 +266,12 @@ def test_designs(tmp_path):
     assert len(grid.runs) == 9 and sorted({r["plant"]["a2"] for r in grid.runs}) == [30000.0, 35000.0, 40000.0]
     sal = Campaign(write(tmp_path, base + '[design]\nplan = "saltelli"\nn = 8\n', "s.toml"))
     assert len(sal.runs) == 8 * (2 + 2)
+
+
+def test_running_scheduler_by_address(client, ci16, native16, tmp_path):
+    # --scheduler tcp://HOST:PORT: a client of its own, to a scheduler started elsewhere
+    addr = client.scheduler.address
+    assert addr.startswith("tcp://127.0.0.1:")
+    s = run_campaign(ci16, str(tmp_path), engine="native", scheduler=addr, progress=False)
+    assert s["workers"] == 2
+    _same_rows(pq.read_table(s["path"]), native16[1])
