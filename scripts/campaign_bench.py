@@ -72,7 +72,7 @@ def measure(engine, n, workers, tmp):
     cpu = float(per_batch["batch_cpu_seconds"].sum())
     r = {"engine": engine, "runs": n, "workers": workers, "startup_s": t_up, "campaign_s": s["seconds"],
          "ok": int((t.status == "ok").sum()), "batch_size": s["batch_size"],
-         "runs_per_s": n / s["seconds"], "runs_per_s_per_worker": n / s["seconds"] / workers,
+         "runs_per_s": n / s["seconds"], "runs_per_s_per_worker": n / s["seconds"] / workers, "cpu_s_per_run": cpu / n,
          "runs_per_busy_s": n / busy, "load_before": l0, "load_after": load()}
     print(json.dumps(r), file=sys.stderr)
     return r
