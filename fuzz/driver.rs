@@ -958,10 +958,63 @@ impl Driver {
     }
 }
 
+/// Where the model payload starts in serialized state bytes (after the
+/// layer's header and fields, fmi2::state), if the bytes are that long.
+fn model_payload_start(b: &[u8]) -> Option<usize> {
+    let guid_len = u32::from_le_bytes(b.get(12..16)?.try_into().ok()?) as usize;
+    let start = 16 + guid_len + 8 + 3 + 5 * 8 + 8;
+    (start < b.len().saturating_sub(8)).then_some(start)
+}
+
+/// Values that break code which trusts a field: non-finite, signed zero,
+/// extremes, denormals, and integer patterns (as the bytes of a u64 or a
+/// varint: 0, all ones, a high bit).
+const INTERESTING_F64: [f64; 12] = [
+    f64::NAN,
+    f64::INFINITY,
+    f64::NEG_INFINITY,
+    0.0,
+    -0.0,
+    1e300,
+    -1e300,
+    5e-324,
+    1.0,
+    -1.0,
+    1e-3,
+    4.5e15,
+];
+const INTERESTING_BYTES: [u8; 8] = [0x00, 0xff, 0x80, 0x7f, 0x01, 0xfe, 0x3f, 0xc0];
+
+/// Fix the checksum after an edit, as a coherent editor would.
+fn fix_checksum(b: &mut [u8]) {
+    let n = b.len() - 8;
+    let sum = eha_fmu::fmi2::state::fnv1a64(&b[..n]);
+    b[n..].copy_from_slice(&sum.to_le_bytes());
+}
+
 /// Damage serialized bytes: truncate, flip, splice, or tamper and fix the
-/// checksum (so the model payload itself is decoded).
+/// checksum (so the model payload itself is decoded); or edit the model
+/// payload coherently: an interesting value written over any field-sized
+/// run of bytes, checksum fixed, so every field of the model state is
+/// reached by values that a decoder which trusts it would choke on.
 fn mutate(b: &mut Vec<u8>, inp: &mut Input) {
-    match inp.u8() % 8 {
+    match inp.u8() % 10 {
+        8 | 9 => {
+            let Some(start) = model_payload_start(b) else {
+                return;
+            };
+            let end = b.len() - 8;
+            for _ in 0..1 + inp.below(3) {
+                let i = start + inp.u32() as usize % (end - start);
+                if inp.bool() && i + 8 <= end {
+                    let v = INTERESTING_F64[inp.below(INTERESTING_F64.len())];
+                    b[i..i + 8].copy_from_slice(&v.to_le_bytes());
+                } else {
+                    b[i] = INTERESTING_BYTES[inp.below(INTERESTING_BYTES.len())];
+                }
+            }
+            fix_checksum(b);
+        }
         0 | 1 => {}
         2 => {
             let n = inp.u32() as usize % (b.len() + 1);
@@ -981,9 +1034,7 @@ fn mutate(b: &mut Vec<u8>, inp: &mut Input) {
                 let i = inp.u32() as usize % (b.len() - 8);
                 b[i] ^= inp.u8() | 1;
             }
-            let n = b.len() - 8;
-            let sum = eha_fmu::fmi2::state::fnv1a64(&b[..n]);
-            b[n..].copy_from_slice(&sum.to_le_bytes());
+            fix_checksum(b);
         }
         _ => {}
     }

@@ -3,7 +3,8 @@
 //!
 //! Layers, from the inside out:
 //! * the numerical core — [`models`], [`estimators`], [`control`],
-//!   [`surface`], [`controller_filter`], [`reference`], [`simulation`] —
+//!   [`surface`], [`controller_filter`], [`reference`], [`sample_grid`],
+//!   [`simulation`] —
 //!   knows nothing about FMI;
 //! * [`fmi2`] is a generic FMI 2.0 Co-Simulation layer that knows nothing
 //!   about hydraulics;
@@ -25,5 +26,7 @@ pub mod fmus;
 pub mod models;
 pub mod params;
 pub mod reference;
+pub mod restore;
+pub mod sample_grid;
 pub mod simulation;
 pub mod surface;

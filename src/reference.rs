@@ -70,6 +70,24 @@ impl Reference {
         self.next = self.successor();
     }
 
+    /// Take the position in the trajectory of `from`, a deserialized copy
+    /// of this reference (crate::restore). A position-defined or constant
+    /// reference is recomputed from the sample index; an integrated one
+    /// keeps its finite integrated state and recomputes the successor.
+    pub fn adopt(&mut self, from: &Self) -> Result<(), String> {
+        self.k = from.k;
+        match self.kind {
+            ReferenceKind::Sine { .. } => self.current = self.sampled(self.k),
+            ReferenceKind::Constant { .. } => {}
+            _ => {
+                crate::restore::finite("reference state", from.current.as_slice())?;
+                self.current = from.current;
+            }
+        }
+        self.next = self.successor();
+        Ok(())
+    }
+
     /// x_{d,k}
     pub fn current(&self) -> State {
         self.current

@@ -1,12 +1,15 @@
 //! The two FMUs through a third-party importer, the `fmi` crate
-//! (crates.io, feature `fmi2`): load fmu/EhaController.fmu and
-//! fmu/EhaPlant.fmu (built by scripts/build_fmus.sh before `cargo test`),
-//! set every parameter of a scenario by name from the imported
+//! (crates.io, feature `fmi2`): load EhaController.fmu and EhaPlant.fmu,
+//! packaged by this test binary from the library Cargo just built (the
+//! `fmu_package` packager, once per run, into target/<profile>/test-fmus/),
+//! so a plain `cargo test` on a fresh clone tests the current code; set
+//! every parameter of a scenario by name from the imported
 //! modelDescription.xml, run the closed loop as a Gauss-Seidel master,
 //! controller first (SPEC 5), with h = Ts, and compare every output with the
 //! library's native loop bit for bit.
 
 use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
 
 use eha_fmu::params::{ParamTable, ParamValue};
 use eha_fmu::simulation::closed_loop::{run, COLUMNS};
@@ -25,13 +28,43 @@ fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
 
+/// Package both FMUs from the library of this build, once per test binary:
+/// `fmu_package package <lib> <dir>` with the cdylib Cargo built next to
+/// the packager (target/<profile>/).
+fn fmu_dir() -> &'static Path {
+    static DIR: OnceLock<PathBuf> = OnceLock::new();
+    DIR.get_or_init(|| {
+        let packager = PathBuf::from(env!("CARGO_BIN_EXE_fmu_package"));
+        let profile_dir = packager.parent().expect("target/<profile>");
+        let lib = profile_dir.join(format!(
+            "{}eha_fmu{}",
+            std::env::consts::DLL_PREFIX,
+            std::env::consts::DLL_SUFFIX
+        ));
+        assert!(
+            lib.exists(),
+            "{} missing: Cargo builds the cdylib with the tests",
+            lib.display()
+        );
+        let dir = profile_dir.join("test-fmus");
+        let out = std::process::Command::new(&packager)
+            .arg("package")
+            .arg(&lib)
+            .arg(&dir)
+            .output()
+            .unwrap_or_else(|e| panic!("{}: {e}", packager.display()));
+        assert!(
+            out.status.success(),
+            "fmu_package package failed: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        dir
+    })
+}
+
 fn import(name: &str) -> Fmi2Import {
-    let path = root().join("fmu").join(format!("{name}.fmu"));
-    assert!(
-        path.exists(),
-        "{} missing: run scripts/build_fmus.sh before cargo test",
-        path.display()
-    );
+    let path = fmu_dir().join(format!("{name}.fmu"));
+    assert!(path.exists(), "{} was not packaged", path.display());
     fmi::import::from_path::<Fmi2Import>(&path)
         .unwrap_or_else(|e| panic!("fmi crate cannot import {}: {e}", path.display()))
 }
@@ -150,14 +183,45 @@ fn check_scenario(path: &Path) {
     );
 }
 
+/// Append this check's outcome to target/compat/fmi_crate.jsonl (the
+/// compatibility records docs/compatibility.md is generated from).
+fn record(check: &str, detail: &str, f: impl FnOnce()) {
+    let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(f));
+    let dir = root().join("target/compat");
+    let _ = std::fs::create_dir_all(&dir);
+    if let Ok(mut file) = std::fs::OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(dir.join("fmi_crate.jsonl"))
+    {
+        use std::io::Write;
+        let _ = writeln!(
+            file,
+            "{{\"importer\": \"fmi crate\", \"importer_version\": \"0.8\", \"fmu\": \"both\", \"fmi_version\": \"2.0\", \"platform\": \"linux64\", \"check\": \"{check}\", \"outcome\": \"{}\", \"detail\": \"{detail}\"}}",
+            if r.is_ok() { "pass" } else { "fail" }
+        );
+    }
+    if let Err(e) = r {
+        std::panic::resume_unwind(e)
+    }
+}
+
 #[test]
 fn default_scenario_through_the_fmi_crate_equals_the_native_loop() {
-    check_scenario(&root().join("scenarios/default.toml"));
+    record(
+        "closed loop equals native loop bit for bit",
+        "scenarios/default.toml, h = Ts, 8000 steps",
+        || check_scenario(&root().join("scenarios/default.toml")),
+    );
 }
 
 #[test]
 fn smcf_linear_through_the_fmi_crate_equals_the_native_loop() {
-    check_scenario(&root().join("scenarios/smcf_linear.toml"));
+    record(
+        "closed loop equals native loop bit for bit",
+        "scenarios/smcf_linear.toml, h = Ts, 8000 steps",
+        || check_scenario(&root().join("scenarios/smcf_linear.toml")),
+    );
 }
 
 #[test]

@@ -126,3 +126,141 @@ fn kept_inputs_replay_clean() {
         "the seed must reach StepComplete and step: {s:?}"
     );
 }
+
+/// A coherently edited model state (the checksum of the layer's envelope
+/// fixed, as a deliberate editor would): every byte of the model payload
+/// of both models, in many configurations, overwritten with each of a set
+/// of interesting bytes and, for every 8-byte run, interesting f64 values.
+/// Each edit must be either refused with a message, or accepted as a
+/// valid state that then steps, answers every output and serializes again
+/// without a panic (a panic at the C boundary is fmi2Fatal).
+#[test]
+fn edited_model_states_are_refused_or_valid_never_a_panic() {
+    use eha_fmu::fmi2::{Causality, Model, ModelInfo};
+    const BYTES: [u8; 6] = [0x00, 0xff, 0x80, 0x7f, 0x01, 0x40];
+    const REALS: [f64; 8] = [
+        f64::NAN,
+        f64::INFINITY,
+        -0.0,
+        0.0,
+        -1e300,
+        5e-324,
+        -1.0,
+        4.5e15,
+    ];
+    // Every position in an optimised build; every 5th in a debug build.
+    let stride = if cfg!(debug_assertions) { 5 } else { 1 };
+    let ctrl = &eha_fmu::fmus::controller::INFO;
+    let plant = &eha_fmu::fmus::plant::INFO;
+    let vr = |info: &ModelInfo, name: &str| {
+        (info.variables)()
+            .iter()
+            .find(|v| v.name == name)
+            .unwrap()
+            .vr
+    };
+    // (model, integer parameters) covering every pipeline, reference,
+    // input mode and plant model.
+    let mut cases: Vec<(&ModelInfo, Vec<(&str, i32)>)> = Vec::new();
+    for a in 1..=7 {
+        cases.push((ctrl, vec![("algorithm", a)]));
+    }
+    cases.push((
+        ctrl,
+        vec![("algorithm", 4), ("reference", 2), ("input_mode", 1)],
+    ));
+    cases.push((
+        ctrl,
+        vec![("algorithm", 2), ("reference", 0), ("velocity_source", 2)],
+    ));
+    cases.push((
+        ctrl,
+        vec![("algorithm", 1), ("reference", 3), ("surface", 0)],
+    ));
+    cases.push((
+        ctrl,
+        vec![("algorithm", 5), ("reference", 4), ("input_mode", 2)],
+    ));
+    for m in 1..=3 {
+        cases.push((plant, vec![("model", m)]));
+        cases.push((
+            plant,
+            vec![("model", m), ("integration", 2), ("process_noise", 2)],
+        ));
+    }
+    let (mut edits, mut accepted) = (0u64, 0u64);
+    for (info, ints) in &cases {
+        let mut m: Box<dyn Model> = (info.instantiate)();
+        for (name, v) in ints {
+            m.set_integer(vr(info, name), *v).unwrap();
+        }
+        m.exit_initialization(0.0).unwrap();
+        let ts = 1e-3;
+        for k in 0..20 {
+            if info.model_name == "EhaPlant" {
+                m.set_real(1, 30.0 * (k as f64 * 0.3).sin()).unwrap();
+            } else {
+                m.set_real(1, 1e-5 * k as f64).unwrap();
+            }
+            m.do_step(k as f64 * ts, ts).unwrap();
+        }
+        let t = 20.0 * ts;
+        let mut bytes = Vec::new();
+        m.serialize(&mut bytes).unwrap();
+        let outputs: Vec<u32> = (info.variables)()
+            .iter()
+            .filter(|v| v.causality == Causality::Output)
+            .map(|v| v.vr)
+            .collect();
+        let mut try_edit = |b: &[u8], what: &dyn Fn() -> String| {
+            edits += 1;
+            let r = catch_unwind(AssertUnwindSafe(|| {
+                let mut fresh = (info.instantiate)();
+                match fresh.deserialize(b) {
+                    Err(msg) => {
+                        assert!(msg.contains("not valid"), "unhelpful refusal: {msg}");
+                        false
+                    }
+                    Ok(()) => {
+                        for o in &outputs {
+                            fresh.get_real(*o);
+                        }
+                        for j in 0..3 {
+                            let _ = fresh.do_step(t + j as f64 * ts, ts);
+                        }
+                        let mut again = Vec::new();
+                        fresh.serialize(&mut again).unwrap();
+                        let mut copy = (info.instantiate)();
+                        copy.deserialize(&again).unwrap_or_else(|e| {
+                            panic!("an accepted state does not restore again: {e}")
+                        });
+                        true
+                    }
+                }
+            }));
+            match r {
+                Ok(ok) => accepted += ok as u64,
+                Err(e) => {
+                    eprintln!("{} {ints:?}: {} panics", info.model_name, what());
+                    resume_unwind(e)
+                }
+            }
+        };
+        for i in (0..bytes.len()).step_by(stride) {
+            for &v in &BYTES {
+                let mut b = bytes.clone();
+                b[i] = v;
+                try_edit(&b, &|| format!("byte {i} = {v:#04x}"));
+            }
+            if i + 8 <= bytes.len() {
+                for &x in &REALS {
+                    let mut b = bytes.clone();
+                    b[i..i + 8].copy_from_slice(&x.to_le_bytes());
+                    try_edit(&b, &|| format!("bytes {i}..{} = {x:e}", i + 8));
+                }
+            }
+        }
+    }
+    eprintln!("edited model states: {edits} edits, {accepted} accepted as valid");
+    assert!(edits > 10_000 / stride as u64 && accepted > 0 && accepted < edits);
+}

@@ -84,6 +84,21 @@ impl<M: DiscreteModel> Misawa<M> {
         self.phi_prev = self.base_layer();
     }
 
+    /// Take the boundary-layer memory of `from`, a deserialized copy of
+    /// this law (crate::restore): finite and at least the base layer, as
+    /// `control` keeps it.
+    pub fn adopt(&mut self, from: &Self) -> Result<(), String> {
+        let phi = from.phi_prev;
+        if !(phi.is_finite() && phi >= self.base_layer()) {
+            return Err(format!(
+                "DSMC boundary layer {phi:?} is not finite or below its base {:?}",
+                self.base_layer()
+            ));
+        }
+        self.phi_prev = phi;
+        Ok(())
+    }
+
     /// The boundary layer used at the last step.
     pub fn layer(&self) -> f64 {
         self.phi_prev

@@ -108,6 +108,18 @@ impl Pid {
         self.integral = 0.0;
         self.derivative.reset();
     }
+
+    /// Take the integral and derivative-filter memories of `from`, a
+    /// deserialized copy of this controller (crate::restore).
+    pub fn adopt(&mut self, from: &Self) -> Result<(), String> {
+        let d = &from.derivative;
+        crate::restore::finite("PID integral", &[from.integral])?;
+        crate::restore::finite("PID derivative-filter memory", &[d.x1, d.x2, d.y1, d.y2])?;
+        self.integral = from.integral;
+        (self.derivative.x1, self.derivative.x2) = (d.x1, d.x2);
+        (self.derivative.y1, self.derivative.y2) = (d.y1, d.y2);
+        Ok(())
+    }
 }
 
 #[cfg(test)]

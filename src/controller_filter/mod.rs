@@ -584,6 +584,98 @@ impl ControllerFilter {
         Ok(())
     }
 
+    /// A controller-filter restored from serialized fields (an FMU state):
+    /// built afresh from `cfg`, so every derived field (models, designs,
+    /// gains, the chosen pipeline) is the one `cfg` gives, then adopting
+    /// from `from` only the dynamic state, each field checked
+    /// (crate::restore). `from` must be a pipeline of the algorithm `cfg`
+    /// selects. Build warnings are not repeated (they were reported when
+    /// the original was built).
+    pub fn restored(cfg: &ControllerConfig, from: &ControllerFilter) -> Result<Self, String> {
+        use crate::restore::finite;
+        let mut c = ControllerFilter::new(cfg).map_err(|e| e.to_string())?;
+        c.warnings.clear();
+        match (&mut c.pipeline, &from.pipeline) {
+            (Pipeline::Smcf(a), Pipeline::Smcf(b)) => a.estimator.adopt(&b.estimator)?,
+            (Pipeline::SmcKf(a), Pipeline::SmcKf(b)) => a.estimator.adopt(&b.estimator)?,
+            (Pipeline::Ssmcf(a), Pipeline::Ssmcf(b)) => {
+                a.estimator.adopt(&b.estimator)?;
+                a.law.adopt(&b.law)?;
+            }
+            (Pipeline::DsmcEkf(a), Pipeline::DsmcEkf(b)) => {
+                a.estimator.adopt(&b.estimator)?;
+                a.law.adopt(&b.law)?;
+            }
+            (Pipeline::Pid(a), Pipeline::Pid(b)) => a.adopt(b)?,
+            (Pipeline::Spc(_), Pipeline::Spc(_)) => {}
+            (Pipeline::DsmcFullState(a), Pipeline::DsmcFullState(b)) => a.adopt(b)?,
+            _ => {
+                return Err(format!(
+                    "the controller is not the one algorithm = {} builds",
+                    cfg.algorithm
+                ))
+            }
+        }
+        // Sample counts stay below 2^53: exactly representable, and far
+        // beyond any run (2.8e5 years of a 1 ms controller).
+        const MAX_SAMPLES: u64 = 1 << 53;
+        if from.k > MAX_SAMPLES || from.missing > from.k {
+            return Err(format!(
+                "sample count {} (missing measurements {}) is out of range",
+                from.k, from.missing
+            ));
+        }
+        c.k = from.k;
+        c.missing = from.missing;
+        match (&mut c.reference, &from.reference) {
+            (Some(a), Some(b)) => a.adopt(b)?,
+            (None, None) => {}
+            _ => return Err("the reference is not the one the parameters select".into()),
+        }
+        finite("model-reference state", from.model_ref.as_slice())?;
+        c.model_ref = from.model_ref;
+        match (&mut c.input, &from.input) {
+            (InputMode::ControlLaw, InputMode::ControlLaw)
+            | (InputMode::External, InputMode::External) => {}
+            (
+                InputMode::Random {
+                    rng,
+                    value,
+                    amplitude,
+                    ..
+                },
+                InputMode::Random {
+                    rng: rng_from,
+                    value: value_from,
+                    ..
+                },
+            ) => {
+                if !rng_from.is_valid() {
+                    return Err("the random input's generator state is all zero".into());
+                }
+                if !(value_from.abs() <= *amplitude) {
+                    return Err(format!(
+                        "random input {value_from:?} is outside +-{amplitude:?}"
+                    ));
+                }
+                *rng = rng_from.clone();
+                *value = *value_from;
+            }
+            _ => return Err("the input mode is not the one the parameters select".into()),
+        }
+        finite("previous input", &[from.u_prev])?;
+        finite("previous position measurement", &[from.z_pos_prev])?;
+        c.u_prev = from.u_prev;
+        c.z_pos_prev = from.z_pos_prev;
+        let o = &from.out;
+        finite("output u", &[o.u, o.s])?;
+        finite("output estimate", o.xhat.as_slice())?;
+        finite("output reference", o.xd.as_slice())?;
+        finite("output correction", o.k.as_slice())?;
+        c.out = *o;
+        Ok(c)
+    }
+
     /// Warnings collected while building or retuning (drained).
     pub fn take_warnings(&mut self) -> Vec<String> {
         std::mem::take(&mut self.warnings)

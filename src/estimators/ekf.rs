@@ -96,6 +96,24 @@ impl<Mo: DiscreteModel + Clone, const M: usize> Estimator for Ekf<Mo, M> {
         self.x_post = x0;
         self.k = State::zeros();
     }
+
+    /// The covariance must also be one the Joseph-form update keeps:
+    /// finite, symmetric, with a non-negative diagonal.
+    fn adopt(&mut self, from: &Self) -> Result<(), String> {
+        use crate::restore::finite;
+        finite("EKF covariance", from.p.as_slice())?;
+        if from.p != from.p.transpose() || from.p.diagonal().iter().any(|&v| v < 0.0) {
+            return Err("the EKF covariance is not symmetric with a non-negative diagonal".into());
+        }
+        finite("EKF a priori estimate", from.x_prior.as_slice())?;
+        finite("EKF estimate", from.x_post.as_slice())?;
+        finite("EKF correction", from.k.as_slice())?;
+        self.p = from.p;
+        self.x_prior = from.x_prior;
+        self.x_post = from.x_post;
+        self.k = from.k;
+        Ok(())
+    }
 }
 
 #[cfg(test)]

@@ -42,6 +42,12 @@ pub trait Estimator {
     fn gain(&self) -> State;
     /// Restart from an initial estimate (posterior at k = 0).
     fn restart(&mut self, x0: State);
+    /// Take the dynamic state (estimates, gains, memories) of `from`, a
+    /// deserialized copy of this estimator's design, after checking it;
+    /// the design stays this one's (crate::restore).
+    fn adopt(&mut self, from: &Self) -> Result<(), String>
+    where
+        Self: Sized;
 }
 
 pub(crate) fn finite(z: &Vector2<f64>, m: usize) -> bool {

@@ -149,6 +149,28 @@ impl<M: DiscreteModel + Clone> Estimator for Svsf<M> {
         self.u_prev = 0.0;
         self.pseudo = 0.0;
     }
+
+    fn adopt(&mut self, from: &Self) -> Result<(), String> {
+        use crate::restore::finite;
+        finite("SVSF a priori estimate", from.x_prior.as_slice())?;
+        finite("SVSF estimate", from.x_post.as_slice())?;
+        finite("SVSF gain", from.k.as_slice())?;
+        finite("SVSF output errors", from.e_post.as_slice())?;
+        // Only finite measurements are kept (correct).
+        if let Some(z) = &from.z_prev {
+            finite("SVSF previous measurement", z.as_slice())?;
+        }
+        finite("SVSF previous input", &[from.u_prev])?;
+        finite("SVSF pseudo-measurement", &[from.pseudo])?;
+        self.x_prior = from.x_prior;
+        self.x_post = from.x_post;
+        self.k = from.k;
+        self.e_post = from.e_post;
+        self.z_prev = from.z_prev;
+        self.u_prev = from.u_prev;
+        self.pseudo = from.pseudo;
+        Ok(())
+    }
 }
 
 #[cfg(test)]

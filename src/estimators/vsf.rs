@@ -147,6 +147,19 @@ impl Estimator for Vsf {
         self.k = State::zeros();
         self.u_prev = 0.0;
     }
+
+    fn adopt(&mut self, from: &Self) -> Result<(), String> {
+        use crate::restore::finite;
+        finite("VSF a priori estimate", from.x_prior.as_slice())?;
+        finite("VSF estimate", from.x_post.as_slice())?;
+        finite("VSF gain", from.k.as_slice())?;
+        finite("VSF previous input", &[from.u_prev])?;
+        self.x_prior = from.x_prior;
+        self.x_post = from.x_post;
+        self.k = from.k;
+        self.u_prev = from.u_prev;
+        Ok(())
+    }
 }
 
 #[cfg(test)]

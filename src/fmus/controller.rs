@@ -2,17 +2,21 @@
 //!
 //! One sample per Ts: doStep(t, h) executes every sample instant
 //! start + n Ts in [t, t + h) with the inputs held as set before the call;
-//! the outputs are those of the last executed sample (SPEC 5).
+//! the outputs are those of the last executed sample (SPEC 5). Which
+//! instants a step contains is decided by `sample_grid` (robust to masters
+//! that add up their time).
 
+use super::value_references;
 use super::{
-    bool_of, check_step_work, decode, encode, int_of, param_index, real_of, variable_table, Signal,
-    Table,
+    bool_of, check_params, check_step_work, decode, encode, int_of, param_index, real_of,
+    variable_table, Signal, Table,
 };
 use crate::controller_filter::config::ControllerConfig;
 use crate::controller_filter::{ControllerFilter, ControllerInputs, StepFault};
 use crate::fmi2::{Causality, Model, ModelInfo, StepError, Variability, Variable};
 use crate::models::State;
 use crate::params::{ParamTable, ParamValue};
+use crate::sample_grid;
 use serde::{Deserialize, Serialize};
 
 const INPUTS: [&str; 7] = [
@@ -169,7 +173,18 @@ const SIGNALS: &[Signal] = &[
 pub(super) static TABLE: Table = Table::new();
 
 fn variables() -> &'static [Variable] {
-    TABLE.get_or_init(|| variable_table(SIGNALS, ControllerConfig::specs()))
+    TABLE.get_or_init(|| {
+        variable_table(
+            SIGNALS,
+            ControllerConfig::specs(),
+            value_references::CONTROLLER,
+        )
+    })
+}
+
+/// The core's parameter index of a parameter value reference.
+fn param(vr: u32) -> Option<usize> {
+    param_index(variables(), SIGNALS.len(), vr)
 }
 
 fn instantiate() -> Box<dyn Model> {
@@ -216,8 +231,7 @@ impl EhaController {
     }
 
     fn set_param(&mut self, vr: u32, value: ParamValue) -> Result<(), String> {
-        let i =
-            param_index(vr).ok_or_else(|| format!("value reference {vr} is not a parameter"))?;
+        let i = param(vr).ok_or_else(|| format!("value reference {vr} is not a parameter"))?;
         let before = self.cfg.clone();
         self.cfg.set(i, value).map_err(|e| e.to_string())?;
         // A tunable parameter set between steps takes effect at the next sample.
@@ -236,16 +250,16 @@ impl Model for EhaController {
         match vr {
             1..=7 => self.inputs[(vr - 1) as usize],
             10..=20 => self.output(vr),
-            _ => param_index(vr).map_or(f64::NAN, |i| real_of(self.cfg.get(i))),
+            _ => param(vr).map_or(f64::NAN, |i| real_of(self.cfg.get(i))),
         }
     }
 
     fn get_integer(&self, vr: u32) -> i32 {
-        param_index(vr).map_or(0, |i| int_of(self.cfg.get(i)))
+        param(vr).map_or(0, |i| int_of(self.cfg.get(i)))
     }
 
     fn get_boolean(&self, vr: u32) -> bool {
-        param_index(vr).is_some_and(|i| bool_of(self.cfg.get(i)))
+        param(vr).is_some_and(|i| bool_of(self.cfg.get(i)))
     }
 
     fn set_real(&mut self, vr: u32, value: f64) -> Result<(), String> {
@@ -291,11 +305,17 @@ impl Model for EhaController {
             xd: State::new(xd_pos, xd_vel, xd_acc),
             u_ext,
         };
-        check_step_work("samples", end / ts - core.samples() as f64, ts, h)
+        // Sample n lies at start + n Ts; every sample before t + h is due
+        // (those in [t, t + h), and none earlier is ever left pending).
+        // Membership by the nearest grid instant with a tolerance that
+        // scales with |t| and Ts (sample_grid: masters that accumulate
+        // t += h drift by ~1e-12 s at t = 8 s), so n Ts ~ t + h stays out
+        // of this step and n Ts ~ t stays in it.
+        let scale = (t + h).abs().max(self.start_time.abs());
+        let due = sample_grid::count_before(end, ts, scale);
+        check_step_work("samples", due as f64 - core.samples() as f64, ts, h)
             .map_err(StepError::Error)?;
-        // Sample n lies at start + n Ts; execute those in [t, t + h). A
-        // relative tolerance keeps n Ts = t + h out of this step.
-        while (core.samples() as f64) * ts < end - 1e-9 * ts {
+        while core.samples() < due {
             if let Err(StepFault::Diverged(msg)) = core.step_with(&inputs) {
                 return Err(StepError::Discard(format!("controller diverged: {msg}")));
             }
@@ -312,17 +332,29 @@ impl Model for EhaController {
     }
 
     fn deserialize(&mut self, bytes: &[u8]) -> Result<(), String> {
-        let m: EhaController = decode(bytes)?;
-        // The checksum guards against accidents only: an initialized state
-        // must still carry parameters that build a controller.
-        if m.core.is_some() {
-            ControllerFilter::new(&m.cfg)
-                .map_err(|e| format!("the serialized model state is not valid: {e}"))?;
-        }
-        if !m.start_time.is_finite() || !m.inputs.iter().all(|x| x.is_finite()) {
-            return Err(
-                "the serialized model state is not valid: a time or input is not finite".into(),
+        let mut m: EhaController = decode(bytes)?;
+        // The checksum guards against accidents only: every field is
+        // checked as if it came from anywhere. Parameters as Set* stores
+        // them; an initialized controller rebuilt from them, adopting only
+        // its checked dynamic state (ControllerFilter::restored).
+        check_params(&m.cfg)?;
+        if let Some(core) = m.core.take() {
+            m.core = Some(
+                ControllerFilter::restored(&m.cfg, &core)
+                    .map_err(|e| format!("the serialized model state is not valid: {e}"))?,
             );
+        }
+        if let Some(i) = m.inputs.iter().position(|x| !x.is_finite()) {
+            return Err(format!(
+                "the serialized model state is not valid: input '{}' = {:?} is not finite",
+                INPUTS[i], m.inputs[i]
+            ));
+        }
+        if !m.start_time.is_finite() {
+            return Err(format!(
+                "the serialized model state is not valid: start time {:?} is not finite",
+                m.start_time
+            ));
         }
         *self = m;
         Ok(())

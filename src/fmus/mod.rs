@@ -3,17 +3,16 @@
 //! listed here, its parameters taken from the core's parameter table — from
 //! which its modelDescription.xml is generated.
 //!
-//! Value references: inputs from 1, outputs from 10, parameters from 100 in
-//! the order of the core's table.
+//! Value references are fixed per variable (`value_references`): inputs
+//! from 1, outputs from 10, parameters from 100, never renumbered.
 
 pub mod controller;
 pub mod plant;
+pub mod value_references;
 
 use crate::fmi2::{Causality, VarType, Variability, Variable};
-use crate::params::{ParamSpec, ParamType, ParamValue};
+use crate::params::{ParamSpec, ParamTable, ParamType, ParamValue};
 use std::sync::atomic::{AtomicPtr, Ordering};
-
-pub const PARAM_VR0: u32 = 100;
 
 /// The most samples (controller) or integration substeps (plant) one
 /// fmi2DoStep executes. FMI 2.0 doStep is synchronous and cannot be
@@ -113,8 +112,14 @@ pub struct Signal {
     pub description: &'static str,
 }
 
-/// The table: the adapter's signals followed by the core's parameters.
-pub fn variable_table(signals: &[Signal], params: &[ParamSpec]) -> Vec<Variable> {
+/// The table: the adapter's signals followed by the core's parameters,
+/// each parameter with its fixed reference from `refs`
+/// (`value_references`; one missing gets `UNASSIGNED` + its position).
+pub fn variable_table(
+    signals: &[Signal],
+    params: &[ParamSpec],
+    refs: &[(&str, u32)],
+) -> Vec<Variable> {
     let mut v: Vec<Variable> = signals
         .iter()
         .map(|s| Variable {
@@ -129,7 +134,7 @@ pub fn variable_table(signals: &[Signal], params: &[ParamSpec]) -> Vec<Variable>
         .collect();
     v.extend(params.iter().enumerate().map(|(i, p)| Variable {
         name: p.name.into(),
-        vr: PARAM_VR0 + i as u32,
+        vr: value_references::of(refs, p.name).unwrap_or(value_references::UNASSIGNED + i as u32),
         ty: match p.ty {
             ParamType::Real => VarType::Real,
             ParamType::Integer => VarType::Integer,
@@ -147,9 +152,12 @@ pub fn variable_table(signals: &[Signal], params: &[ParamSpec]) -> Vec<Variable>
     v
 }
 
-/// Index into the core's parameter table for a parameter value reference.
-pub fn param_index(vr: u32) -> Option<usize> {
-    vr.checked_sub(PARAM_VR0).map(|i| i as usize)
+/// Index into the core's parameter table for a parameter value reference:
+/// the table lists the `signals` first, then the parameters in the core's
+/// order. A scan of the static table, no allocation; parameters are read
+/// and written rarely (the per-step inputs and outputs never get here).
+pub fn param_index(vars: &[Variable], signals: usize, vr: u32) -> Option<usize> {
+    vars.iter().skip(signals).position(|v| v.vr == vr)
 }
 
 pub fn real_of(v: Option<ParamValue>) -> f64 {
@@ -168,6 +176,29 @@ pub fn int_of(v: Option<ParamValue>) -> i32 {
 
 pub fn bool_of(v: Option<ParamValue>) -> bool {
     matches!(v, Some(ParamValue::Boolean(true)))
+}
+
+/// Every parameter of a deserialized configuration is one Set* could have
+/// stored: reals finite (the table's type checks; ranges are the build's).
+pub fn check_params<T: ParamTable>(cfg: &T) -> Result<(), String> {
+    for (i, spec) in T::specs().iter().enumerate() {
+        match cfg.get(i) {
+            Some(ParamValue::Real(x)) if !x.is_finite() => {
+                return Err(format!(
+                    "the serialized model state is not valid: parameter '{}' = {x:?} is not finite",
+                    spec.name
+                ))
+            }
+            Some(_) => {}
+            None => {
+                return Err(format!(
+                    "the serialized model state is not valid: parameter '{}' has no value",
+                    spec.name
+                ))
+            }
+        }
+    }
+    Ok(())
 }
 
 /// Serialize any serde value for the FMU state payload.

@@ -1,10 +1,12 @@
 //! EhaPlant.fmu: the simulated electrohydraulic actuator (SPEC 5.1).
 //! doStep(t, h) integrates [t, t + h) with u held; sensors are sampled and
-//! process noise enters at the sample instants start + n Ts (models::plant).
+//! process noise enters at the sample instants start + n Ts (models::plant),
+//! decided from the communication points by `sample_grid`.
 
+use super::value_references;
 use super::{
-    bool_of, check_step_work, decode, encode, int_of, param_index, real_of, variable_table, Signal,
-    Table,
+    bool_of, check_params, check_step_work, decode, encode, int_of, param_index, real_of,
+    variable_table, Signal, Table,
 };
 use crate::fmi2::{Causality, Model, ModelInfo, StepError, Variability, Variable};
 use crate::models::plant::{Integration, Plant};
@@ -66,7 +68,12 @@ const SIGNALS: &[Signal] = &[
 pub(super) static TABLE: Table = Table::new();
 
 fn variables() -> &'static [Variable] {
-    TABLE.get_or_init(|| variable_table(SIGNALS, PlantConfig::specs()))
+    TABLE.get_or_init(|| variable_table(SIGNALS, PlantConfig::specs(), value_references::PLANT))
+}
+
+/// The core's parameter index of a parameter value reference.
+fn param(vr: u32) -> Option<usize> {
+    param_index(variables(), SIGNALS.len(), vr)
 }
 
 fn instantiate() -> Box<dyn Model> {
@@ -108,8 +115,7 @@ impl EhaPlant {
     }
 
     fn set_param(&mut self, vr: u32, value: ParamValue) -> Result<(), String> {
-        let i =
-            param_index(vr).ok_or_else(|| format!("value reference {vr} is not a parameter"))?;
+        let i = param(vr).ok_or_else(|| format!("value reference {vr} is not a parameter"))?;
         let before = self.cfg.clone();
         self.cfg.set(i, value).map_err(|e| e.to_string())?;
         if let Some(p) = &mut self.plant {
@@ -131,16 +137,16 @@ impl Model for EhaPlant {
         match vr {
             1 => self.u,
             10..=14 => self.output(vr),
-            _ => param_index(vr).map_or(f64::NAN, |i| real_of(self.cfg.get(i))),
+            _ => param(vr).map_or(f64::NAN, |i| real_of(self.cfg.get(i))),
         }
     }
 
     fn get_integer(&self, vr: u32) -> i32 {
-        param_index(vr).map_or(0, |i| int_of(self.cfg.get(i)))
+        param(vr).map_or(0, |i| int_of(self.cfg.get(i)))
     }
 
     fn get_boolean(&self, vr: u32) -> bool {
-        param_index(vr).is_some_and(|i| bool_of(self.cfg.get(i)))
+        param(vr).is_some_and(|i| bool_of(self.cfg.get(i)))
     }
 
     fn set_real(&mut self, vr: u32, value: f64) -> Result<(), String> {
@@ -187,7 +193,13 @@ impl Model for EhaPlant {
             )));
         }
         check_step_work("integration substeps", h / dt, dt, h).map_err(StepError::Error)?;
-        if !p.advance(self.u, h) {
+        // The step ends where the master says, t + h, not at the plant's
+        // time + h: substep and sample instants are decided from the
+        // communication point by sample_grid (Plant::advance_to), so a
+        // master that accumulates t += h, or shortens its last step by
+        // rounding, still reaches every sample exactly once.
+        let scale = (t + h).abs().max(self.start_time.abs());
+        if !p.advance_to(self.u, t + h - self.start_time, scale) {
             return Err(StepError::Discard(format!(
                 "plant state diverged (not finite, or |x| >= {:e}) after t = {}",
                 crate::models::plant::DIVERGED,
@@ -206,23 +218,29 @@ impl Model for EhaPlant {
     }
 
     fn deserialize(&mut self, bytes: &[u8]) -> Result<(), String> {
-        let m: EhaPlant = decode(bytes)?;
-        // The checksum guards against accidents only: an initialized state
-        // must still carry parameters that build its plant.
-        if let Some(p) = &m.plant {
-            let spec = m
-                .cfg
-                .build()
-                .map_err(|e| format!("the serialized model state is not valid: {e}"))?;
-            if &spec != p.spec() {
-                return Err("the serialized model state is not valid: the plant does not match its parameters".into());
+        let mut m: EhaPlant = decode(bytes)?;
+        check_params(&m.cfg)?;
+        // The checksum guards against accidents only: every field is
+        // checked as if it came from anywhere. The parameters must build a
+        // plant (fmi2ExitInitializationMode's check), the plant must be
+        // the one they build, and its own fields must be reachable
+        // (Plant::restored, which rebuilds the derived ones).
+        let invalid = |what: String| format!("the serialized model state is not valid: {what}");
+        let spec = m.cfg.build().map_err(|e| invalid(e.to_string()));
+        if let Some(p) = m.plant.take() {
+            if &spec? != p.spec() {
+                return Err(invalid("the plant does not match its parameters".into()));
             }
+            m.plant = Some(p.restored().map_err(invalid)?);
         }
-        if !m.u.is_finite() || !m.start_time.is_finite() {
-            return Err(
-                "the serialized model state is not valid: input u or the start time is not finite"
-                    .into(),
-            );
+        if !m.u.is_finite() {
+            return Err(invalid(format!("input u = {:?} is not finite", m.u)));
+        }
+        if !m.start_time.is_finite() {
+            return Err(invalid(format!(
+                "start time {:?} is not finite",
+                m.start_time
+            )));
         }
         *self = m;
         Ok(())

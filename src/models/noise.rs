@@ -27,6 +27,12 @@ impl Prng {
         }
     }
 
+    /// Whether this state can come from `new`: xoshiro256**'s one state
+    /// that no seeding reaches is all zero (it would draw 0 forever).
+    pub fn is_valid(&self) -> bool {
+        self.s != [0; 4]
+    }
+
     pub fn next_u64(&mut self) -> u64 {
         let s = &mut self.s;
         let result = s[1].wrapping_mul(5).rotate_left(7).wrapping_mul(9);

@@ -40,7 +40,21 @@ pub enum ParameterSet {
     SsmcfPerturbed = 4,
 }
 
+/// The parameter names of (a3, a2, a11, a12, a13, b), as in both
+/// parameter tables.
+pub const COEFFICIENT_NAMES: [&str; 6] = ["a3", "a2", "a11", "a12", "a13", "b"];
+
 impl ParameterSet {
+    /// The name the parameter tables give this set.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Thesis => "thesis",
+            Self::SvsfExample => "svsf-example",
+            Self::SsmcfVoltage => "ssmcf-voltage",
+            Self::SsmcfPerturbed => "ssmcf-perturbed",
+        }
+    }
+
     pub fn from_code(code: i32) -> Option<Self> {
         match code {
             1 => Some(Self::Thesis),
@@ -65,7 +79,18 @@ impl ParameterSet {
 impl NonlinearEha {
     /// The model of the named parameters `param_set` (0: the custom
     /// coefficients (a3, a2, a11, a12, a13, b) given) with `friction`;
-    /// a ConfigError names `param_set` or `b` (b = 0 cannot be controlled).
+    /// a ConfigError names `param_set`, `b` (b = 0 cannot be controlled) or
+    /// a coefficient that a preset would silently override.
+    ///
+    /// A preset (param_set 1..4) replaces all six coefficients, so a
+    /// coefficient set to anything else would be ignored: it is refused,
+    /// with a message that says to select param_set = 0. "Anything else"
+    /// means neither the preset's own value nor the start value (the
+    /// thesis coefficients, `ParameterSet::Thesis`): a master that writes
+    /// every start value before it changes param_set must still work, and
+    /// a start value cannot be told from one never set. The check is made
+    /// on the complete configuration (fmi2ExitInitializationMode, scenario
+    /// load), so the order in which parameters are set does not matter.
     pub fn from_params(
         param_set: i32,
         custom: [f64; 6],
@@ -74,9 +99,28 @@ impl NonlinearEha {
         use crate::params::ConfigError;
         let [a3, a2, a11, a12, a13, b] = match param_set {
             0 => custom,
-            code => ParameterSet::from_code(code)
-                .ok_or_else(|| ConfigError::new("param_set", format!("{code} is not 0..4")))?
-                .coefficients(),
+            code => {
+                let set = ParameterSet::from_code(code)
+                    .ok_or_else(|| ConfigError::new("param_set", format!("{code} is not 0..4")))?;
+                let preset = set.coefficients();
+                let start = ParameterSet::Thesis.coefficients();
+                for i in 0..6 {
+                    let v = custom[i];
+                    if v.to_bits() != preset[i].to_bits() && v.to_bits() != start[i].to_bits() {
+                        return Err(ConfigError::new(
+                            COEFFICIENT_NAMES[i],
+                            format!(
+                                "{v:?} would be ignored: param_set = {code} ({}) sets {} = {:?}; \
+                                 set param_set = 0 to use a3, a2, a11, a12, a13, b as given",
+                                set.name(),
+                                COEFFICIENT_NAMES[i],
+                                preset[i]
+                            ),
+                        ));
+                    }
+                }
+                preset
+            }
         };
         if b == 0.0 {
             return Err(ConfigError::new(
@@ -193,6 +237,40 @@ impl DiscreteModel for NonlinearEuler {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_coefficient_a_preset_would_ignore_is_refused() {
+        let f = Friction::Sign;
+        let start = ParameterSet::Thesis.coefficients();
+        // Start values and the preset's own values pass, for every preset.
+        for code in 1..=4 {
+            let set = ParameterSet::from_code(code).unwrap();
+            let m = NonlinearEha::from_params(code, start, f).unwrap();
+            assert_eq!(m.coefficients(), set.coefficients());
+            NonlinearEha::from_params(code, set.coefficients(), f).unwrap();
+        }
+        // Any other value of any coefficient is refused, naming it and the way out.
+        for i in 0..6 {
+            let mut c = start;
+            c[i] = 1.25 * c[i] + 1.0;
+            let e = NonlinearEha::from_params(2, c, f).unwrap_err();
+            assert_eq!(e.param, COEFFICIENT_NAMES[i]);
+            assert!(
+                e.reason.contains("would be ignored")
+                    && e.reason.contains("param_set = 2 (svsf-example)")
+                    && e.reason.contains("set param_set = 0"),
+                "{e}"
+            );
+            // With param_set = 0 it counts.
+            let m = NonlinearEha::from_params(0, c, f).unwrap();
+            assert_eq!(m.coefficients()[i], c[i]);
+        }
+        // The preset's own value passes; the same value under another preset does not.
+        let mut c = start;
+        c[1] = 78100.0;
+        assert_eq!(NonlinearEha::from_params(2, c, f).unwrap().a2, 78100.0);
+        assert_eq!(NonlinearEha::from_params(1, c, f).unwrap_err().param, "a2");
+    }
 
     fn thesis(friction: Friction) -> NonlinearEha {
         NonlinearEha::from_set(ParameterSet::Thesis, friction)

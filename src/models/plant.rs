@@ -15,6 +15,7 @@ use super::noise::{quantise, NoiseKind, Prng};
 use super::nonlinear::NonlinearEha;
 use super::physical::PhysicalEha;
 use super::State;
+use crate::sample_grid;
 use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
 
@@ -107,6 +108,64 @@ impl Plant {
         plant
     }
 
+    /// A plant restored from serialized fields (an FMU state), checked
+    /// field by field: the derived fields (substep length, ZOH map) are
+    /// rebuilt from `spec` (`spec` itself must be a validated one, the
+    /// caller compares it with its parameters), and the dynamic fields
+    /// must be what `new` and `advance` can produce: a finite state inside
+    /// |.| < DIVERGED, an offset in [0, dt), a finite measurement, an
+    /// applied input within the pump limit, a live noise generator.
+    /// Errors name the field.
+    pub fn restored(self) -> Result<Plant, String> {
+        let fresh = Plant::new(self.spec.clone());
+        let Plant {
+            s,
+            substep,
+            offset,
+            z,
+            rng,
+            u_applied,
+            ..
+        } = self;
+        if !s.iter().all(|v| v.is_finite() && v.abs() < DIVERGED) {
+            return Err(format!(
+                "plant state {:?} is not finite or not below {DIVERGED:e}",
+                s.as_slice()
+            ));
+        }
+        if !(offset >= 0.0 && offset < fresh.dt) {
+            return Err(format!(
+                "time into the substep {offset:?} is not in [0, {:?})",
+                fresh.dt
+            ));
+        }
+        // Below 2^53 substeps: exactly representable, far beyond any run.
+        if substep > 1 << 53 {
+            return Err(format!("substep count {substep} is out of range"));
+        }
+        if !z.iter().all(|v| v.is_finite()) {
+            return Err(format!("measurement {z:?} is not finite"));
+        }
+        if !(u_applied.abs() <= fresh.spec.u_max) {
+            return Err(format!(
+                "applied input {u_applied:?} is not within the pump limit {:?}",
+                fresh.spec.u_max
+            ));
+        }
+        if !rng.is_valid() {
+            return Err("the noise generator state is all zero".into());
+        }
+        Ok(Plant {
+            s,
+            substep,
+            offset,
+            z,
+            rng,
+            u_applied,
+            ..fresh
+        })
+    }
+
     pub fn spec(&self) -> &PlantSpec {
         &self.spec
     }
@@ -139,44 +198,55 @@ impl Plant {
         self.substep as f64 * self.dt + self.offset
     }
 
-    /// Integrate over [t, t + h) with u held. Returns false, leaving the
-    /// plant as it was before the call, if the state stops being finite or
-    /// leaves |.| < DIVERGED.
+    /// Integrate over [t, t + h) with u held, t = `time()`. Returns false,
+    /// leaving the plant as it was before the call, if the state stops
+    /// being finite or leaves |.| < DIVERGED. A step that ends within the
+    /// grid tolerance of a substep instant ends on it (`sample_grid`), so a
+    /// run of h = Ts pieces stays on the grid.
     pub fn advance(&mut self, u: f64, h: f64) -> bool {
+        let end = self.time() + h;
+        self.advance_to(u, end, end.abs())
+    }
+
+    /// Integrate from `time()` to `end` (time since the start) with u held;
+    /// `scale` is the magnitude of the absolute times the caller's `end`
+    /// was computed from (communication point, start time). The substep and
+    /// sample instants the step reaches are decided by `sample_grid` on the
+    /// substep grid, from `end` itself: a master's drifting clock moves the
+    /// plant to the grid instant it means, and a shortened last step still
+    /// reaches its sample. An `end` that does not lie after the plant's
+    /// position leaves it unchanged. Returns false as `advance` does.
+    pub fn advance_to(&mut self, u: f64, end: f64, scale: f64) -> bool {
+        let target = sample_grid::locate(end, self.dt, scale);
+        if (target.index, target.offset) <= (self.substep, self.offset) {
+            return true;
+        }
         let backup = (self.s, self.substep, self.offset, self.z, self.rng.clone());
         self.u_applied = u.clamp(-self.spec.u_max, self.spec.u_max);
-        let end = self.time() + h;
-        // Tolerance on grid hits: a run of h = Ts pieces must land exactly
-        // on the grid, so a point within 1e-9 of a substep counts as on it.
-        let tol = 1e-9 * self.dt;
-        loop {
-            let next_grid = (self.substep + 1) as f64 * self.dt;
-            if next_grid <= end + tol {
-                let step = if self.offset == 0.0 {
-                    self.dt
-                } else {
-                    next_grid - self.time()
-                };
-                self.integrate(step);
-                self.substep += 1;
-                self.offset = 0.0;
-                if self.spec.integration == Integration::SeedEuler
-                    || self.substep % self.spec.substeps as u64 == 0
-                {
-                    self.sample_instant();
-                }
+        while self.substep < target.index {
+            // Whole substeps integrate exactly dt: the h = Ts loop is
+            // bit-identical to the native one whatever the master's clock.
+            let step = if self.offset == 0.0 {
+                self.dt
             } else {
-                let rest = end - self.time();
-                if rest > tol {
-                    // The seed's Euler map only moves at sample instants;
-                    // its clock still advances in between.
-                    if self.spec.integration == Integration::Faithful {
-                        self.integrate(rest);
-                    }
-                    self.offset += rest;
-                }
-                break;
+                self.dt - self.offset
+            };
+            self.integrate(step);
+            self.substep += 1;
+            self.offset = 0.0;
+            if self.spec.integration == Integration::SeedEuler
+                || self.substep % self.spec.substeps as u64 == 0
+            {
+                self.sample_instant();
             }
+        }
+        if target.offset > self.offset {
+            // The seed's Euler map only moves at sample instants; its clock
+            // still advances in between.
+            if self.spec.integration == Integration::Faithful {
+                self.integrate(target.offset - self.offset);
+            }
+            self.offset = target.offset;
         }
         if !self.s.iter().all(|v| v.is_finite() && v.abs() < DIVERGED) {
             (self.s, self.substep, self.offset, self.z, self.rng) = backup;

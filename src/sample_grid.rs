@@ -1,0 +1,161 @@
+//! Which instants of a sample grid n * period (n = 0, 1, ...) a time lies
+//! on or after, decided so that masters that add up their time survive.
+//!
+//! A co-simulation master that accumulates `t += h` (OMSimulator, the FMU
+//! Compliance Checker) hands the FMU communication points that have drifted
+//! from k h by rounding: about 1e-12 s at t = 8 s with h = 1 ms, and a
+//! master that rounds the same way at every step drifts by up to one ulp of
+//! t per step, about 1e-7 s after 10^6 steps of 1 ms (t = 1000 s). A
+//! membership test as tight as rounding (1e-9 Ts) then puts a sample on the
+//! wrong side of a communication point: two samples in one step and none in
+//! the next.
+//!
+//! The rule (SPEC 5, communication semantics): a time tau is *on* grid
+//! instant n when |tau - n period| <= tol, with
+//!
+//!   tol = min(period / 4, max(1e-9 |t|, 1e-9 period)),
+//!
+//! where |t| is the magnitude of the absolute times involved (the
+//! communication point and the start time, before the origin is
+//! subtracted). Why these terms:
+//! * 1e-9 |t| is the relative closeness below which the FMI layer already
+//!   treats two communication points as the same instant
+//!   (`fmi2::instance::times_match`); it covers a master that is off by one
+//!   ulp of t at each of 4.5 10^6 steps, and any rounding of n period;
+//! * 1e-9 period keeps the rule meaningful near t = 0;
+//! * period / 4 keeps communication points half a period off the grid
+//!   (h = period / 2) distinguishable from grid instants at any |t|.
+//! A communication point within tol of a grid instant is that instant: a
+//! sample due there executes in the step that starts there, never in the
+//! step that ends there. The price: a master that steps deliberately by
+//! less than tol around a grid instant sees that sample up to tol late.
+
+/// A time as a grid position: `index` whole periods plus `offset`,
+/// 0 <= offset < period; `offset == 0.0` exactly when the time is on
+/// grid instant `index` (within the tolerance).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GridPoint {
+    pub index: u64,
+    pub offset: f64,
+}
+
+/// The tolerance of the rule above, for grid `period` and absolute time
+/// magnitude `scale`.
+pub fn tolerance(period: f64, scale: f64) -> f64 {
+    (1e-9 * scale.abs()).max(1e-9 * period).min(0.25 * period)
+}
+
+/// The grid position of `tau` (time since the grid's origin; `scale` as in
+/// [`tolerance`]). Times at or before the origin (and NaN) are index 0;
+/// an index beyond u64 saturates (callers bound their work before
+/// executing that many periods).
+pub fn locate(tau: f64, period: f64, scale: f64) -> GridPoint {
+    let tol = tolerance(period, scale);
+    if !(tau > tol) {
+        return GridPoint {
+            index: 0,
+            offset: 0.0,
+        };
+    }
+    let x = tau / period;
+    let nearest = x.round();
+    if (tau - nearest * period).abs() <= tol {
+        return GridPoint {
+            index: nearest as u64,
+            offset: 0.0,
+        };
+    }
+    // Off the grid by more than tol: the offset after floor is in
+    // (tol, period - tol) up to rounding, which the guards repair.
+    let mut n = x.floor();
+    let mut offset = tau - n * period;
+    if offset < 0.0 {
+        n -= 1.0;
+        offset += period;
+    } else if offset >= period {
+        n += 1.0;
+        offset -= period;
+    }
+    GridPoint {
+        index: n as u64,
+        offset,
+    }
+}
+
+/// How many grid instants n period (n >= 0) lie before `tau`: the samples
+/// a step ending at `tau` must have executed. An instant within the
+/// tolerance of `tau` is not before it.
+pub fn count_before(tau: f64, period: f64, scale: f64) -> u64 {
+    if !(tau > 0.0) {
+        return 0;
+    }
+    let p = locate(tau, period, scale);
+    p.index.saturating_add((p.offset > 0.0) as u64)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const TS: f64 = 1e-3;
+
+    #[test]
+    fn tolerance_scales_with_time_and_period_and_is_capped() {
+        let close = |a: f64, b: f64| (a - b).abs() <= 1e-15 * b;
+        assert!(close(tolerance(TS, 0.0), 1e-12));
+        assert!(close(tolerance(TS, -8.0), 8e-9));
+        assert!(close(tolerance(TS, 1e9), 0.25e-3));
+        assert!(close(tolerance(2.0, 1.0), 2e-9));
+    }
+
+    #[test]
+    fn hand_computed_positions() {
+        // On the grid, within the tolerance either side.
+        for tau in [8.0, 8.0 - 1e-12, 8.0 + 1e-12, 8.0 - 7e-9, 8.0 + 7e-9] {
+            assert_eq!(
+                locate(tau, TS, tau),
+                GridPoint {
+                    index: 8000,
+                    offset: 0.0
+                },
+                "{tau:e}"
+            );
+            assert_eq!(count_before(tau, TS, tau), 8000, "{tau:e}");
+        }
+        // Off it by more than the tolerance (8e-9 at t = 8).
+        let p = locate(8.0 + 9e-9, TS, 8.0);
+        assert_eq!(p.index, 8000);
+        assert!((p.offset - 9e-9).abs() < 1e-15, "{p:?}");
+        assert_eq!(count_before(8.0 + 9e-9, TS, 8.0), 8001);
+        let p = locate(8.0 - 9e-9, TS, 8.0);
+        assert_eq!(p.index, 7999);
+        assert!((p.offset - (TS - 9e-9)).abs() < 1e-15, "{p:?}");
+        assert_eq!(count_before(8.0 - 9e-9, TS, 8.0), 8000);
+        // Half a period off: never snapped.
+        let p = locate(0.0105, TS, 0.0105);
+        assert_eq!(p.index, 10);
+        assert!((p.offset - 0.5e-3).abs() < 1e-15);
+        assert_eq!(count_before(0.0105, TS, 0.0105), 11);
+        // The origin and before it.
+        assert_eq!(count_before(0.0, TS, 0.0), 0);
+        assert_eq!(count_before(-1.0, TS, 1.0), 0);
+        assert_eq!(count_before(f64::NAN, TS, 0.0), 0);
+        assert_eq!(count_before(1e-13, TS, 0.0), 0);
+        assert_eq!(count_before(2e-12, TS, 0.0), 1);
+    }
+
+    #[test]
+    fn positions_are_monotonic_and_consistent() {
+        // Walk across grid instants in steps finer than the tolerance.
+        let mut last = (0u64, 0.0f64);
+        let mut tau = 0.999e-3;
+        while tau < 1.001e-3 {
+            let p = locate(tau, TS, tau);
+            assert!(p.offset >= 0.0 && p.offset < TS);
+            let pos = (p.index, p.offset);
+            assert!(pos >= last, "{tau:e}: {pos:?} after {last:?}");
+            last = pos;
+            tau += 1e-13;
+        }
+    }
+}
