@@ -29,14 +29,16 @@ fn root() -> PathBuf {
 }
 
 /// Package both FMUs from the library of this build, once per test binary:
-/// `fmu_package package <lib> <dir>` with the cdylib Cargo built next to
-/// the packager (target/<profile>/).
+/// `fmu_package package <lib> <dir>` with the cdylib Cargo built for these
+/// tests (target/<profile>/deps/: the library target is compiled with all
+/// its crate types, cdylib included; the copy in target/<profile>/ is only
+/// refreshed by `cargo build`, so it may be stale).
 fn fmu_dir() -> &'static Path {
     static DIR: OnceLock<PathBuf> = OnceLock::new();
     DIR.get_or_init(|| {
         let packager = PathBuf::from(env!("CARGO_BIN_EXE_fmu_package"));
         let profile_dir = packager.parent().expect("target/<profile>");
-        let lib = profile_dir.join(format!(
+        let lib = profile_dir.join("deps").join(format!(
             "{}eha_fmu{}",
             std::env::consts::DLL_PREFIX,
             std::env::consts::DLL_SUFFIX

@@ -225,15 +225,22 @@ fn edited_model_states_are_refused_or_valid_never_a_panic() {
                         for o in &outputs {
                             fresh.get_real(*o);
                         }
+                        let mut stepped = true;
                         for j in 0..3 {
-                            let _ = fresh.do_step(t + j as f64 * ts, ts);
+                            stepped &= fresh.do_step(t + j as f64 * ts, ts).is_ok();
                         }
                         let mut again = Vec::new();
                         fresh.serialize(&mut again).unwrap();
                         let mut copy = (info.instantiate)();
-                        copy.deserialize(&again).unwrap_or_else(|e| {
-                            panic!("an accepted state does not restore again: {e}")
-                        });
+                        let restored = copy.deserialize(&again);
+                        // A state that stepped on restores again; one whose
+                        // step diverged (fmi2Discard) may hold non-finite
+                        // internals and is then refused, never a panic.
+                        if stepped {
+                            restored.unwrap_or_else(|e| {
+                                panic!("an accepted state that steps does not restore again: {e}")
+                            });
+                        }
                         true
                     }
                 }

@@ -667,8 +667,11 @@ impl ControllerFilter {
         finite("previous position measurement", &[from.z_pos_prev])?;
         c.u_prev = from.u_prev;
         c.z_pos_prev = from.z_pos_prev;
+        // The outputs the controller reads back (u_{k-1}, x^_{k-1}) must be
+        // finite; S_k is an output only and may be +-inf, as a step with a
+        // far-off reference or huge C legitimately produces.
         let o = &from.out;
-        finite("output u", &[o.u, o.s])?;
+        finite("output u", &[o.u])?;
         finite("output estimate", o.xhat.as_slice())?;
         finite("output reference", o.xd.as_slice())?;
         finite("output correction", o.k.as_slice())?;
