@@ -274,6 +274,10 @@ pub struct Stats {
     pub discards: u64,
     pub steps_ok: u64,
     pub instances: u64,
+    /// fmi2DeSerializeFMUstate of coherently edited bytes (checksum fixed):
+    /// accepted as a valid state / refused with fmi2Error.
+    pub edited_accepted: u64,
+    pub edited_refused: u64,
 }
 
 struct Driver {
@@ -881,7 +885,7 @@ impl Driver {
             _ => {
                 let b = inp.below(2);
                 let mut bytes = self.buffers[b].clone();
-                mutate(&mut bytes, inp);
+                let edited = mutate(&mut bytes, inp);
                 let mut p: fmi2FMUstate = null_mut();
                 let null_out = inp.u8() % 16 == 0;
                 let null_in = inp.u8() % 16 == 0;
@@ -895,6 +899,13 @@ impl Driver {
                     bytes.len(),
                     if null_out { null_mut() } else { &mut p },
                 );
+                if edited && !null_out && !null_in {
+                    if r == fmi2OK {
+                        self.stats.edited_accepted += 1;
+                    } else {
+                        self.stats.edited_refused += 1;
+                    }
+                }
                 if r == fmi2OK {
                     assert!(!p.is_null());
                     self.drop_state(k);
@@ -997,11 +1008,12 @@ fn fix_checksum(b: &mut [u8]) {
 /// payload coherently: an interesting value written over any field-sized
 /// run of bytes, checksum fixed, so every field of the model state is
 /// reached by values that a decoder which trusts it would choke on.
-fn mutate(b: &mut Vec<u8>, inp: &mut Input) {
+/// Returns whether the bytes were edited coherently (checksum fixed).
+fn mutate(b: &mut Vec<u8>, inp: &mut Input) -> bool {
     match inp.u8() % 10 {
         8 | 9 => {
             let Some(start) = model_payload_start(b) else {
-                return;
+                return false;
             };
             let end = b.len() - 8;
             for _ in 0..1 + inp.below(3) {
@@ -1014,19 +1026,23 @@ fn mutate(b: &mut Vec<u8>, inp: &mut Input) {
                 }
             }
             fix_checksum(b);
+            true
         }
-        0 | 1 => {}
+        0 | 1 => false,
         2 => {
             let n = inp.u32() as usize % (b.len() + 1);
             b.truncate(n);
+            false
         }
         3 if !b.is_empty() => {
             let i = inp.u32() as usize % b.len();
             b[i] ^= inp.u8() | 1;
+            false
         }
         4 => {
             let n = inp.below(64);
             b.extend((0..n).map(|_| inp.u8()));
+            false
         }
         _ if b.len() > 8 => {
             // Tamper with 1..4 bytes anywhere before the checksum, then fix it.
@@ -1035,8 +1051,9 @@ fn mutate(b: &mut Vec<u8>, inp: &mut Input) {
                 b[i] ^= inp.u8() | 1;
             }
             fix_checksum(b);
+            true
         }
-        _ => {}
+        _ => false,
     }
 }
 

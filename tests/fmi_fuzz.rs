@@ -80,6 +80,8 @@ fn random_call_sequences_for_a_few_seconds() {
             total.discards += s.discards;
             total.steps_ok += s.steps_ok;
             total.instances += s.instances;
+            total.edited_accepted += s.edited_accepted;
+            total.edited_refused += s.edited_refused;
         }
         let _ = tx.send((runs, total));
     });
