@@ -27,11 +27,11 @@ use std::os::raw::{c_char, c_void};
 use std::ptr::{null, null_mut};
 use std::sync::Mutex;
 
-use eha_fmu::fmi2::exports::*;
-use eha_fmu::fmi2::instance::Instance;
-use eha_fmu::fmi2::model::{Causality, ModelInfo, VarType, Variable};
-use eha_fmu::fmi2::state_machine::FmiState;
-use eha_fmu::fmi2::types::*;
+use eha_fmu::fmi::fmi2::exports::*;
+use eha_fmu::fmi::instance::Instance;
+use eha_fmu::fmi::model::{Causality, ModelInfo, VarType, Variable};
+use eha_fmu::fmi::state_machine::FmiState;
+use eha_fmu::fmi::fmi2::types::*;
 
 // ----- input ---------------------------------------------------------------------
 
@@ -420,8 +420,8 @@ impl Driver {
         let model = inp.below(2);
         let log = Box::<Log>::default();
         let cb = callbacks(&log);
-        let guid = CString::new(eha_fmu::fmi2::guid(models()[model])).unwrap();
-        let other = CString::new(eha_fmu::fmi2::guid(models()[1 - model])).unwrap();
+        let guid = CString::new(eha_fmu::fmi::guid(models()[model])).unwrap();
+        let other = CString::new(eha_fmu::fmi::guid(models()[1 - model])).unwrap();
         let v = inp.u8();
         let (name, name_ok): (*const c_char, bool) = match v % 16 {
             0 => (null(), false),
@@ -939,7 +939,7 @@ impl Driver {
                 None => {
                     let log = Box::<Log>::default();
                     let cb = callbacks(&log);
-                    let guid = CString::new(eha_fmu::fmi2::guid(models()[st.model])).unwrap();
+                    let guid = CString::new(eha_fmu::fmi::guid(models()[st.model])).unwrap();
                     let c = fmi2Instantiate(
                         c"tmp".as_ptr(),
                         fmi2CoSimulation,
@@ -970,7 +970,7 @@ impl Driver {
 }
 
 /// Where the model payload starts in serialized state bytes (after the
-/// layer's header and fields, fmi2::state), if the bytes are that long.
+/// layer's header and fields, fmi::state), if the bytes are that long.
 fn model_payload_start(b: &[u8]) -> Option<usize> {
     let guid_len = u32::from_le_bytes(b.get(12..16)?.try_into().ok()?) as usize;
     let start = 16 + guid_len + 8 + 3 + 5 * 8 + 8;
@@ -999,7 +999,7 @@ const INTERESTING_BYTES: [u8; 8] = [0x00, 0xff, 0x80, 0x7f, 0x01, 0xfe, 0x3f, 0x
 /// Fix the checksum after an edit, as a coherent editor would.
 fn fix_checksum(b: &mut [u8]) {
     let n = b.len() - 8;
-    let sum = eha_fmu::fmi2::state::fnv1a64(&b[..n]);
+    let sum = eha_fmu::fmi::state::fnv1a64(&b[..n]);
     b[n..].copy_from_slice(&sum.to_le_bytes());
 }
 

@@ -20,7 +20,7 @@
 //! subtracted). Why these terms:
 //! * 1e-9 |t| is the relative closeness below which the FMI layer already
 //!   treats two communication points as the same instant
-//!   (`fmi2::instance::times_match`); it covers a master that is off by one
+//!   (`fmi::instance::times_match`); it covers a master that is off by one
 //!   ulp of t at each of 4.5 10^6 steps, and any rounding of n period;
 //! * 1e-9 period keeps the rule meaningful near t = 0;
 //! * period / 4 keeps communication points half a period off the grid

@@ -138,7 +138,7 @@ fn kept_inputs_replay_clean() {
 /// without a panic (a panic at the C boundary is fmi2Fatal).
 #[test]
 fn edited_model_states_are_refused_or_valid_never_a_panic() {
-    use eha_fmu::fmi2::{Causality, Model, ModelInfo};
+    use eha_fmu::fmi::{Causality, Model, ModelInfo};
     const BYTES: [u8; 6] = [0x00, 0xff, 0x80, 0x7f, 0x01, 0x40];
     const REALS: [f64; 8] = [
         f64::NAN,

@@ -14,7 +14,7 @@
 
 use eha_fmu::controller_filter::config::ControllerConfig;
 use eha_fmu::controller_filter::{ControllerFilter, ControllerInputs};
-use eha_fmu::fmi2::{Model, ModelInfo, Variable};
+use eha_fmu::fmi::{Model, ModelInfo, Variable};
 use eha_fmu::models::plant::Plant;
 use eha_fmu::models::plant_config::PlantConfig;
 use eha_fmu::models::State;

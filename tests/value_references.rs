@@ -4,7 +4,7 @@
 //! the same variable, and a variable without a reference, or missing from
 //! that list, fails with the lines to add.
 
-use eha_fmu::fmi2::{Causality, ModelInfo, Variable};
+use eha_fmu::fmi::{Causality, ModelInfo, Variable};
 use eha_fmu::fmus::value_references::UNASSIGNED;
 use std::collections::BTreeMap;
 

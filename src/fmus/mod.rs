@@ -10,7 +10,7 @@ pub mod controller;
 pub mod plant;
 pub mod value_references;
 
-use crate::fmi2::{Causality, VarType, Variability, Variable};
+use crate::fmi::{Causality, VarType, Variability, Variable};
 use crate::params::{ParamSpec, ParamTable, ParamType, ParamValue};
 use std::sync::atomic::{AtomicPtr, Ordering};
 
