@@ -22,6 +22,7 @@ pub mod control;
 pub mod controller_filter;
 pub mod estimators;
 pub mod fmus;
+pub mod identify;
 pub mod models;
 pub mod params;
 pub mod reference;

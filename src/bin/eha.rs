@@ -13,7 +13,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 fn usage() -> ExitCode {
-    eprintln!("usage: eha run [SCENARIO.toml] [--out DIR] [--set controller.NAME=VALUE ...]\n       eha params\n       eha surface TS Q_POS Q_VEL Q_ACC");
+    eprintln!("usage: eha run [SCENARIO.toml] [--out DIR] [--set controller.NAME=VALUE ...]\n       eha params\n       eha surface TS Q_POS Q_VEL Q_ACC\n       eha identify LOG.csv [--out DIR] [--name NAME] [--u-max U] [--filter-hz F] [--holdout X]\n       eha design REPORT.toml [--out FILE.toml] [--bandwidth-hz F | --q Q1,Q2,Q3] [--uncertainty X] [--u-max U]\n       eha excitation DESIGN.toml [--reference REF.csv] [--log LOG.csv]");
     ExitCode::from(2)
 }
 
@@ -176,8 +176,261 @@ fn main() -> ExitCode {
                 }
             }
         }
+        Some("identify") => identify_cmd(&args[1..]),
+        Some("design") => design_cmd(&args[1..]),
+        Some("excitation") => excitation_cmd(&args[1..]),
         _ => usage(),
     }
+}
+
+/// `--name VALUE` pairs after positional arguments; an unknown option or a
+/// missing or unparsable value is an error naming it.
+fn options<'a>(
+    args: &'a [String],
+    known: &[&str],
+) -> Result<(Vec<&'a str>, std::collections::BTreeMap<&'a str, &'a str>), String> {
+    let mut pos = Vec::new();
+    let mut opts = std::collections::BTreeMap::new();
+    let mut it = args.iter();
+    while let Some(a) = it.next() {
+        if let Some(name) = a.strip_prefix("--") {
+            if !known.contains(&name) {
+                return Err(format!("unknown option --{name} (known: --{})", known.join(", --")));
+            }
+            let v = it.next().ok_or_else(|| format!("--{name} needs a value"))?;
+            opts.insert(name, v.as_str());
+        } else {
+            pos.push(a.as_str());
+        }
+    }
+    Ok((pos, opts))
+}
+
+fn num(opts: &std::collections::BTreeMap<&str, &str>, name: &str, default: f64) -> Result<f64, String> {
+    match opts.get(name) {
+        Some(v) => v
+            .parse()
+            .map_err(|_| format!("--{name} {v}: not a number")),
+        None => Ok(default),
+    }
+}
+
+fn fail(cmd: &str, e: impl std::fmt::Display, code: u8) -> ExitCode {
+    eprintln!("error: {cmd}: {e}");
+    ExitCode::from(code)
+}
+
+/// `eha identify LOG.csv [--out DIR] [--name NAME] [--filter-hz F]
+/// [--holdout FRACTION] [--u-max U] [--max-condition C] [--window SAMPLES]
+/// [--min-reversals N]`: the reduced model from a log (src/identify/fit.rs),
+/// written as DIR/NAME.toml (a scenario) and DIR/NAME.report.toml.
+fn identify_cmd(args: &[String]) -> ExitCode {
+    use eha_fmu::identify::{fit, log::Log, output};
+    let known = [
+        "out", "name", "filter-hz", "holdout", "u-max", "max-condition", "window", "min-reversals",
+    ];
+    let (pos, opts) = match options(args, &known) {
+        Ok(v) => v,
+        Err(e) => return fail("identify", e, 2),
+    };
+    let [log_path] = pos[..] else {
+        return fail("identify", "expected one LOG.csv", 2);
+    };
+    let d = fit::Options::default();
+    let parsed = (|| -> Result<fit::Options, String> {
+        Ok(fit::Options {
+            filter_hz: num(&opts, "filter-hz", d.filter_hz)?,
+            holdout: num(&opts, "holdout", d.holdout)?,
+            u_max: opts.get("u-max").map(|_| num(&opts, "u-max", 0.0)).transpose()?,
+            max_condition: num(&opts, "max-condition", d.max_condition)?,
+            free_run_window: num(&opts, "window", d.free_run_window as f64)? as usize,
+            min_reversals: num(&opts, "min-reversals", d.min_reversals as f64)? as usize,
+        })
+    })();
+    let o = match parsed {
+        Ok(o) => o,
+        Err(e) => return fail("identify", e, 2),
+    };
+    let log = match Log::load(std::path::Path::new(log_path)) {
+        Ok(l) => l,
+        Err(e) => return fail("identify", format!("{log_path}: {e}"), 1),
+    };
+    let id = match fit::identify(&log, &o) {
+        Ok(id) => id,
+        Err(e) => return fail("identify", format!("{log_path}: {e}"), 1),
+    };
+    let out = PathBuf::from(opts.get("out").copied().unwrap_or("out"));
+    let name = opts.get("name").copied().unwrap_or("identified");
+    let source = std::path::Path::new(log_path)
+        .file_name()
+        .map(|f| f.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let scenario = out.join(format!("{name}.toml"));
+    let report = out.join(format!("{name}.report.toml"));
+    let written = std::fs::create_dir_all(&out)
+        .and_then(|_| std::fs::write(&scenario, output::identified_scenario(&id, &source)))
+        .map_err(|e| e.to_string())
+        .and_then(|_| output::report_toml(&id))
+        .and_then(|r| std::fs::write(&report, r).map_err(|e| e.to_string()));
+    if let Err(e) = written {
+        return fail("identify", format!("{}: {e}", out.display()), 1);
+    }
+    println!(
+        "{source}: {} samples, Ts = {} s, velocity from {}, {} reversals, condition number {:.3e}",
+        id.samples, id.ts, id.velocity_source, id.reversals, id.condition_number
+    );
+    println!("| coefficient | estimate | 95 % interval | unit |\n|---|---|---|---|");
+    for c in &id.coefficients {
+        println!(
+            "| {} | {:.6e} | [{:.6e}, {:.6e}] | {} |",
+            c.name, c.estimate, c.ci95_low, c.ci95_high, c.unit
+        );
+    }
+    println!(
+        "linear (at |x2| = {:.3e} m/s): omega_n = {:.4} rad/s, zeta = {:.4}, gain = {:.4}",
+        id.linear.at_speed, id.linear.omega_n, id.linear.zeta, id.linear.gain
+    );
+    println!(
+        "held-out fit: one-step NRMSE {:.4} (estimation {:.4}); free run over {} windows of {} s: position fit {:.2} % (RMSE {:.3e} m), velocity fit {:.2} % (RMSE {:.3e} m/s)",
+        id.fit.one_step_nrmse_holdout,
+        id.fit.one_step_nrmse_estimation,
+        id.fit.free_run_windows,
+        id.fit.free_run_window_s,
+        id.fit.free_run_pos_fit_percent,
+        id.fit.free_run_pos_rmse,
+        id.fit.free_run_vel_fit_percent,
+        id.fit.free_run_vel_rmse
+    );
+    println!("scenario: {}\nreport: {}", scenario.display(), report.display());
+    ExitCode::SUCCESS
+}
+
+/// `eha design REPORT.toml [--out FILE.toml] [--ts S] [--u-max U]
+/// [--bandwidth-hz F] [--damping Z] [--q QPOS,QVEL,QACC] [--uncertainty X]
+/// [--eps-fraction X] [--mu X] [--reference N] [--ref-amplitude M]
+/// [--ref-period S]`: the SSMCF design from an identification report
+/// (src/identify/design.rs), written as a controller parameter file and
+/// FILE.report.toml.
+fn design_cmd(args: &[String]) -> ExitCode {
+    use eha_fmu::identify::{design, fit::Identification, output};
+    let known = [
+        "out", "ts", "u-max", "bandwidth-hz", "damping", "q", "uncertainty", "eps-fraction", "mu",
+        "reference", "ref-amplitude", "ref-period",
+    ];
+    let (pos, opts) = match options(args, &known) {
+        Ok(v) => v,
+        Err(e) => return fail("design", e, 2),
+    };
+    let [report_path] = pos[..] else {
+        return fail("design", "expected one identification REPORT.toml", 2);
+    };
+    let id: Identification = match std::fs::read_to_string(report_path)
+        .map_err(|e| e.to_string())
+        .and_then(|t| toml::from_str(&t).map_err(|e| format!("not an identification report: {e}")))
+    {
+        Ok(id) => id,
+        Err(e) => return fail("design", format!("{report_path}: {e}"), 1),
+    };
+    let d = design::Requirements {
+        ts: id.ts,
+        ..design::Requirements::default()
+    };
+    let req = (|| -> Result<design::Requirements, String> {
+        let q = match opts.get("q") {
+            Some(q) => {
+                let v: Result<Vec<f64>, _> = q.split(',').map(|x| x.trim().parse::<f64>()).collect();
+                match v {
+                    Ok(v) if v.len() == 3 => Some([v[0], v[1], v[2]]),
+                    _ => return Err(format!("--q {q}: expected three numbers QPOS,QVEL,QACC")),
+                }
+            }
+            None => None,
+        };
+        Ok(design::Requirements {
+            ts: num(&opts, "ts", d.ts)?,
+            u_max: num(&opts, "u-max", d.u_max)?,
+            bandwidth_hz: num(&opts, "bandwidth-hz", d.bandwidth_hz)?,
+            damping: num(&opts, "damping", d.damping)?,
+            q,
+            uncertainty: num(&opts, "uncertainty", d.uncertainty)?,
+            eps_fraction: num(&opts, "eps-fraction", d.eps_fraction)?,
+            mu: num(&opts, "mu", d.mu)?,
+            reference: num(&opts, "reference", d.reference as f64)? as i32,
+            ref_amplitude: num(&opts, "ref-amplitude", d.ref_amplitude)?,
+            ref_period: num(&opts, "ref-period", d.ref_period)?,
+        })
+    })();
+    let req = match req {
+        Ok(r) => r,
+        Err(e) => return fail("design", e, 2),
+    };
+    let des = match design::design(&id, &req) {
+        Ok(d) => d,
+        Err(e) => return fail("design", e, 1),
+    };
+    let out = PathBuf::from(opts.get("out").copied().unwrap_or("out/designed.toml"));
+    let report = out.with_extension("report.toml");
+    let source = std::path::Path::new(report_path)
+        .file_name()
+        .map(|f| f.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let written = out
+        .parent()
+        .map(|p| std::fs::create_dir_all(p).map_err(|e| e.to_string()))
+        .unwrap_or(Ok(()))
+        .and_then(|_| std::fs::write(&out, output::designed_scenario(&des, &source)).map_err(|e| e.to_string()))
+        .and_then(|_| output::report_toml(&des))
+        .and_then(|r| std::fs::write(&report, r).map_err(|e| e.to_string()));
+    if let Err(e) = written {
+        return fail("design", format!("{}: {e}", out.display()), 1);
+    }
+    print!("{}", output::designed_scenario(&des, &source));
+    println!("controller: {}\nreport: {}", out.display(), report.display());
+    if des.e26_ok && des.layer_stable {
+        ExitCode::SUCCESS
+    } else {
+        fail("design", "a check the seed requires failed (see above)", 1)
+    }
+}
+
+/// `eha excitation DESIGN.toml [--reference REF.csv] [--log LOG.csv]`:
+/// write the excitation reference (time, xd_pos, xd_vel, xd_acc) and/or run
+/// the experiment natively and write its log (time, u, z_pos, z_vel).
+fn excitation_cmd(args: &[String]) -> ExitCode {
+    use eha_fmu::identify::excitation::{self, Design};
+    let (pos, opts) = match options(args, &["reference", "log"]) {
+        Ok(v) => v,
+        Err(e) => return fail("excitation", e, 2),
+    };
+    let [path] = pos[..] else {
+        return fail("excitation", "expected one DESIGN.toml", 2);
+    };
+    let design = match Design::load(std::path::Path::new(path)) {
+        Ok(d) => d,
+        Err(e) => return fail("excitation", e, 2),
+    };
+    if let Some(r) = opts.get("reference") {
+        let ts = design.scenario.controller.ts;
+        let mut s = String::from("time,xd_pos,xd_vel,xd_acc\n");
+        for (k, x) in design.reference().iter().enumerate() {
+            s.push_str(&format!("{:e},{:e},{:e},{:e}\n", k as f64 * ts, x[0], x[1], x[2]));
+        }
+        if let Err(e) = std::fs::write(r, s) {
+            return fail("excitation", format!("{r}: {e}"), 1);
+        }
+        println!("reference: {r}");
+    }
+    if let Some(l) = opts.get("log") {
+        let log = match excitation::run(&design) {
+            Ok(l) => l,
+            Err(e) => return fail("excitation", e, 1),
+        };
+        if let Err(e) = std::fs::write(l, log.to_csv()) {
+            return fail("excitation", format!("{l}: {e}"), 1);
+        }
+        println!("log: {l} ({} samples)", log.len());
+    }
+    ExitCode::SUCCESS
 }
 
 /// Run `filter` over the rows `u_prev,z_pos,z_vel` of the CSV `input` (an
