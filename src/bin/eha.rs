@@ -222,12 +222,13 @@ fn fail(cmd: &str, e: impl std::fmt::Display, code: u8) -> ExitCode {
 
 /// `eha identify LOG.csv [--out DIR] [--name NAME] [--filter-hz F]
 /// [--holdout FRACTION] [--u-max U] [--max-condition C] [--window SAMPLES]
-/// [--min-reversals N]`: the reduced model from a log (src/identify/fit.rs),
+/// [--min-reversals N] [--free-run FREE_RUN.csv]`: the reduced model from a log (src/identify/fit.rs),
 /// written as DIR/NAME.toml (a scenario) and DIR/NAME.report.toml.
 fn identify_cmd(args: &[String]) -> ExitCode {
     use eha_fmu::identify::{fit, log::Log, output};
     let known = [
         "out", "name", "filter-hz", "holdout", "u-max", "max-condition", "window", "min-reversals",
+        "free-run",
     ];
     let (pos, opts) = match options(args, &known) {
         Ok(v) => v,
@@ -274,6 +275,15 @@ fn identify_cmd(args: &[String]) -> ExitCode {
         .and_then(|r| std::fs::write(&report, r).map_err(|e| e.to_string()));
     if let Err(e) = written {
         return fail("identify", format!("{}: {e}", out.display()), 1);
+    }
+    if let Some(path) = opts.get("free-run") {
+        let mut s = String::from("time,z_pos,pred_pos,vel,pred_vel,window\n");
+        for r in &id.free_run_trace {
+            s.push_str(&format!("{:e},{:e},{:e},{:e},{:e},{}\n", r[0], r[1], r[2], r[3], r[4], r[5]));
+        }
+        if let Err(e) = std::fs::write(path, s) {
+            return fail("identify", format!("{path}: {e}"), 1);
+        }
     }
     println!(
         "{source}: {} samples, Ts = {} s, velocity from {}, {} reversals, condition number {:.3e}",

@@ -142,6 +142,10 @@ pub struct Identification {
     pub max_abs_u: f64,
     pub max_abs_vel: f64,
     pub unused_columns: Vec<String>,
+    /// The held-out free runs: (time, z_pos, predicted pos, velocity,
+    /// predicted vel, window index) per sample (not in the report file).
+    #[serde(skip, default)]
+    pub free_run_trace: Vec<[f64; 6]>,
 }
 
 impl Identification {
@@ -535,6 +539,7 @@ pub fn identify(log: &Log, opt: &Options) -> Result<Identification, FitError> {
     // Free runs over held-out windows without excluded rows.
     let h = opt.free_run_window.max(2);
     let (mut ep2, mut sp2, mut ev2, mut sv2, mut windows) = (0.0, 0.0, 0.0, 0.0, 0usize);
+    let mut trace = Vec::new();
     let mut k0 = split + 10;
     while k0 + h + 10 < n {
         if (k0..k0 + h).any(|k| excluded[k]) {
@@ -549,6 +554,7 @@ pub fn identify(log: &Log, opt: &Options) -> Result<Identification, FitError> {
             ep2 += (x[0] - log.z_pos[k]).powi(2);
             sp2 += (log.z_pos[k] - log.z_pos[k0]).powi(2);
             ev2 += (x[1] - v[k]).powi(2);
+            trace.push([log.time[k], log.z_pos[k], x[0], v[k], x[1], windows as f64]);
             sv2 += (v[k] - vmean).powi(2);
         }
         windows += 1;
@@ -595,5 +601,6 @@ pub fn identify(log: &Log, opt: &Options) -> Result<Identification, FitError> {
         max_abs_u: log.u.iter().fold(0.0, |m: f64, x| m.max(x.abs())),
         max_abs_vel: v.iter().fold(0.0, |m: f64, x| m.max(x.abs())),
         unused_columns: log.unused_columns.clone(),
+        free_run_trace: trace,
     })
 }

@@ -1,0 +1,273 @@
+//! Identification from logs of the plant with known coefficients, design
+//! from the identified model, closed loop on the plant that produced the
+//! log, and the refusals of bad logs (src/identify, docs/identify.md).
+//!
+//! Seeds: the plant's noise seed and the excitation's phase seed differ
+//! from the committed design's; `EHA_IDENTIFY_SEEDS=3,17,...` runs others.
+
+use eha_fmu::identify::design::{design, Requirements};
+use eha_fmu::identify::excitation::{self, Design};
+use eha_fmu::identify::fit::{identify, FitError, Identification, Options};
+use eha_fmu::identify::log::{Log, LogError};
+use eha_fmu::models::physical::PhysicalEha;
+use eha_fmu::params::{ParamTable, ParamValue};
+use eha_fmu::simulation::closed_loop::run;
+use eha_fmu::simulation::metrics::Metrics;
+use eha_fmu::simulation::scenario::Scenario;
+
+const DESIGN: &str = include_str!("../scenarios/identify/excitation.toml");
+
+fn seeds() -> Vec<u64> {
+    match std::env::var("EHA_IDENTIFY_SEEDS") {
+        Ok(s) => s.split(',').filter_map(|x| x.trim().parse().ok()).collect(),
+        Err(_) => vec![101, 2024],
+    }
+}
+
+fn set(s: &mut Scenario, kv: &[(&str, ParamValue)]) {
+    for (k, v) in kv {
+        s.plant.set_by_name(k, *v).unwrap();
+    }
+}
+
+/// The committed experiment on a plant (overrides by FMU name), seeded.
+fn experiment(plant: &[(&str, ParamValue)], seed: u64) -> (Design, Log) {
+    let mut d = Design::parse(DESIGN).unwrap();
+    d.excitation.seed = seed;
+    d.scenario.plant.seed = seed as i32;
+    set(&mut d.scenario, plant);
+    let log = excitation::run(&d).unwrap();
+    (d, log)
+}
+
+fn rel(id: &Identification, name: &str, truth: f64) -> f64 {
+    (id.value(name) - truth).abs() / truth.abs()
+}
+
+use ParamValue::{Boolean as B, Integer as I, Real as R};
+
+fn check(id: &Identification, truth: &[(&str, f64, f64)], what: &str) {
+    let mut failed = Vec::new();
+    for &(name, t, tol) in truth {
+        let e = rel(id, name, t);
+        eprintln!(
+            "{what}: {name} = {:.6e} (truth {t:.6e}, error {:.2} %, tolerance {:.0} %, 95 % CI [{:.4e}, {:.4e}])",
+            id.value(name),
+            100.0 * e,
+            100.0 * tol,
+            id.coefficient(name).unwrap().ci95_low,
+            id.coefficient(name).unwrap().ci95_high
+        );
+        if e > tol {
+            failed.push(format!("{name}: {:.2} % > {:.0} %", 100.0 * e, 100.0 * tol));
+        }
+    }
+    assert!(failed.is_empty(), "{what}: {}", failed.join("; "));
+}
+
+#[test]
+fn reduced_plant_coefficients_within_tolerance() {
+    // Thesis set (2.3), sign friction, "low" noise + 50 nm quantisation.
+    for seed in seeds() {
+        let (_, log) = experiment(&[("model", I(2))], seed);
+        let id = identify(&log, &Options::default()).unwrap();
+        check(
+            &id,
+            &[
+                ("b", 13.1, 0.02),
+                ("a2", 39000.0, 0.02),
+                ("a3", -71.0, 0.10),
+                ("a11", 2100.0, 0.10),
+                ("a12", 1610.0, 0.10),
+                ("a13", 3.5, 0.10),
+            ],
+            &format!("reduced, seed {seed}"),
+        );
+        // No reversal impulse on the reduced model: 0 within 0.05 m/s^2.
+        assert!(id.value("reversal").abs() < 0.05, "{}", id.value("reversal"));
+        assert!(id.fit.free_run_pos_fit_percent > 95.0, "{:?}", id.fit);
+    }
+}
+
+fn physical_truth() -> Vec<(&'static str, f64, f64)> {
+    let r = PhysicalEha::THESIS.reduced();
+    let p = PhysicalEha::THESIS;
+    vec![
+        ("b", r.b, 0.02),
+        ("a2", r.a2, 0.02),
+        ("a3", r.a3, 0.10),
+        ("a11", r.a11, 0.10),
+        ("reversal", p.a3f / p.mass, 0.10),
+        // a12 = kL a1f / M and a13 = kL a3f / M are the friction terms
+        // scaled by the leakage rate kL = 1.5 1/s: on the physical plant
+        // they are the weakest terms of the fit (tolerance measured, see
+        // docs/identify.md).
+        ("a12", r.a12, 0.60),
+        ("a13", r.a13, 0.60),
+    ]
+}
+
+#[test]
+fn physical_plant_coefficients_within_tolerance() {
+    for stiction in [false, true] {
+        for seed in seeds() {
+            let (_, log) = experiment(&[("model", I(3)), ("stiction", B(stiction))], seed);
+            let id = identify(&log, &Options::default()).unwrap();
+            check(
+                &id,
+                &physical_truth(),
+                &format!("physical, stiction {stiction}, seed {seed}"),
+            );
+        }
+    }
+}
+
+/// Identify, design with default requirements, and run the designed
+/// controller on `plant` with the default periodic reference.
+fn closed_loop(plant: &[(&str, ParamValue)], seed: u64) -> (f64, f64) {
+    let (d, log) = experiment(plant, seed);
+    let id = identify(&log, &Options::default()).unwrap();
+    let des = design(&id, &Requirements::default()).unwrap();
+    assert!(des.e26_ok && des.layer_stable, "{des:?}");
+    let mut s = Scenario::default();
+    des.apply(&mut s.controller).unwrap();
+    s.plant = d.scenario.plant.clone();
+    s.plant.seed = seed as i32 + 1;
+    let trace = run(&s, |_| {}).unwrap();
+    (Metrics::of(&trace).tracking_max[0], des.predicted_max_error)
+}
+
+#[test]
+fn designed_loop_tracks_on_the_plant_that_produced_the_log() {
+    // The robust goal of the robustness work: max |e_pos| <= 1e-4 m.
+    let seed = seeds()[0];
+    for (what, plant, limit) in [
+        ("reduced", vec![("model", I(2))], 1e-4),
+        ("physical + stiction", vec![("model", I(3)), ("stiction", B(true))], 1e-4),
+    ] {
+        let (e, predicted) = closed_loop(&plant, seed);
+        eprintln!("{what}: max |e_pos| = {e:.3e} m (predicted on the identified model {predicted:.3e} m)");
+        assert!(e <= limit, "{what}: {e:e} > {limit:e}");
+    }
+}
+
+#[test]
+fn plant_changed_by_20_percent_is_reidentified_and_tracked() {
+    // Every reduced coefficient +20 % (b -20 %: the harder direction).
+    let seed = seeds()[0];
+    let truth = [-71.0 * 1.2, 39000.0 * 1.2, 2100.0 * 1.2, 1610.0 * 1.2, 3.5 * 1.2, 13.1 * 0.8];
+    let names = ["a3", "a2", "a11", "a12", "a13", "b"];
+    let mut plant = vec![("model", I(2)), ("param_set", I(0))];
+    for (n, t) in names.iter().zip(truth) {
+        plant.push((n, R(t)));
+    }
+    let (_, log) = experiment(&plant, seed);
+    let id = identify(&log, &Options::default()).unwrap();
+    let tol = [0.10, 0.02, 0.10, 0.10, 0.10, 0.02];
+    let spec: Vec<(&str, f64, f64)> = names
+        .iter()
+        .zip(truth)
+        .zip(tol)
+        .map(|((n, t), tol)| (*n, t, tol))
+        .collect();
+    check(&id, &spec, "reduced +20 %");
+    let (e, predicted) = closed_loop(&plant, seed);
+    eprintln!("reduced +20 %: max |e_pos| = {e:.3e} m (predicted {predicted:.3e} m)");
+    assert!(e <= 1e-4, "{e:e}");
+}
+
+fn csv_of(log: &Log) -> String {
+    log.to_csv()
+}
+
+#[test]
+fn bad_logs_are_refused_with_row_and_column() {
+    let (_, log) = experiment(&[("model", I(2))], 5);
+    let good = csv_of(&log);
+    let mut lines: Vec<String> = good.lines().map(String::from).collect();
+    // NaN in z_vel on data row 1000 (file row 1001 + header = 1002).
+    let mut nan = lines.clone();
+    let f: Vec<&str> = nan[1001].split(',').collect();
+    nan[1001] = format!("{},{},{},NaN", f[0], f[1], f[2]);
+    let e = Log::parse(&nan.join("\n")).unwrap_err();
+    assert!(e.to_string().contains("row 1002, column 'z_vel'"), "{e}");
+    // A gap: 5 samples missing after data row 2000.
+    let mut gap = lines.clone();
+    gap.drain(2001..2006);
+    let e = Log::parse(&gap.join("\n")).unwrap_err();
+    assert!(matches!(e, LogError::Gap { row: 2002, .. }), "{e}");
+    // Saturation: the pump limit below the logged peak.
+    let e = identify(&log, &Options { u_max: Some(0.5 * log.u.iter().fold(0.0f64, |m, x| m.max(x.abs()))), ..Options::default() })
+        .unwrap_err();
+    assert!(e.to_string().contains("column 'u'") && e.to_string().contains("pump limit"), "{e}");
+    // Non-uniform time on one row.
+    let f: Vec<String> = lines[3001].split(',').map(String::from).collect();
+    let t: f64 = f[0].parse().unwrap();
+    lines[3001] = format!("{},{},{},{}", t + 3e-4, f[1], f[2], f[3]);
+    let e = Log::parse(&lines.join("\n")).unwrap_err();
+    assert!(matches!(e, LogError::NonUniform { row: 3002, .. }), "{e}");
+}
+
+#[test]
+fn too_little_excitation_is_named() {
+    // A single slow line: few reversals, collinear regressors.
+    let mut d = Design::parse(DESIGN).unwrap();
+    d.excitation.lines = 1;
+    d.excitation.f_min = 0.25;
+    d.excitation.f_max = 0.5;
+    d.excitation.duration = 8.0;
+    let log = excitation::run(&d).unwrap();
+    let e = identify(&log, &Options::default()).unwrap_err();
+    assert!(
+        matches!(e, FitError::Excitation(_) | FitError::IllConditioned { .. }),
+        "{e}"
+    );
+    eprintln!("single slow line: {e}");
+    // A rich log fails the conditioning check when the limit is tight, and
+    // the message carries the condition number.
+    let (_, log) = experiment(&[("model", I(2))], 9);
+    let e = identify(&log, &Options { max_condition: 2.0, ..Options::default() }).unwrap_err();
+    match e {
+        FitError::IllConditioned { condition, .. } => {
+            assert!(condition > 2.0);
+            assert!(e.to_string().contains("condition number"));
+        }
+        other => panic!("{other}"),
+    }
+    // A constant input.
+    let mut flat = log.clone();
+    flat.u.iter_mut().for_each(|u| *u = 1.0);
+    let e = identify(&flat, &Options::default()).unwrap_err();
+    assert!(e.to_string().contains("constant"), "{e}");
+}
+
+#[test]
+fn design_checks_by_hand() {
+    let (_, log) = experiment(&[("model", I(2))], 3);
+    let id = identify(&log, &Options::default()).unwrap();
+    let req = Requirements { uncertainty: 0.2, ..Requirements::default() };
+    let d = design(&id, &req).unwrap();
+    // beta from b +- 20 %: max(1.2, 1 / 0.8) = 1.25.
+    assert!((d.beta - 1.25).abs() < 1e-12, "{}", d.beta);
+    // E(26) at equality and the layer factor range of the module notes.
+    assert!((d.kc - (d.sigma + 2.0 * d.eps)).abs() <= 1e-12 * d.kc);
+    let b2 = d.beta * d.beta;
+    let phi0 = 0.5 * d.ts * ((1.0 + b2) * d.sigma + 2.0 * b2 * d.eps);
+    assert!((d.phi_min - phi0).abs() <= 1e-15);
+    assert!((d.layer_factor_max - (1.0 - d.ts * d.kc / phi0)).abs() < 1e-12);
+    assert!((d.layer_factor_min - (1.0 - b2 * d.ts * d.kc / phi0)).abs() < 1e-12);
+    assert!(d.layer_stable && d.layer_factor_min > -1.0);
+    // Sliding poles: zeta = 1 at 16 Hz -> a double real pole near
+    // exp(-2 pi 16 Ts) (the DARE's discrete counterpart).
+    let z = (-2.0 * std::f64::consts::PI * 16.0 * 1e-3f64).exp();
+    for m in &d.sliding_pole_modulus {
+        assert!((m - z).abs() < 0.01, "{m} vs {z}");
+    }
+    // The chosen Sigma is never below the analytic bound.
+    assert!(d.sigma >= d.sigma_model);
+    // Bad requirements are named.
+    let e = design(&id, &Requirements { damping: 0.5, ..Requirements::default() }).unwrap_err();
+    assert!(e.contains("--damping"), "{e}");
+    let e = design(&id, &Requirements { mu: 1.5, ..Requirements::default() }).unwrap_err();
+    assert!(e.contains("--mu"), "{e}");
+}
