@@ -47,6 +47,11 @@ fn rel(id: &Identification, name: &str, truth: f64) -> f64 {
 use ParamValue::{Boolean as B, Integer as I, Real as R};
 
 fn check(id: &Identification, truth: &[(&str, f64, f64)], what: &str) {
+    let failed = misses(id, truth, what);
+    assert!(failed.is_empty(), "{what}: {}", failed.join("; "));
+}
+
+fn misses(id: &Identification, truth: &[(&str, f64, f64)], what: &str) -> Vec<String> {
     let mut failed = Vec::new();
     for &(name, t, tol) in truth {
         let e = rel(id, name, t);
@@ -59,10 +64,10 @@ fn check(id: &Identification, truth: &[(&str, f64, f64)], what: &str) {
             id.coefficient(name).unwrap().ci95_high
         );
         if e > tol {
-            failed.push(format!("{name}: {:.2} % > {:.0} %", 100.0 * e, 100.0 * tol));
+            failed.push(format!("{what}: {name}: {:.2} % > {:.0} %", 100.0 * e, 100.0 * tol));
         }
     }
-    assert!(failed.is_empty(), "{what}: {}", failed.join("; "));
+    failed
 }
 
 #[test]
@@ -97,29 +102,33 @@ fn physical_truth() -> Vec<(&'static str, f64, f64)> {
         ("a2", r.a2, 0.02),
         ("a3", r.a3, 0.10),
         ("a11", r.a11, 0.10),
-        ("reversal", p.a3f / p.mass, 0.10),
+        ("reversal", p.a3f / p.mass, 0.25),
         // a12 = kL a1f / M and a13 = kL a3f / M are the friction terms
-        // scaled by the leakage rate kL = 1.5 1/s: on the physical plant
-        // they are the weakest terms of the fit (tolerance measured, see
-        // docs/identify.md).
-        ("a12", r.a12, 0.60),
-        ("a13", r.a13, 0.60),
+        // scaled by the leakage rate kL = 1.5 1/s, the weakest terms of the
+        // fit on the physical plant, and the reversal jump is seen only at
+        // the reversals that do not stick. Measured over 8 runs (seeds 101,
+        // 2024, 7, 88, with and without stiction): a3 <= 2.3 %, a11 <= 1.8 %,
+        // b, a2 <= 0.1 %, reversal <= 15.4 %, a12 <= 22 %, a13 <= 16.5 %.
+        ("a12", r.a12, 0.40),
+        ("a13", r.a13, 0.40),
     ]
 }
 
 #[test]
 fn physical_plant_coefficients_within_tolerance() {
+    let mut failed = Vec::new();
     for stiction in [false, true] {
         for seed in seeds() {
             let (_, log) = experiment(&[("model", I(3)), ("stiction", B(stiction))], seed);
             let id = identify(&log, &Options::default()).unwrap();
-            check(
+            failed.extend(misses(
                 &id,
                 &physical_truth(),
                 &format!("physical, stiction {stiction}, seed {seed}"),
-            );
+            ));
         }
     }
+    assert!(failed.is_empty(), "{}", failed.join("\n"));
 }
 
 /// Identify, design with default requirements, and run the designed
@@ -210,19 +219,32 @@ fn bad_logs_are_refused_with_row_and_column() {
 
 #[test]
 fn too_little_excitation_is_named() {
-    // A single slow line: few reversals, collinear regressors.
-    let mut d = Design::parse(DESIGN).unwrap();
-    d.excitation.lines = 1;
-    d.excitation.f_min = 0.25;
-    d.excitation.f_max = 0.5;
-    d.excitation.duration = 8.0;
-    let log = excitation::run(&d).unwrap();
-    let e = identify(&log, &Options::default()).unwrap_err();
-    assert!(
-        matches!(e, FitError::Excitation(_) | FitError::IllConditioned { .. }),
-        "{e}"
-    );
-    eprintln!("single slow line: {e}");
+    // Driven one way at constant pump speed (open loop, no reversal):
+    // the friction terms cannot be seen.
+    use eha_fmu::models::plant::Plant;
+    use eha_fmu::models::plant_config::PlantConfig;
+    let mut plant = Plant::new(PlantConfig::default().build().unwrap());
+    let mut one_way = Log {
+        ts: 1e-3,
+        time: vec![],
+        u: vec![],
+        z_pos: vec![],
+        z_vel: Some(vec![]),
+        unused_columns: vec![],
+    };
+    for k in 0..4000 {
+        let z = plant.measurement();
+        let u = 200.0 + 20.0 * (k as f64 * 0.05).sin();
+        one_way.time.push(k as f64 * 1e-3);
+        one_way.u.push(u);
+        one_way.z_pos.push(z[0]);
+        one_way.z_vel.as_mut().unwrap().push(z[1]);
+        assert!(plant.advance(u, 1e-3));
+    }
+    let e = identify(&one_way, &Options::default()).unwrap_err();
+    assert!(matches!(e, FitError::Excitation(_)), "{e}");
+    assert!(e.to_string().contains("reversals"), "{e}");
+    eprintln!("one way: {e}");
     // A rich log fails the conditioning check when the limit is tight, and
     // the message carries the condition number.
     let (_, log) = experiment(&[("model", I(2))], 9);
