@@ -64,7 +64,11 @@ fn misses(id: &Identification, truth: &[(&str, f64, f64)], what: &str) -> Vec<St
             id.coefficient(name).unwrap().ci95_high
         );
         if e > tol {
-            failed.push(format!("{what}: {name}: {:.2} % > {:.0} %", 100.0 * e, 100.0 * tol));
+            failed.push(format!(
+                "{what}: {name}: {:.2} % > {:.0} %",
+                100.0 * e,
+                100.0 * tol
+            ));
         }
     }
     failed
@@ -89,7 +93,11 @@ fn reduced_plant_coefficients_within_tolerance() {
             &format!("reduced, seed {seed}"),
         );
         // No reversal impulse on the reduced model: 0 within 0.05 m/s^2.
-        assert!(id.value("reversal").abs() < 0.05, "{}", id.value("reversal"));
+        assert!(
+            id.value("reversal").abs() < 0.05,
+            "{}",
+            id.value("reversal")
+        );
         assert!(id.fit.free_run_pos_fit_percent > 95.0, "{:?}", id.fit);
     }
 }
@@ -152,10 +160,16 @@ fn designed_loop_tracks_on_the_plant_that_produced_the_log() {
     let seed = seeds()[0];
     for (what, plant, limit) in [
         ("reduced", vec![("model", I(2))], 1e-4),
-        ("physical + stiction", vec![("model", I(3)), ("stiction", B(true))], 1e-4),
+        (
+            "physical + stiction",
+            vec![("model", I(3)), ("stiction", B(true))],
+            1e-4,
+        ),
     ] {
         let (e, predicted) = closed_loop(&plant, seed);
-        eprintln!("{what}: max |e_pos| = {e:.3e} m (predicted on the identified model {predicted:.3e} m)");
+        eprintln!(
+            "{what}: max |e_pos| = {e:.3e} m (predicted on the identified model {predicted:.3e} m)"
+        );
         assert!(e <= limit, "{what}: {e:e} > {limit:e}");
     }
 }
@@ -164,7 +178,14 @@ fn designed_loop_tracks_on_the_plant_that_produced_the_log() {
 fn plant_changed_by_20_percent_is_reidentified_and_tracked() {
     // Every reduced coefficient +20 % (b -20 %: the harder direction).
     let seed = seeds()[0];
-    let truth = [-71.0 * 1.2, 39000.0 * 1.2, 2100.0 * 1.2, 1610.0 * 1.2, 3.5 * 1.2, 13.1 * 0.8];
+    let truth = [
+        -71.0 * 1.2,
+        39000.0 * 1.2,
+        2100.0 * 1.2,
+        1610.0 * 1.2,
+        3.5 * 1.2,
+        13.1 * 0.8,
+    ];
     let names = ["a3", "a2", "a11", "a12", "a13", "b"];
     let mut plant = vec![("model", I(2)), ("param_set", I(0))];
     for (n, t) in names.iter().zip(truth) {
@@ -206,9 +227,18 @@ fn bad_logs_are_refused_with_row_and_column() {
     let e = Log::parse(&gap.join("\n")).unwrap_err();
     assert!(matches!(e, LogError::Gap { row: 2002, .. }), "{e}");
     // Saturation: the pump limit below the logged peak.
-    let e = identify(&log, &Options { u_max: Some(0.5 * log.u.iter().fold(0.0f64, |m, x| m.max(x.abs()))), ..Options::default() })
-        .unwrap_err();
-    assert!(e.to_string().contains("column 'u'") && e.to_string().contains("pump limit"), "{e}");
+    let e = identify(
+        &log,
+        &Options {
+            u_max: Some(0.5 * log.u.iter().fold(0.0f64, |m, x| m.max(x.abs()))),
+            ..Options::default()
+        },
+    )
+    .unwrap_err();
+    assert!(
+        e.to_string().contains("column 'u'") && e.to_string().contains("pump limit"),
+        "{e}"
+    );
     // Non-uniform time on one row.
     let f: Vec<String> = lines[3001].split(',').map(String::from).collect();
     let t: f64 = f[0].parse().unwrap();
@@ -248,7 +278,14 @@ fn too_little_excitation_is_named() {
     // A rich log fails the conditioning check when the limit is tight, and
     // the message carries the condition number.
     let (_, log) = experiment(&[("model", I(2))], 9);
-    let e = identify(&log, &Options { max_condition: 2.0, ..Options::default() }).unwrap_err();
+    let e = identify(
+        &log,
+        &Options {
+            max_condition: 2.0,
+            ..Options::default()
+        },
+    )
+    .unwrap_err();
     match e {
         FitError::IllConditioned { condition, .. } => {
             assert!(condition > 2.0);
@@ -267,7 +304,10 @@ fn too_little_excitation_is_named() {
 fn design_checks_by_hand() {
     let (_, log) = experiment(&[("model", I(2))], 3);
     let id = identify(&log, &Options::default()).unwrap();
-    let req = Requirements { uncertainty: 0.2, ..Requirements::default() };
+    let req = Requirements {
+        uncertainty: 0.2,
+        ..Requirements::default()
+    };
     let d = design(&id, &req).unwrap();
     // beta from b +- 20 %: max(1.2, 1 / 0.8) = 1.25.
     assert!((d.beta - 1.25).abs() < 1e-12, "{}", d.beta);
@@ -288,8 +328,22 @@ fn design_checks_by_hand() {
     // The chosen Sigma is never below the analytic bound.
     assert!(d.sigma >= d.sigma_model);
     // Bad requirements are named.
-    let e = design(&id, &Requirements { damping: 0.5, ..Requirements::default() }).unwrap_err();
+    let e = design(
+        &id,
+        &Requirements {
+            damping: 0.5,
+            ..Requirements::default()
+        },
+    )
+    .unwrap_err();
     assert!(e.contains("--damping"), "{e}");
-    let e = design(&id, &Requirements { mu: 1.5, ..Requirements::default() }).unwrap_err();
+    let e = design(
+        &id,
+        &Requirements {
+            mu: 1.5,
+            ..Requirements::default()
+        },
+    )
+    .unwrap_err();
     assert!(e.contains("--mu"), "{e}");
 }

@@ -195,7 +195,10 @@ fn options<'a>(
     while let Some(a) = it.next() {
         if let Some(name) = a.strip_prefix("--") {
             if !known.contains(&name) {
-                return Err(format!("unknown option --{name} (known: --{})", known.join(", --")));
+                return Err(format!(
+                    "unknown option --{name} (known: --{})",
+                    known.join(", --")
+                ));
             }
             let v = it.next().ok_or_else(|| format!("--{name} needs a value"))?;
             opts.insert(name, v.as_str());
@@ -206,11 +209,13 @@ fn options<'a>(
     Ok((pos, opts))
 }
 
-fn num(opts: &std::collections::BTreeMap<&str, &str>, name: &str, default: f64) -> Result<f64, String> {
+fn num(
+    opts: &std::collections::BTreeMap<&str, &str>,
+    name: &str,
+    default: f64,
+) -> Result<f64, String> {
     match opts.get(name) {
-        Some(v) => v
-            .parse()
-            .map_err(|_| format!("--{name} {v}: not a number")),
+        Some(v) => v.parse().map_err(|_| format!("--{name} {v}: not a number")),
         None => Ok(default),
     }
 }
@@ -227,7 +232,14 @@ fn fail(cmd: &str, e: impl std::fmt::Display, code: u8) -> ExitCode {
 fn identify_cmd(args: &[String]) -> ExitCode {
     use eha_fmu::identify::{fit, log::Log, output};
     let known = [
-        "out", "name", "filter-hz", "holdout", "u-max", "max-condition", "window", "min-reversals",
+        "out",
+        "name",
+        "filter-hz",
+        "holdout",
+        "u-max",
+        "max-condition",
+        "window",
+        "min-reversals",
         "free-run",
     ];
     let (pos, opts) = match options(args, &known) {
@@ -242,7 +254,10 @@ fn identify_cmd(args: &[String]) -> ExitCode {
         Ok(fit::Options {
             filter_hz: num(&opts, "filter-hz", d.filter_hz)?,
             holdout: num(&opts, "holdout", d.holdout)?,
-            u_max: opts.get("u-max").map(|_| num(&opts, "u-max", 0.0)).transpose()?,
+            u_max: opts
+                .get("u-max")
+                .map(|_| num(&opts, "u-max", 0.0))
+                .transpose()?,
             max_condition: num(&opts, "max-condition", d.max_condition)?,
             free_run_window: num(&opts, "window", d.free_run_window as f64)? as usize,
             min_reversals: num(&opts, "min-reversals", d.min_reversals as f64)? as usize,
@@ -279,7 +294,10 @@ fn identify_cmd(args: &[String]) -> ExitCode {
     if let Some(path) = opts.get("free-run") {
         let mut s = String::from("time,z_pos,pred_pos,vel,pred_vel,window\n");
         for r in &id.free_run_trace {
-            s.push_str(&format!("{:e},{:e},{:e},{:e},{:e},{}\n", r[0], r[1], r[2], r[3], r[4], r[5]));
+            s.push_str(&format!(
+                "{:e},{:e},{:e},{:e},{:e},{}\n",
+                r[0], r[1], r[2], r[3], r[4], r[5]
+            ));
         }
         if let Err(e) = std::fs::write(path, s) {
             return fail("identify", format!("{path}: {e}"), 1);
@@ -311,7 +329,11 @@ fn identify_cmd(args: &[String]) -> ExitCode {
         id.fit.free_run_vel_fit_percent,
         id.fit.free_run_vel_rmse
     );
-    println!("scenario: {}\nreport: {}", scenario.display(), report.display());
+    println!(
+        "scenario: {}\nreport: {}",
+        scenario.display(),
+        report.display()
+    );
     ExitCode::SUCCESS
 }
 
@@ -324,8 +346,18 @@ fn identify_cmd(args: &[String]) -> ExitCode {
 fn design_cmd(args: &[String]) -> ExitCode {
     use eha_fmu::identify::{design, fit::Identification, output};
     let known = [
-        "out", "ts", "u-max", "bandwidth-hz", "damping", "q", "uncertainty", "eps-fraction", "mu",
-        "reference", "ref-amplitude", "ref-period",
+        "out",
+        "ts",
+        "u-max",
+        "bandwidth-hz",
+        "damping",
+        "q",
+        "uncertainty",
+        "eps-fraction",
+        "mu",
+        "reference",
+        "ref-amplitude",
+        "ref-period",
     ];
     let (pos, opts) = match options(args, &known) {
         Ok(v) => v,
@@ -348,7 +380,8 @@ fn design_cmd(args: &[String]) -> ExitCode {
     let req = (|| -> Result<design::Requirements, String> {
         let q = match opts.get("q") {
             Some(q) => {
-                let v: Result<Vec<f64>, _> = q.split(',').map(|x| x.trim().parse::<f64>()).collect();
+                let v: Result<Vec<f64>, _> =
+                    q.split(',').map(|x| x.trim().parse::<f64>()).collect();
                 match v {
                     Ok(v) if v.len() == 3 => Some([v[0], v[1], v[2]]),
                     _ => return Err(format!("--q {q}: expected three numbers QPOS,QVEL,QACC")),
@@ -388,14 +421,21 @@ fn design_cmd(args: &[String]) -> ExitCode {
         .parent()
         .map(|p| std::fs::create_dir_all(p).map_err(|e| e.to_string()))
         .unwrap_or(Ok(()))
-        .and_then(|_| std::fs::write(&out, output::designed_scenario(&des, &source)).map_err(|e| e.to_string()))
+        .and_then(|_| {
+            std::fs::write(&out, output::designed_scenario(&des, &source))
+                .map_err(|e| e.to_string())
+        })
         .and_then(|_| output::report_toml(&des))
         .and_then(|r| std::fs::write(&report, r).map_err(|e| e.to_string()));
     if let Err(e) = written {
         return fail("design", format!("{}: {e}", out.display()), 1);
     }
     print!("{}", output::designed_scenario(&des, &source));
-    println!("controller: {}\nreport: {}", out.display(), report.display());
+    println!(
+        "controller: {}\nreport: {}",
+        out.display(),
+        report.display()
+    );
     if des.e26_ok && des.layer_stable {
         ExitCode::SUCCESS
     } else {
@@ -423,7 +463,13 @@ fn excitation_cmd(args: &[String]) -> ExitCode {
         let ts = design.scenario.controller.ts;
         let mut s = String::from("time,xd_pos,xd_vel,xd_acc\n");
         for (k, x) in design.reference().iter().enumerate() {
-            s.push_str(&format!("{:e},{:e},{:e},{:e}\n", k as f64 * ts, x[0], x[1], x[2]));
+            s.push_str(&format!(
+                "{:e},{:e},{:e},{:e}\n",
+                k as f64 * ts,
+                x[0],
+                x[1],
+                x[2]
+            ));
         }
         if let Err(e) = std::fs::write(r, s) {
             return fail("excitation", format!("{r}: {e}"), 1);

@@ -129,9 +129,18 @@ pub struct ControllerDesign {
 fn envelope(req: &Requirements) -> Result<(f64, f64), String> {
     let (a, p) = (req.ref_amplitude, req.ref_period);
     let kind = match req.reference {
-        1 => ReferenceKind::Periodic { amplitude: a, period: p },
-        2 => ReferenceKind::Sine { amplitude: a, period: p },
-        3 => ReferenceKind::QuasiStep { amplitude: a, rise: p },
+        1 => ReferenceKind::Periodic {
+            amplitude: a,
+            period: p,
+        },
+        2 => ReferenceKind::Sine {
+            amplitude: a,
+            period: p,
+        },
+        3 => ReferenceKind::QuasiStep {
+            amplitude: a,
+            rise: p,
+        },
         4 => ReferenceKind::Constant { value: a },
         r => return Err(format!("--reference {r} is not 1..4")),
     };
@@ -159,7 +168,10 @@ pub fn design(id: &Identification, req: &Requirements) -> Result<ControllerDesig
     pos("--u-max", req.u_max)?;
     pos("--eps-fraction", req.eps_fraction)?;
     if !(req.uncertainty >= 0.0 && req.uncertainty < 1.0) {
-        return Err(format!("--uncertainty {} must lie in [0, 1)", req.uncertainty));
+        return Err(format!(
+            "--uncertainty {} must lie in [0, 1)",
+            req.uncertainty
+        ));
     }
     if !(req.mu > 0.0 && req.mu < 1.0) {
         return Err(format!("--mu {} must lie in (0, 1), E(27)", req.mu));
@@ -175,7 +187,11 @@ pub fn design(id: &Identification, req: &Requirements) -> Result<ControllerDesig
                 ));
             }
             let w = 2.0 * std::f64::consts::PI * req.bandwidth_hz;
-            [w.powi(4), 2.0 * w * w * (2.0 * req.damping * req.damping - 1.0), 1.0]
+            [
+                w.powi(4),
+                2.0 * w * w * (2.0 * req.damping * req.damping - 1.0),
+                1.0,
+            ]
         }
     };
     let qm = nalgebra::Matrix3::from_diagonal(&nalgebra::Vector3::from(q));
@@ -188,7 +204,10 @@ pub fn design(id: &Identification, req: &Requirements) -> Result<ControllerDesig
         return Err("identified b = 0: C b^ = 0, the actuator cannot be controlled".into());
     }
     if model.b < 0.0 {
-        warnings.push(format!("identified b = {} is negative: check the sign convention of u and z_pos", model.b));
+        warnings.push(format!(
+            "identified b = {} is negative: check the sign convention of u and z_pos",
+            model.b
+        ));
     }
     let half = |name: &str| -> f64 {
         let c = id.coefficient(name).expect("identified coefficient");
@@ -204,10 +223,12 @@ pub fn design(id: &Identification, req: &Requirements) -> Result<ControllerDesig
     let beta = ((bh + db) / bh).max(bh / (bh - db)).max(1.0);
     let (v, a) = envelope(req)?;
     let db = half("b");
-    let sigma = half("a3") * a + half("a2") * v + half("a11") * v * a + half("a12") * v * v + half("a13");
+    let sigma =
+        half("a3") * a + half("a2") * v + half("a11") * v * a + half("a12") * v * v + half("a13");
     // A floor keeps the layer away from zero when the intervals are tiny:
     // the velocity-noise level seen through the a2 and a3 rows.
-    let noise_floor = model.a2.abs() * id.vel_noise_sigma * req.ts + model.a3.abs() * id.vel_noise_sigma;
+    let noise_floor =
+        model.a2.abs() * id.vel_noise_sigma * req.ts + model.a3.abs() * id.vel_noise_sigma;
     let sigma_model = sigma.max(noise_floor);
     // Equivalent control at the envelope: b u must cover the drift f3 (2.3)
     // at |x2| = v, |x3| = a (the triangle inequality bound).
@@ -235,7 +256,9 @@ pub fn design(id: &Identification, req: &Requirements) -> Result<ControllerDesig
         hz.push(wn / (2.0 * std::f64::consts::PI));
         damping.push(if wn > 0.0 { -sr / wn } else { 1.0 });
         if m >= 1.0 {
-            return Err(format!("sliding pole {re} + {im} i is not inside the unit circle"));
+            return Err(format!(
+                "sliding pole {re} + {im} i is not inside the unit circle"
+            ));
         }
     }
     let pos_bound = 3f64.sqrt() * id.pos_noise_sigma;
@@ -395,7 +418,10 @@ fn simulate(d: &ControllerDesign, coeffs: [f64; 6], id: &Identification) -> f64 
     p.coeffs = coeffs;
     p.friction = 0;
     // The measured noise as uniform bounds (the quantisation is inside it).
-    p.v_max = [3f64.sqrt() * id.pos_noise_sigma, 3f64.sqrt() * id.vel_noise_sigma];
+    p.v_max = [
+        3f64.sqrt() * id.pos_noise_sigma,
+        3f64.sqrt() * id.vel_noise_sigma,
+    ];
     p.quantum = 0.0;
     match run(&s, |_| {}) {
         Ok(t) => {

@@ -164,7 +164,11 @@ impl Design {
         let mut rng = Prng::new(e.seed);
         let mut out: Vec<(f64, f64, f64)> = Vec::new();
         for i in 0..e.lines {
-            let frac = if e.lines == 1 { 0.0 } else { i as f64 / (e.lines - 1) as f64 };
+            let frac = if e.lines == 1 {
+                0.0
+            } else {
+                i as f64 / (e.lines - 1) as f64
+            };
             let f = e.f_min * (e.f_max / e.f_min).powf(frac);
             let f = (f / df).round().max(1.0) * df;
             let phase = 2.0 * PI * rng.uniform();

@@ -14,10 +14,12 @@
 //!   Keeping it makes the regression exact on both the reduced and the
 //!   physical plant; leaving it out would let the reversal impulses bias a13
 //!   and a3. It is estimated and reported ("reversal", m/s^2).
+//!
 //! Filtering both sides with L(s) (see `svf`) gives, per sample, one linear
 //! equation y = phi^T theta in theta = (a3, a2, a11, a12, a13, b, c):
 //!   y   = s^2 L[v]
 //!   phi = (-s L[v], -L[v], -s L[v|v|/2], -L[v|v|], -L[sgn v], L[u], -s L[sgn v]).
+//!
 //! The sign of each coefficient is free: a3 < 0 (Stribeck slope, SPEC 2.2)
 //! comes out negative when the data say so.
 //!
@@ -42,13 +44,21 @@ use serde::{Deserialize, Serialize};
 
 /// theta, in regression order, with units.
 pub const PARAMS: [(&str, &str, &str); 7] = [
-    ("a3", "1/s", "damping coefficient of x3 (negative: Stribeck slope)"),
+    (
+        "a3",
+        "1/s",
+        "damping coefficient of x3 (negative: Stribeck slope)",
+    ),
     ("a2", "1/s2", "stiffness coefficient of x2"),
     ("a11", "1/m", "friction x2 x3 sgn(x2) coefficient"),
     ("a12", "1/m2", "friction x2^2 sgn(x2) coefficient"),
     ("a13", "m/s3", "Coulomb sgn(x2) coefficient"),
     ("b", "m/rad/s2", "input gain"),
-    ("reversal", "m/s2", "half the acceleration jump at a velocity reversal, a3f / M (0 on the reduced model)"),
+    (
+        "reversal",
+        "m/s2",
+        "half the acceleration jump at a velocity reversal, a3f / M (0 on the reduced model)",
+    ),
 ];
 
 #[derive(Clone, Debug, PartialEq)]
@@ -361,7 +371,8 @@ pub fn identify(log: &Log, opt: &Options) -> Result<Identification, FitError> {
     let mut flag = vec![false; n];
     for k in 0..n.saturating_sub(2) {
         let w = &log.z_pos[k..k + 3];
-        let ptp = w.iter().fold(f64::MIN, |m, x| m.max(*x)) - w.iter().fold(f64::MAX, |m, x| m.min(*x));
+        let ptp =
+            w.iter().fold(f64::MIN, |m, x| m.max(*x)) - w.iter().fold(f64::MAX, |m, x| m.min(*x));
         if ptp <= still {
             flag[k..k + 3].fill(true);
         }
@@ -485,7 +496,11 @@ pub fn identify(log: &Log, opt: &Options) -> Result<Identification, FitError> {
     let lag = settle;
     let mut s = DMatrix::<f64>::zeros(p, p);
     for l in 0..=lag {
-        let w = if l == 0 { 1.0 } else { 1.0 - l as f64 / (lag + 1) as f64 };
+        let w = if l == 0 {
+            1.0
+        } else {
+            1.0 - l as f64 / (lag + 1) as f64
+        };
         let mut g = DMatrix::<f64>::zeros(p, p);
         for i in l..est.len() {
             let ri = scaled.row(i) * resid[i];
@@ -547,7 +562,13 @@ pub fn identify(log: &Log, opt: &Options) -> Result<Identification, FitError> {
             continue;
         }
         let (v0, a0) = local_cubic(&v, k0, 6, ts);
-        let sim = simulate_window(&model, theta[6], [log.z_pos[k0], v0, a0], &log.u[k0..k0 + h], ts);
+        let sim = simulate_window(
+            &model,
+            theta[6],
+            [log.z_pos[k0], v0, a0],
+            &log.u[k0..k0 + h],
+            ts,
+        );
         let vmean = v[k0..k0 + h].iter().sum::<f64>() / h as f64;
         for (i, x) in sim.iter().enumerate() {
             let k = k0 + i;

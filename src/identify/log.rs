@@ -34,16 +34,44 @@ pub enum LogError {
     Io(String),
     MissingColumn(String),
     /// row (1-based, the header is row 1), column name, the cell's text.
-    NotANumber { row: usize, column: String, text: String },
-    NotFinite { row: usize, column: String, value: f64 },
-    RaggedRow { row: usize, fields: usize, expected: usize },
-    TooShort { rows: usize, needed: usize },
+    NotANumber {
+        row: usize,
+        column: String,
+        text: String,
+    },
+    NotFinite {
+        row: usize,
+        column: String,
+        value: f64,
+    },
+    RaggedRow {
+        row: usize,
+        fields: usize,
+        expected: usize,
+    },
+    TooShort {
+        rows: usize,
+        needed: usize,
+    },
     /// A time step of more than 1.5 periods between `row - 1` and `row`.
-    Gap { row: usize, dt: f64, ts: f64 },
+    Gap {
+        row: usize,
+        dt: f64,
+        ts: f64,
+    },
     /// A time step that differs from the period by more than the tolerance.
-    NonUniform { row: usize, dt: f64, ts: f64 },
+    NonUniform {
+        row: usize,
+        dt: f64,
+        ts: f64,
+    },
     /// |u| at or beyond the pump limit on `count` rows, the first at `row`.
-    Saturated { row: usize, count: usize, u_max: f64, value: f64 },
+    Saturated {
+        row: usize,
+        count: usize,
+        u_max: f64,
+        value: f64,
+    },
 }
 
 impl fmt::Display for LogError {
@@ -96,10 +124,18 @@ impl Log {
 
     /// Parse and check the CSV text (see the module documentation).
     pub fn parse(text: &str) -> Result<Log, LogError> {
-        let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty());
+        let mut lines = text
+            .lines()
+            .enumerate()
+            .filter(|(_, l)| !l.trim().is_empty());
         let header: Vec<String> = match lines.next() {
             Some((_, h)) => h.split(',').map(|s| s.trim().to_string()).collect(),
-            None => return Err(LogError::TooShort { rows: 0, needed: MIN_ROWS }),
+            None => {
+                return Err(LogError::TooShort {
+                    rows: 0,
+                    needed: MIN_ROWS,
+                })
+            }
         };
         let find = |name: &str| header.iter().position(|h| h == name);
         let col = |name: &str| find(name).ok_or_else(|| LogError::MissingColumn(name.into()));
@@ -143,21 +179,34 @@ impl Log {
         }
         let time = std::mem::take(&mut cols[ct]);
         if time.len() < MIN_ROWS {
-            return Err(LogError::TooShort { rows: time.len(), needed: MIN_ROWS });
+            return Err(LogError::TooShort {
+                rows: time.len(),
+                needed: MIN_ROWS,
+            });
         }
         // The period: the median step (robust to one bad step, which is
         // then reported against it).
         let mut steps: Vec<f64> = time.windows(2).map(|w| w[1] - w[0]).collect();
         steps.sort_by(f64::total_cmp);
         // Decimal times carry rounding: keep 12 significant digits.
-        let ts: f64 = format!("{:.11e}", steps[steps.len() / 2]).parse().unwrap_or(f64::NAN);
+        let ts: f64 = format!("{:.11e}", steps[steps.len() / 2])
+            .parse()
+            .unwrap_or(f64::NAN);
         if !(ts > 0.0) {
-            return Err(LogError::NonUniform { row: rows[1], dt: ts, ts });
+            return Err(LogError::NonUniform {
+                row: rows[1],
+                dt: ts,
+                ts,
+            });
         }
         for (k, w) in time.windows(2).enumerate() {
             let dt = w[1] - w[0];
             if dt > 1.5 * ts {
-                return Err(LogError::Gap { row: rows[k + 1], dt, ts });
+                return Err(LogError::Gap {
+                    row: rows[k + 1],
+                    dt,
+                    ts,
+                });
             }
             // Times as t0 + k Ts: compare the accumulated time, not only the
             // step, so that a slow drift of the clock is caught too.
@@ -165,7 +214,11 @@ impl Log {
             if (dt - ts).abs() > TIME_TOLERANCE * ts.max(w[1].abs())
                 || (w[1] - expect).abs() > 1e-3 * ts
             {
-                return Err(LogError::NonUniform { row: rows[k + 1], dt, ts });
+                return Err(LogError::NonUniform {
+                    row: rows[k + 1],
+                    dt,
+                    ts,
+                });
             }
         }
         Ok(Log {
@@ -189,7 +242,9 @@ impl Log {
     /// Refuse rows where |u| >= u_max (1 - 1e-9): the pump clipped them.
     pub fn check_saturation(&self, u_max: f64) -> Result<(), LogError> {
         let limit = u_max * (1.0 - 1e-9);
-        let hits: Vec<usize> = (0..self.len()).filter(|&k| self.u[k].abs() >= limit).collect();
+        let hits: Vec<usize> = (0..self.len())
+            .filter(|&k| self.u[k].abs() >= limit)
+            .collect();
         match hits.first() {
             Some(&k) => Err(LogError::Saturated {
                 row: k + 2,
@@ -209,7 +264,10 @@ impl Log {
             "time,u,z_pos\n"
         });
         for k in 0..self.len() {
-            s.push_str(&format!("{:e},{:e},{:e}", self.time[k], self.u[k], self.z_pos[k]));
+            s.push_str(&format!(
+                "{:e},{:e},{:e}",
+                self.time[k], self.u[k], self.z_pos[k]
+            ));
             if let Some(v) = &self.z_vel {
                 s.push_str(&format!(",{:e}", v[k]));
             }
@@ -233,7 +291,13 @@ mod tests {
     }
 
     fn good(k: usize) -> String {
-        format!("{},{},{},{},1", k as f64 * 1e-3, (k as f64).sin(), 1e-3 * k as f64, 1e-3)
+        format!(
+            "{},{},{},{},1",
+            k as f64 * 1e-3,
+            (k as f64).sin(),
+            1e-3 * k as f64,
+            1e-3
+        )
     }
 
     #[test]
@@ -247,12 +311,24 @@ mod tests {
 
     #[test]
     fn names_row_and_column_of_bad_cells() {
-        let e = Log::parse(&csv(600, |k| if k == 10 { "0.01,NaN,0,0,1".into() } else { good(k) }))
-            .unwrap_err();
+        let e = Log::parse(&csv(600, |k| {
+            if k == 10 {
+                "0.01,NaN,0,0,1".into()
+            } else {
+                good(k)
+            }
+        }))
+        .unwrap_err();
         assert!(matches!(&e, LogError::NotFinite { row: 12, column, .. } if column == "u"));
         assert!(e.to_string().contains("row 12, column 'u'"), "{e}");
-        let e = Log::parse(&csv(600, |k| if k == 3 { "0.003,1,x,0,1".into() } else { good(k) }))
-            .unwrap_err();
+        let e = Log::parse(&csv(600, |k| {
+            if k == 3 {
+                "0.003,1,x,0,1".into()
+            } else {
+                good(k)
+            }
+        }))
+        .unwrap_err();
         assert!(e.to_string().contains("row 5, column 'z_pos'"), "{e}");
     }
 
@@ -288,7 +364,12 @@ mod tests {
         let e = log.check_saturation(100.0).unwrap_err();
         assert_eq!(
             e,
-            LogError::Saturated { row: 302, count: 10, u_max: 100.0, value: 100.0 }
+            LogError::Saturated {
+                row: 302,
+                count: 10,
+                u_max: 100.0,
+                value: 100.0
+            }
         );
         assert!(log.check_saturation(1000.0).is_ok());
     }

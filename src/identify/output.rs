@@ -39,11 +39,19 @@ pub fn identified_scenario(id: &Identification, source: &str) -> String {
     s.push_str("description = \"Identified reduced model (2.3) as the controller's internal model and as the plant\"\n");
     s.push_str("stop_time = 8.0\n\n[controller]\n");
     s.push_str(&format!("Ts = {}\nparam_set = 0\n", r(id.ts)));
-    let coeffs = [("a3", m.a3), ("a2", m.a2), ("a11", m.a11), ("a12", m.a12), ("a13", m.a13), ("b", m.b)];
+    let coeffs = [
+        ("a3", m.a3),
+        ("a2", m.a2),
+        ("a11", m.a11),
+        ("a12", m.a12),
+        ("a13", m.a13),
+        ("b", m.b),
+    ];
     for (k, v) in coeffs {
         s.push_str(&format!("{k} = {}\n", r(v)));
     }
-    let lin_ok = id.linear.omega_n2 > 0.0 && id.linear.two_zeta_omega_n > 0.0 && id.linear.gain > 0.0;
+    let lin_ok =
+        id.linear.omega_n2 > 0.0 && id.linear.two_zeta_omega_n > 0.0 && id.linear.gain > 0.0;
     let lin = format!(
         "lin_omega_n2 = {}\nlin_two_zeta_omega_n = {}\nlin_gain = {}\n",
         r(id.linear.omega_n2),
@@ -61,7 +69,10 @@ pub fn identified_scenario(id: &Identification, source: &str) -> String {
         s.push_str("# (not written: the linearisation is not a stable second-order model)\n");
     }
     s.push_str("\n[plant]\n");
-    s.push_str(&format!("Ts = {}\nmodel = 2\nparam_set = 0\nfriction = 0\n", r(id.ts)));
+    s.push_str(&format!(
+        "Ts = {}\nmodel = 2\nparam_set = 0\nfriction = 0\n",
+        r(id.ts)
+    ));
     for (k, v) in coeffs {
         s.push_str(&format!("{k} = {}\n", r(v)));
     }

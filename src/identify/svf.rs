@@ -60,9 +60,15 @@ impl Svf {
         // state (L w, s L w, s^2 L w), input lambda^3 w.
         let l = lambda;
         let a = Matrix3::new(
-            0.0, 1.0, 0.0, //
-            0.0, 0.0, 1.0, //
-            -l * l * l, -3.0 * l * l, -3.0 * l,
+            0.0,
+            1.0,
+            0.0, //
+            0.0,
+            0.0,
+            1.0, //
+            -l * l * l,
+            -3.0 * l * l,
+            -3.0 * l,
         );
         let ad = (a * ts).exp();
         // 10-point Gauss-Legendre on [0, Ts]: the integrands are smooth
@@ -183,7 +189,11 @@ mod tests {
             let s2l = -mag * omega * omega * (omega * t + arg).sin();
             assert!((y[k][0] - l).abs() < 1e-7, "{} vs {l}", y[k][0]);
             assert!((y[k][1] - sl).abs() < 1e-7 * omega, "{} vs {sl}", y[k][1]);
-            assert!((y[k][2] - s2l).abs() < 1e-7 * omega * omega, "{} vs {s2l}", y[k][2]);
+            assert!(
+                (y[k][2] - s2l).abs() < 1e-7 * omega * omega,
+                "{} vs {s2l}",
+                y[k][2]
+            );
         }
     }
 
