@@ -28,7 +28,6 @@ from cosim import Unit  # noqa: E402
 
 EHA = os.path.join(ROOT, "target", "release", "eha")
 DEFAULT_DESIGN = os.path.join(ROOT, "scenarios", "identify", "excitation.toml")
-PLANT_DEFAULT_U_MAX = 1e4  # EhaPlant's u_max start value
 
 
 def parse_value(text):
@@ -83,10 +82,11 @@ def run(design, fmu_dir=None):
     ref = reference(design)
     ctrl_p, plant_p = design.get("controller", {}), design.get("plant", {})
     ts = float(ctrl_p.get("Ts", 1e-3))
-    u_max = float(plant_p.get("u_max", PLANT_DEFAULT_U_MAX))
     limit = float(design["excitation"]["stroke_limit"])
     ctrl = Unit(os.path.join(fmu_dir, "EhaController.fmu"), "controller", ctrl_p)
     plant = Unit(os.path.join(fmu_dir, "EhaPlant.fmu"), "plant", plant_p)
+    # the pump limit in force: the design's, else the plant FMU's start value
+    u_max = float(plant_p.get("u_max", plant.vars["u_max"].start))
     z_in, xd_in, u_out = ctrl.refs(["z_pos", "z_vel"]), ctrl.refs(["xd_pos", "xd_vel", "xd_acc"]), ctrl.refs(["u"])
     u_in, p_out = plant.refs(["u"]), plant.refs(["x_pos", "z_pos", "z_vel"])
     n = len(ref)
