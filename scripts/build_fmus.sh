@@ -13,6 +13,8 @@
 # install (scripts/system_deps.sh --tests installs them all on Debian); with
 # CI=true a skipped linux64, win64 or aarch64-linux is an error.
 # fmu/platforms.txt lists what was built and how; tests/platform.rs reads it.
+#
+# Then the closed loop of both as fmu/EhaLoop.ssp (one parameter set per scenario).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 # cargo-zigbuild and zig (ziglang) come from scripts/requirements.txt
@@ -89,6 +91,7 @@ done
 
 mkdir -p fmu
 ./target/release/fmu_package package fmu "${specs[@]}"
+./target/release/fmu_package ssp fmu scenarios fmu/EhaLoop.ssp
 printf '%s\n' "${notes[@]}" >fmu/platforms.txt
 echo "build_fmus: platforms: ${notes[*]}" >&2
 if [ ${#skipped[@]} -gt 0 ]; then

@@ -3,18 +3,19 @@
 //!
 //! Layers, from the inside out:
 //! * the numerical core — [`models`], [`estimators`], [`control`],
-//!   [`surface`], [`controller_filter`], [`reference`], [`simulation`] —
+//!   [`surface`], [`controller_filter`], [`reference`], [`sample_grid`],
+//!   [`simulation`] —
 //!   knows nothing about FMI;
-//! * [`fmi2`] is a generic FMI 2.0 Co-Simulation layer that knows nothing
+//! * [`fmi`] is a generic FMI Co-Simulation layer that knows nothing
 //!   about hydraulics;
 //! * [`fmus`] holds the two thin adapters (controller, plant), each with the
 //!   one variable table its modelDescription.xml is generated from.
 
-pub mod fmi2;
+pub mod fmi;
 
 /// The models this library exports; fmi2Instantiate picks one by GUID.
-pub fn exported_models() -> &'static [&'static fmi2::model::ModelInfo] {
-    static MODELS: [&fmi2::model::ModelInfo; 2] = [&fmus::controller::INFO, &fmus::plant::INFO];
+pub fn exported_models() -> &'static [&'static fmi::ModelInfo] {
+    static MODELS: [&fmi::ModelInfo; 2] = [&fmus::controller::INFO, &fmus::plant::INFO];
     &MODELS
 }
 
@@ -22,8 +23,12 @@ pub mod control;
 pub mod controller_filter;
 pub mod estimators;
 pub mod fmus;
+pub mod identify;
 pub mod models;
 pub mod params;
 pub mod reference;
+pub mod restore;
+pub mod sample_grid;
 pub mod simulation;
+pub mod ssp;
 pub mod surface;

@@ -1,12 +1,15 @@
 //! The two FMUs through a third-party importer, the `fmi` crate
-//! (crates.io, feature `fmi2`): load fmu/EhaController.fmu and
-//! fmu/EhaPlant.fmu (built by scripts/build_fmus.sh before `cargo test`),
-//! set every parameter of a scenario by name from the imported
+//! (crates.io, feature `fmi2`): load EhaController.fmu and EhaPlant.fmu,
+//! packaged by this test binary from the library Cargo just built (the
+//! `fmu_package` packager, once per run, into target/<profile>/test-fmus/),
+//! so a plain `cargo test` on a fresh clone tests the current code; set
+//! every parameter of a scenario by name from the imported
 //! modelDescription.xml, run the closed loop as a Gauss-Seidel master,
 //! controller first (SPEC 5), with h = Ts, and compare every output with the
 //! library's native loop bit for bit.
 
 use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
 
 use eha_fmu::params::{ParamTable, ParamValue};
 use eha_fmu::simulation::closed_loop::{run, COLUMNS};
@@ -14,6 +17,20 @@ use eha_fmu::simulation::scenario::Scenario;
 use fmi::fmi2::import::Fmi2Import;
 use fmi::fmi2::instance::{CoSimulation, Common, InstanceCS};
 use fmi::traits::FmiImport;
+
+mod compat;
+
+/// A cell of docs/compatibility.md: the `fmi` crate importing `fmu`.
+fn cell<'a>(fmu: &'a str, check: &'a str, version: &'a str) -> compat::Cell<'a> {
+    compat::Cell {
+        importer: "fmi crate",
+        importer_version: version,
+        fmu,
+        fmi_version: "2.0",
+        platform: compat::fmi2_platform(),
+        check,
+    }
+}
 
 const PLANT_OUT: [&str; 5] = ["x_pos", "x_vel", "x_acc", "z_pos", "z_vel"];
 const CTRL_OUT: [&str; 11] = [
@@ -25,13 +42,45 @@ fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
 
+/// Package both FMUs from the library of this build, once per test binary:
+/// `fmu_package package <lib> <dir>` with the cdylib Cargo built for these
+/// tests (target/<profile>/deps/: the library target is compiled with all
+/// its crate types, cdylib included; the copy in target/<profile>/ is only
+/// refreshed by `cargo build`, so it may be stale).
+fn fmu_dir() -> &'static Path {
+    static DIR: OnceLock<PathBuf> = OnceLock::new();
+    DIR.get_or_init(|| {
+        let packager = PathBuf::from(env!("CARGO_BIN_EXE_fmu_package"));
+        let profile_dir = packager.parent().expect("target/<profile>");
+        let lib = profile_dir.join("deps").join(format!(
+            "{}eha_fmu{}",
+            std::env::consts::DLL_PREFIX,
+            std::env::consts::DLL_SUFFIX
+        ));
+        assert!(
+            lib.exists(),
+            "{} missing: Cargo builds the cdylib with the tests",
+            lib.display()
+        );
+        let dir = profile_dir.join("test-fmus");
+        let out = std::process::Command::new(&packager)
+            .arg("package")
+            .arg(&lib)
+            .arg(&dir)
+            .output()
+            .unwrap_or_else(|e| panic!("{}: {e}", packager.display()));
+        assert!(
+            out.status.success(),
+            "fmu_package package failed: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        dir
+    })
+}
+
 fn import(name: &str) -> Fmi2Import {
-    let path = root().join("fmu").join(format!("{name}.fmu"));
-    assert!(
-        path.exists(),
-        "{} missing: run scripts/build_fmus.sh before cargo test",
-        path.display()
-    );
+    let path = fmu_dir().join(format!("{name}.fmu"));
+    assert!(path.exists(), "{} was not packaged", path.display());
     fmi::import::from_path::<Fmi2Import>(&path)
         .unwrap_or_else(|e| panic!("fmi crate cannot import {}: {e}", path.display()))
 }
@@ -152,16 +201,47 @@ fn check_scenario(path: &Path) {
 
 #[test]
 fn default_scenario_through_the_fmi_crate_equals_the_native_loop() {
-    check_scenario(&root().join("scenarios/default.toml"));
+    let v = compat::locked_version("fmi");
+    compat::record(
+        "fmi_crate-default_scenario",
+        &cell(
+            "both",
+            "closed loop (scenarios/default.toml, h = Ts, 8000 steps) equals the native loop bit for bit",
+            &v,
+        ),
+        || check_scenario(&root().join("scenarios/default.toml")),
+    );
 }
 
 #[test]
 fn smcf_linear_through_the_fmi_crate_equals_the_native_loop() {
-    check_scenario(&root().join("scenarios/smcf_linear.toml"));
+    let v = compat::locked_version("fmi");
+    compat::record(
+        "fmi_crate-smcf_linear",
+        &cell(
+            "both",
+            "closed loop (scenarios/smcf_linear.toml, h = Ts, 8000 steps) equals the native loop bit for bit",
+            &v,
+        ),
+        || check_scenario(&root().join("scenarios/smcf_linear.toml")),
+    );
 }
 
 #[test]
 fn the_imported_descriptions_name_our_models() {
+    let v = compat::locked_version("fmi");
+    compat::record(
+        "fmi_crate-descriptions",
+        &cell(
+            "both",
+            "modelDescription.xml parsed: names, GUIDs, every value reference; fmi2GetVersion",
+            &v,
+        ),
+        imported_descriptions_name_our_models,
+    );
+}
+
+fn imported_descriptions_name_our_models() {
     let c = import("EhaController");
     let p = import("EhaPlant");
     let cm = c.model_description();

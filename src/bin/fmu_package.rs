@@ -7,6 +7,7 @@
 //!                                     build OUTDIR/<modelIdentifier>.fmu carrying each
 //!                                     LIB as binaries/FOLDER/<modelIdentifier>.<so|dll|dylib>
 //!   fmu_package package LIB.so OUTDIR the same with linux64=LIB.so
+//!   fmu_package ssp FMUDIR SCENARIODIR OUT.ssp  the closed loop as an SSP package (src/ssp.rs)
 //!
 //! One shared library per platform serves both models (fmi2Instantiate
 //! selects by GUID); each archive carries it once per platform folder.
@@ -15,7 +16,7 @@
 //! aarch64-darwin, ...); the file extension follows from it.
 
 use eha_fmu::exported_models;
-use eha_fmu::fmi2::model_description_xml;
+use eha_fmu::fmi::fmi2::model_description_xml;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -177,9 +178,20 @@ fn main() -> ExitCode {
             }
             ExitCode::SUCCESS
         }
+        ["ssp", fmus, scenarios, out] => {
+            match eha_fmu::ssp::write_package(Path::new(fmus), Path::new(scenarios), Path::new(out))
+            {
+                Ok(()) => {
+                    println!("{out}");
+                    ExitCode::SUCCESS
+                }
+                Err(e) => fail(e),
+            }
+        }
         _ => {
             eprintln!(
-                "usage: fmu_package write DIR | check DIR | package OUTDIR FOLDER=LIB... | package LIB.so OUTDIR"
+                "usage: fmu_package write DIR | check DIR | package OUTDIR FOLDER=LIB... \
+                 | package LIB.so OUTDIR | ssp FMUDIR SCENARIODIR OUT.ssp"
             );
             ExitCode::from(2)
         }
