@@ -251,7 +251,7 @@ pub fn design(id: &Identification, req: &Requirements) -> Result<ControllerDesig
         let m = (re * re + im * im).sqrt();
         modulus.push(m);
         // s = ln z / Ts
-        let (sr, si) = (m.ln() / req.ts, im.atan2(re) / req.ts);
+        let (sr, si) = (libm::log(m) / req.ts, libm::atan2(im, re) / req.ts);
         let wn = (sr * sr + si * si).sqrt();
         hz.push(wn / (2.0 * std::f64::consts::PI));
         damping.push(if wn > 0.0 { -sr / wn } else { 1.0 });
@@ -328,7 +328,7 @@ pub fn design(id: &Identification, req: &Requirements) -> Result<ControllerDesig
     }
     let mut candidates = vec![sigma_model];
     for i in 0..=12 {
-        let s = 10f64.powf(i as f64 / 4.0);
+        let s = libm::pow(10.0, i as f64 / 4.0);
         if s > sigma_model * 1.01 {
             candidates.push(s);
         }

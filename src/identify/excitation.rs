@@ -169,7 +169,7 @@ impl Design {
             } else {
                 i as f64 / (e.lines - 1) as f64
             };
-            let f = e.f_min * (e.f_max / e.f_min).powf(frac);
+            let f = e.f_min * libm::pow(e.f_max / e.f_min, frac);
             let f = (f / df).round().max(1.0) * df;
             let phase = 2.0 * PI * rng.uniform();
             if out.iter().all(|(g, _, _)| (g - f).abs() > 0.5 * df) {
@@ -189,7 +189,7 @@ impl Design {
             let mut m = [0.0; 3];
             for &(f, a, ph) in &lines {
                 let w = 2.0 * PI * f;
-                let (s, c) = (w * t + ph).sin_cos();
+                let (s, c) = libm::sincos(w * t + ph);
                 m[0] += a * s;
                 m[1] += a * w * c;
                 m[2] -= a * w * w * s;
@@ -200,7 +200,7 @@ impl Design {
             let tf = e.fade;
             let edge = |tau: f64, sign: f64| {
                 let q = PI / tf;
-                let (s, c) = (q * tau).sin_cos();
+                let (s, c) = libm::sincos(q * tau);
                 [0.5 * (1.0 - c), sign * 0.5 * q * s, 0.5 * q * q * c]
             };
             if tf == 0.0 {

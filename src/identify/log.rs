@@ -294,7 +294,7 @@ mod tests {
         format!(
             "{},{},{},{},1",
             k as f64 * 1e-3,
-            (k as f64).sin(),
+            libm::sin(k as f64),
             1e-3 * k as f64,
             1e-3
         )

@@ -176,17 +176,17 @@ mod tests {
         let (lambda, ts, omega) = (300.0, 1e-3, 60.0);
         let f = Svf::new(lambda, ts);
         let n = 4000;
-        let w: Vec<f64> = (0..n).map(|k| (omega * k as f64 * ts).sin()).collect();
+        let w: Vec<f64> = (0..n).map(|k| libm::sin(omega * k as f64 * ts)).collect();
         let y = f.filter(&w, Hold::Cubic);
         // L(j omega) = lambda^3 / (j omega + lambda)^3
         let (re, im) = (lambda, omega);
         let mag = (lambda / (re * re + im * im).sqrt()).powi(3);
-        let arg = -3.0 * im.atan2(re);
+        let arg = -3.0 * libm::atan2(im, re);
         for k in [3000, 3500, 3999] {
             let t = k as f64 * ts;
-            let l = mag * (omega * t + arg).sin();
-            let sl = mag * omega * (omega * t + arg).cos();
-            let s2l = -mag * omega * omega * (omega * t + arg).sin();
+            let l = mag * libm::sin(omega * t + arg);
+            let sl = mag * omega * libm::cos(omega * t + arg);
+            let s2l = -mag * omega * omega * libm::sin(omega * t + arg);
             assert!((y[k][0] - l).abs() < 1e-7, "{} vs {l}", y[k][0]);
             assert!((y[k][1] - sl).abs() < 1e-7 * omega, "{} vs {sl}", y[k][1]);
             assert!(
@@ -204,7 +204,7 @@ mod tests {
         let y = Svf::new(lambda, ts).filter(&[1.0; 50], Hold::Zero);
         for (k, yk) in y.iter().enumerate() {
             let lt = lambda * k as f64 * ts;
-            let exact = 1.0 - (-lt).exp() * (1.0 + lt + lt * lt / 2.0);
+            let exact = 1.0 - libm::exp(-lt) * (1.0 + lt + lt * lt / 2.0);
             assert!((yk[0] - exact).abs() < 1e-12, "k={k}: {} vs {exact}", yk[0]);
         }
     }
@@ -227,7 +227,7 @@ mod sign_tests {
                 0.0
             } else {
                 let lt = lambda * t;
-                1.0 - (-lt).exp() * (1.0 + lt + lt * lt / 2.0)
+                1.0 - libm::exp(-lt) * (1.0 + lt + lt * lt / 2.0)
             }
         };
         for (k, yk) in y.iter().enumerate() {
