@@ -23,7 +23,7 @@
 use super::closed_loop::{run, Loop, RunError};
 use super::metrics::Metrics;
 use super::scenario::{apply, MasterOrder, Scenario};
-use crate::models::nonlinear::{Friction, NonlinearEha};
+use crate::models::nonlinear::{ParameterSet, COEFFICIENT_NAMES};
 use crate::params::{ParamTable, ParamValue};
 
 #[derive(Clone, Debug, PartialEq)]
@@ -248,10 +248,12 @@ fn param_json(v: Option<ParamValue>) -> String {
 }
 
 fn table_json<T: ParamTable>(cfg: &T, param_set: i32) -> String {
-    // The coefficients a3..b in effect: a named parameter set overrides the
+    // The coefficients a3..b in effect: a named parameter set replaces the
     // six custom values (param_set != 0), so the nominal a campaign scales
-    // is the set's. One place resolves them: NonlinearEha::from_params.
-    let resolved = NonlinearEha::from_params(param_set, [1.0; 6], Friction::Sign).ok();
+    // is the set's (ParameterSet::coefficients, what from_params uses).
+    let resolved = (param_set != 0)
+        .then(|| ParameterSet::from_code(param_set).map(|s| s.coefficients()))
+        .flatten();
     let mut fields = Vec::new();
     for (i, spec) in T::specs().iter().enumerate() {
         let kind = match spec.ty {
@@ -259,16 +261,9 @@ fn table_json<T: ParamTable>(cfg: &T, param_set: i32) -> String {
             crate::params::ParamType::Integer => "Integer",
             crate::params::ParamType::Boolean => "Boolean",
         };
-        let eff = match (&resolved, spec.name, param_set) {
-            (Some(m), n, ps) if ps != 0 => match n {
-                "a3" => Some(ParamValue::Real(m.a3)),
-                "a2" => Some(ParamValue::Real(m.a2)),
-                "a11" => Some(ParamValue::Real(m.a11)),
-                "a12" => Some(ParamValue::Real(m.a12)),
-                "a13" => Some(ParamValue::Real(m.a13)),
-                "b" => Some(ParamValue::Real(m.b)),
-                _ => cfg.get(i),
-            },
+        let coeff = COEFFICIENT_NAMES.iter().position(|n| *n == spec.name);
+        let eff = match (&resolved, coeff) {
+            (Some(c), Some(j)) => Some(ParamValue::Real(c[j])),
             _ => cfg.get(i),
         };
         fields.push(format!(
