@@ -5,12 +5,14 @@ and fmpy's SSP runner against our own master.
 fmpy's runner (fmpy.ssp.simulation.simulate_ssp) is a Jacobi master: at each
 step every component gets its inputs from the connector values of the
 previous step, steps, and only then are the connections applied; connector
-values start at 0. Our master (scripts/cosim.py) is Gauss-Seidel, controller
-first, so the plant there gets the u of the current sample. The runner is
-therefore checked two ways: bit for bit against a Jacobi loop built from our
-master's own FMU wrapper (cosim.Unit) with parameters taken from the TOML
-file, not from the .ssv; and within a measured bound against cosim.run, the
-difference being the one-sample delay of u the Jacobi order adds.
+values start at 0. Our master (scripts/cosim.py) is Gauss-Seidel by default,
+so the plant there gets the u of the current sample. The runner is checked
+three ways: bit for bit against fmpy's loop rebuilt from our master's FMU
+wrapper (cosim.Unit) with parameters taken from the TOML file, not from the
+.ssv, for every parameter set; against cosim.run(master="jacobi"), equal bit
+for bit when the plant starts at zero outputs; and within a measured bound
+against the default Gauss-Seidel cosim.run, the difference being the
+one-sample delay of u.
 """
 import os
 import tomllib
@@ -293,3 +295,30 @@ def test_the_packager_refuses_a_bad_scenario_and_names_it(tmp_path, text, named)
     r = subprocess.run([PACKAGER, "ssp", os.path.join(ROOT, "fmu"), str(d), str(tmp_path / "x.ssp")],
                        capture_output=True, text=True)
     assert r.returncode == 1 and "broken.toml" in r.stderr and named in r.stderr, r.stderr
+
+
+@pytest.mark.parametrize("stem", ["b2_smc_periodic", "default"])
+@pytest.mark.compat(check="full scenario: fmpy.ssp equals cosim.py's Jacobi master (bit for bit when the plant starts at zero outputs)", **COMPAT)
+def test_simulate_ssp_equals_our_jacobi_master(ssp, stem, tmp_path):
+    """cosim.run(master="jacobi") is our master in fmpy's order. The one
+    difference left: fmpy's connector values start at 0, cosim hands the
+    controller the plant's outputs after initialisation. With zero initial
+    outputs (b2: no measurement noise, algorithm 7) the runs are identical;
+    with sensor noise at t = 0 (default) they differ by a bound measured here."""
+    sc = short(stem, 100.0)
+    res, h = run_ssp(ssp, stem, sc, tmp_path)
+    jac = cosim.run(dict(sc), progress=False, master="jacobi")
+    n = len(jac)
+    assert len(res) >= n
+    col = {c: i for i, c in enumerate(cosim.COLUMNS)}
+    # fmpy's row k holds the plant outputs after its step (t_{k+1}); cosim's at t_k
+    x_ssp, x_jac = res["plant.x_pos"][:n - 1], jac[1:, col["x_pos"]]
+    u_ssp, u_jac = res["controller.u"][:n], jac[:, col["u"]]
+    initial = jac[0, [col["z_pos"], col["z_vel"], col["x_acc"]]]
+    if np.all(initial == 0.0):
+        assert np.array_equal(u_ssp, u_jac) and np.array_equal(x_ssp, x_jac), stem
+    else:
+        diff = np.max(np.abs(x_ssp - x_jac))
+        print(f"{stem}: initial outputs {initial}, max |x_pos(ssp) - x_pos(cosim jacobi)| = {diff:.3e} m")
+        # measured 2.8e-7 m on the default loop
+        assert 0.0 < diff <= 1e-6
