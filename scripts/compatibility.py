@@ -37,7 +37,7 @@ EXPECTED = {
     "fmutool": ("fmutool -check (fmu-manipulation-toolbox)", ("fmutool",)),
     "fmpy.ssp": ("fmpy's SSP runner (fmpy.ssp.simulation.simulate_ssp)", ("fmpy.ssp",)),
     "C master (Wine)": ("the C master hosted under Wine (win64 binaries)", ("wine",)),
-    "native C master": ("the native dlopen master of the benchmarks (scripts/bench.sh)", ("native", "dlopen")),
+    "native C master": ("the native dlopen master of the benchmarks (scripts/bench.sh)", ("native c master", "dlopen", "fmi_master")),
 }
 
 
