@@ -99,7 +99,8 @@ def cell_outcome(recs):
 
 def render(records, problems):
     commit = git("rev-parse", "--short=12", "HEAD") or "unknown"
-    if git("status", "--porcelain", "--untracked-files=no"):
+    # the table itself is regenerated in place: it does not make the tree dirty
+    if git("status", "--porcelain", "--untracked-files=no", "--", ".", ":!docs/compatibility.md"):
         commit += " (with uncommitted changes)"
     now = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
     out = ["# Compatibility", "",
