@@ -37,7 +37,7 @@ EXPECTED = {
     "fmutool": ("fmutool -check (fmu-manipulation-toolbox)", ("fmutool",)),
     "fmpy.ssp": ("fmpy's SSP runner (fmpy.ssp.simulation.simulate_ssp)", ("fmpy.ssp",)),
     "C master (Wine)": ("the C master hosted under Wine (win64 binaries)", ("wine",)),
-    "native C master": ("the native dlopen master of the benchmarks (scripts/bench.sh)", ("native", "dlopen")),
+    "native C master": ("the native dlopen master of the benchmarks (scripts/bench.sh)", ("native c master", "dlopen", "fmi_master")),
 }
 
 
@@ -99,7 +99,8 @@ def cell_outcome(recs):
 
 def render(records, problems):
     commit = git("rev-parse", "--short=12", "HEAD") or "unknown"
-    if git("status", "--porcelain", "--untracked-files=no"):
+    # the table itself is regenerated in place: it does not make the tree dirty
+    if git("status", "--porcelain", "--untracked-files=no", "--", ".", ":!docs/compatibility.md"):
         commit += " (with uncommitted changes)"
     now = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
     out = ["# Compatibility", "",
