@@ -73,6 +73,16 @@ impl<M: DiscreteModel> Misawa<M> {
         true
     }
 
+    /// The surface C and Ts C b^ (how much one unit of input moves S in one sample).
+    pub fn surface(&self) -> (RowVector3<f64>, f64) {
+        (self.c, self.model.ts() * self.cb)
+    }
+
+    /// The controller's model.
+    pub fn model(&self) -> &M {
+        &self.model
+    }
+
     /// The layer with p^ = 0: Ts/2 ((1 + b^2) Sigma + 2 b^2 eps).
     fn base_layer(&self) -> f64 {
         let d = &self.design;

@@ -2,6 +2,7 @@
 //! measurement) and the reference; sliding-mode laws return the switching
 //! function S_k alongside u_k.
 
+pub mod friction;
 pub mod misawa;
 pub mod pid;
 pub mod smc;

@@ -51,6 +51,11 @@ impl LinearSmc {
         1.0 - kc / psi_c
     }
 
+    /// C G: how much one unit of input moves S in one sample.
+    pub fn cg(&self) -> f64 {
+        1.0 / self.cg_inv
+    }
+
     pub fn control(&self, x_hat: &State, xd: &State, xd_next: &State) -> ControlOutput {
         let s = (self.c * (xd - x_hat))[0];
         let u_eq = self.cg_inv * (self.c * (xd_next - self.phi * x_hat))[0]; // A(16)

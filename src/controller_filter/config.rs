@@ -49,6 +49,9 @@ pub struct ControllerConfig {
     pub input_amplitude: f64,
     pub input_hold: f64,
     pub input_seed: i32,
+    pub dob_gain: f64,
+    pub friction_comp: f64,
+    pub friction_comp_samples: i32,
 }
 
 impl Default for ControllerConfig {
@@ -94,6 +97,9 @@ impl Default for ControllerConfig {
             input_amplitude: 100.0,
             input_hold: 1e-3,
             input_seed: 7,
+            dob_gain: 0.0,
+            friction_comp: 0.0,
+            friction_comp_samples: 2,
         }
     }
 }
@@ -184,4 +190,7 @@ crate::param_table!(ControllerConfig {
     real "input_amplitude" ["rad/s"] fixed input_amplitude "Random input amplitude (input_mode = 1)";
     real "input_hold" ["s"] fixed input_hold "Random input: a new value every input_hold seconds (input_mode = 1)";
     int "input_seed" [""] fixed input_seed "Seed of the random input (input_mode = 1)";
+    real "dob_gain" [""] tunable dob_gain "Integral input-disturbance estimate d^ += g C K / (Ts C b^), u = u_law - d^ (model-based algorithms 1-4, 7; 0: off, the seed), 0 <= g <= 1";
+    real "friction_comp" ["m/s2"] tunable friction_comp "Coulomb-friction feedforward a3f / M at the reference's velocity reversals (model-based algorithms 1-4, 7; 0: off, the seed; thesis EHA: 46 N / 20 kg = 2.3)";
+    int "friction_comp_samples" [""] fixed friction_comp_samples "Samples the reversal impulse is spread over (>= 1), so that the pump-speed limit can follow it";
 });

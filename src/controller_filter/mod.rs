@@ -7,11 +7,13 @@ pub mod config;
 pub mod smcf;
 pub mod ssmcf;
 
+use crate::control::friction::ReversalCompensation;
 use crate::control::misawa::{Misawa, MisawaDesign};
 use crate::control::pid::Pid;
 use crate::control::smc::LinearSmc;
 use crate::control::spc::Spc;
 use crate::control::ControlOutput;
+use crate::estimators::disturbance::InputDisturbance;
 use crate::estimators::ekf::Ekf;
 use crate::estimators::svsf::{Svsf, SvsfDesign};
 use crate::estimators::vsf::{Vsf, VsfDesign};
@@ -103,9 +105,16 @@ pub struct ControllerFilter {
     model: NonlinearEuler,
     model_ref: State,
     input: InputMode,
+    /// Robustness additions beyond the seed (both off when their gain is 0).
+    dob: InputDisturbance,
+    friction: ReversalCompensation,
+    /// Algorithm 7: the last measured state, for its model residual.
+    x_meas_prev: Option<State>,
     ts: f64,
     xhat0: State,
     k: u64,
+    /// The input the controller's model and filter run on: the law's
+    /// command (before the disturbance and friction compensation).
     u_prev: f64,
     z_pos_prev: f64,
     missing: u64,
@@ -340,6 +349,25 @@ fn spc(cfg: &ControllerConfig) -> Result<Spc, ConfigError> {
     Ok(cfg.spc_law())
 }
 
+/// The robustness additions' parameters (dob_gain, friction_comp).
+fn robust_params(cfg: &ControllerConfig) -> Result<(), ConfigError> {
+    check(
+        "dob_gain",
+        (0.0..=1.0).contains(&cfg.dob_gain),
+        format!("{} must be in [0, 1] (0: off)", cfg.dob_gain),
+    )?;
+    check(
+        "friction_comp",
+        cfg.friction_comp >= 0.0,
+        format!("{} must be >= 0 (0: off)", cfg.friction_comp),
+    )?;
+    check(
+        "friction_comp_samples",
+        (1..=1000).contains(&cfg.friction_comp_samples),
+        format!("{} is not in 1..1000", cfg.friction_comp_samples),
+    )
+}
+
 fn reference(cfg: &ControllerConfig) -> Result<Option<Reference>, ConfigError> {
     let (a, p) = (cfg.ref_amplitude, cfg.ref_period);
     let kind = match cfg.reference {
@@ -530,6 +558,13 @@ impl ControllerFilter {
             }
         };
         let reference = reference(cfg)?;
+        robust_params(cfg)?;
+        let friction = ReversalCompensation::new(
+            cfg.friction_comp,
+            cfg.friction_comp_samples as u32,
+            model.model.b,
+            ts,
+        );
         let xd = reference.as_ref().map_or(State::zeros(), |r| r.current());
         let out = ControllerOutputs {
             u: 0.0,
@@ -543,6 +578,9 @@ impl ControllerFilter {
             reference,
             velocity_source,
             input,
+            dob: InputDisturbance::new(cfg.dob_gain),
+            friction,
+            x_meas_prev: None,
             model,
             model_ref: xhat0,
             ts,
@@ -560,6 +598,7 @@ impl ControllerFilter {
     /// reference states are kept). On error nothing changes.
     pub fn retune(&mut self, cfg: &ControllerConfig) -> Result<(), ConfigError> {
         let mut warnings = Vec::new();
+        robust_params(cfg)?;
         match &mut self.pipeline {
             Pipeline::Smcf(Smcf { smc, .. }) | Pipeline::SmcKf(Smcf { smc, .. }) => {
                 *smc = linear_smc(cfg, &linear_model(cfg), &mut warnings)?;
@@ -580,6 +619,9 @@ impl ControllerFilter {
             }
             Pipeline::Spc(p) => *p = spc(cfg)?,
         }
+        self.dob.gain = cfg.dob_gain;
+        self.friction
+            .retune(cfg.friction_comp, cfg.friction_comp_samples as u32);
         self.warnings.extend(warnings);
         Ok(())
     }
@@ -692,6 +734,47 @@ impl ControllerFilter {
                 (c, Correction::Applied, x, State::zeros())
             }
         };
+        // Robustness additions (estimators/disturbance.rs,
+        // control/friction.rs): what one unit of input does to S, and the
+        // filter's correction seen through C.
+        let surface = match &self.pipeline {
+            Pipeline::Smcf(p) => Some(((p.smc.c * k)[0], p.smc.cg())),
+            Pipeline::SmcKf(p) => Some(((p.smc.c * k)[0], p.smc.cg())),
+            Pipeline::Ssmcf(p) => {
+                let (c, ts_cb) = p.law.surface();
+                Some(((c * k)[0], ts_cb))
+            }
+            Pipeline::DsmcEkf(p) => {
+                let (c, ts_cb) = p.law.surface();
+                Some(((c * k)[0], ts_cb))
+            }
+            // No filter: the residual of the model's one-step prediction
+            // from the last measured state plays the part of K.
+            Pipeline::DsmcFullState(law) => {
+                let (c, ts_cb) = law.surface();
+                let residual = match self.x_meas_prev {
+                    Some(xp) if z_pos.is_finite() => xhat - self.model.step(&xp, self.u_prev),
+                    _ => State::zeros(),
+                };
+                if z_pos.is_finite() {
+                    self.x_meas_prev = Some(xhat);
+                }
+                Some(((c * residual)[0], ts_cb))
+            }
+            Pipeline::Pid(_) | Pipeline::Spc(_) => None,
+        };
+        let u_law = control.u;
+        let control = match (&mut self.input, surface) {
+            (InputMode::ControlLaw, Some((c_k, ts_cb))) => {
+                let d = self.dob.update(c_k, ts_cb);
+                let ff = self.friction.update(xd_next[1]);
+                ControlOutput {
+                    u: u_law - d + ff,
+                    s: control.s,
+                }
+            }
+            _ => control,
+        };
         let control = match &mut self.input {
             InputMode::ControlLaw => control,
             InputMode::External => ControlOutput {
@@ -731,7 +814,12 @@ impl ControllerFilter {
             s: control.s,
             k,
         };
-        self.u_prev = control.u;
+        // The filter and model run on the law's command (the compensation
+        // cancels what the model does not contain); without a law, on u.
+        self.u_prev = match self.input {
+            InputMode::ControlLaw => u_law,
+            _ => control.u,
+        };
         if z_pos.is_finite() {
             self.z_pos_prev = z_pos;
         }

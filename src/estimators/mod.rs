@@ -10,6 +10,7 @@
 //! treated as missing: the posterior is the prediction, the gain is zero and
 //! the previous posterior output error is kept. `correct` reports it.
 
+pub mod disturbance;
 pub mod ekf;
 pub mod svsf;
 pub mod vsf;

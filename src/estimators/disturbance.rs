@@ -1,0 +1,111 @@
+//! Integral estimate of the matched input disturbance (beyond the seed).
+//!
+//! E(25) puts the next filter gain K_{k+1} into the equivalent control: the
+//! filter's correction is the part of the motion the model did not predict,
+//! and C K / (Ts C b^) is the input that would have produced it. K_{k+1} is
+//! not known at step k, and using K_k in its place made the SSMCF loop
+//! diverge (SPEC 4, `gain_feedforward`). The seed's model error, though, is
+//! slow: a 20 % error in b or a2 gives a lumped input error that moves with
+//! the trajectory, not from sample to sample. So it is estimated as a
+//! disturbance observer does (the nominal model sees the law's command; the
+//! plant gets the command minus the estimate):
+//!   d^_k = d^_{k-1} + g C K_k / (Ts C b^),    u_k = u_law,k - d^_k,
+//! with the filter predicting from u_law. Then K measures the residual
+//! mismatch, d^ integrates it to zero, and 0 < g <= 1 sets how many samples
+//! (about 1 / g) the estimate takes. g = 0 switches it off (the seed).
+//! Every model error of the EHA enters through the acceleration row, the
+//! row the input acts on, so it is matched and an input estimate can
+//! cancel it.
+
+use serde::{Deserialize, Serialize};
+
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct InputDisturbance {
+    pub gain: f64,
+    value: f64,
+}
+
+impl InputDisturbance {
+    pub fn new(gain: f64) -> Self {
+        InputDisturbance { gain, value: 0.0 }
+    }
+
+    pub fn restart(&mut self) {
+        self.value = 0.0;
+    }
+
+    /// The estimate d^ (input units).
+    pub fn value(&self) -> f64 {
+        self.value
+    }
+
+    /// Fold in the filter correction C K_k; `ts_cb` = Ts C b^.
+    pub fn update(&mut self, c_k: f64, ts_cb: f64) -> f64 {
+        if self.gain > 0.0 {
+            self.value += self.gain * c_k / ts_cb;
+        }
+        self.value
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::control::misawa::{Misawa, MisawaDesign};
+    use crate::estimators::svsf::{Svsf, SvsfDesign};
+    use crate::estimators::Estimator;
+    use crate::models::nonlinear::{Friction, NonlinearEha, NonlinearEuler, ParameterSet};
+    use crate::models::{DiscreteModel, State};
+    use nalgebra::{RowVector3, Vector2};
+
+    /// A plant that is the filter's own model plus a constant input
+    /// disturbance: the estimate converges to it.
+    #[test]
+    fn converges_to_an_injected_input_disturbance() {
+        let model = NonlinearEuler {
+            model: NonlinearEha::from_set(ParameterSet::Thesis, Friction::Tanh { lambda: 100.0 }),
+            ts: 1e-3,
+        };
+        let design = SvsfDesign {
+            gamma: [0.1; 3],
+            psi: [2e-7, 2e-4, 0.1],
+            revised: true,
+            unmeasured_scale: Some(0.3),
+        };
+        let mut f = Svsf::new(model, design, State::zeros());
+        let md = MisawaDesign {
+            c: [9317.0, 141.2, 1.0],
+            beta: 1.0,
+            mu: 0.5,
+            kc: 20.0,
+            sigma: 16.0,
+            eps: 2.0,
+        };
+        let mut law = Misawa::new(model, md).unwrap();
+        let c = RowVector3::from(md.c);
+        let ts_cb = 1e-3 * 13.1;
+        let mut d = InputDisturbance::new(0.05);
+        let injected = 7.5; // rad/s
+        let mut x = State::zeros();
+        let mut u_law: f64 = 0.0;
+        for k in 0..4000 {
+            if k > 0 {
+                f.predict(u_law);
+            }
+            f.correct(&Vector2::new(x[0], x[1]));
+            let dh = d.update((c * f.gain())[0], ts_cb);
+            // Regulate to a constant 1 mm (the model is open-loop unstable).
+            let xd = State::new(1e-3, 0.0, 0.0);
+            u_law = law.control(&f.posterior(), &xd, &xd, &State::zeros()).u;
+            let u = u_law - dh;
+            x = model.step(&x, u + injected);
+        }
+        assert!(
+            (d.value() - injected).abs() < 0.01 * injected,
+            "estimate {} vs injected {injected}",
+            d.value()
+        );
+        let mut off = InputDisturbance::new(0.0);
+        assert_eq!(off.update(1.0, ts_cb), 0.0);
+    }
+}
