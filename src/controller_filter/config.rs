@@ -1,6 +1,12 @@
 //! The controller's named parameters (the EhaController FMU's parameter
-//! table). Defaults: SSMCF on the thesis nonlinear model with E's gains
-//! (SPEC 5.1), periodic reference, measured velocity.
+//! table). Defaults: SSMCF on the thesis nonlinear model (SPEC 5.1),
+//! periodic reference, measured velocity, with the gains chosen on the
+//! robust objective of SPEC 5.2 by scripts/tune_robust.py (worst case of
+//! max |e_pos| over the +-20 % box on the reduced and on the physical plant;
+//! docs/robust_tuning.md): q_pos, beta, dsmc_kc (phi_sigma = Kc - 2 eps,
+//! the E(26) bound), dob_gain, friction_comp, rounded to two or three
+//! digits. The seed's values (beta = 1, Kc = 20, Sigma = 16, q_pos = 1e8,
+//! no additions) are what the seed's scenarios set explicitly.
 
 use crate::control::pid::PidGains;
 use crate::control::spc::Spc;
@@ -66,13 +72,13 @@ impl Default for ControllerConfig {
             tanh_lambda: 100.0,
             surface: 1,
             c: [35.0, 370.0, 1.0],
-            q: [1e8, 1.0, 1.0],
+            q: [2e7, 1.0, 1.0],
             smc_kc: 10.0,
             smc_psi_c: 10.0,
-            beta: 1.0,
+            beta: 1.06,
             mu: 0.5,
-            dsmc_kc: 20.0,
-            phi_sigma: 16.0,
+            dsmc_kc: 125.0,
+            phi_sigma: 121.0,
             phi_eps: 2.0,
             gain_feedforward: 0,
             vsf_y: 1.9,
@@ -97,8 +103,8 @@ impl Default for ControllerConfig {
             input_amplitude: 100.0,
             input_hold: 1e-3,
             input_seed: 7,
-            dob_gain: 0.0,
-            friction_comp: 0.0,
+            dob_gain: 0.5,
+            friction_comp: 0.82,
             friction_comp_samples: 2,
         }
     }

@@ -32,14 +32,19 @@ pub struct PlantConfig {
     pub x0: [f64; 3],
 }
 
+/// 3000 rpm in rad/s: the default pump-speed limit.
+pub const PUMP_SPEED_LIMIT: f64 = 3000.0 * 2.0 * std::f64::consts::PI / 60.0;
+
 impl Default for PlantConfig {
-    /// SPEC 5.1 defaults: nonlinear reduced thesis plant, faithful
-    /// integration, the realistic "low" noise of SPEC 2.4.
+    /// SPEC 5.1 defaults: the most faithful plant, the physical model (3)
+    /// of the thesis' EHA with stiction and a pump-speed limit of 3000 rpm,
+    /// faithful integration, the realistic "low" noise of SPEC 2.4. The
+    /// reduced model the controller carries is `model = 2`.
     fn default() -> Self {
         let p = PhysicalEha::THESIS;
         PlantConfig {
             ts: 1e-3,
-            model: 2,
+            model: 3,
             integration: 1,
             substeps: 4,
             seed: 1,
@@ -63,13 +68,16 @@ impl Default for PlantConfig {
                 p.a2f,
                 p.a3f,
             ],
-            stiction: false,
+            stiction: true,
             process_noise: 1,
             w_max: [1e-8, 1e-6, 1e-3],
             measurement_noise: 1,
             v_max: [1e-7, 1e-4],
             quantum: 5e-8,
-            u_max: 1e4,
+            // 3000 rpm, a servo motor's usual rated speed: 0.1 m/s of piston
+            // speed (Dp / A), ten times the periodic reference's peak; the
+            // seed's estimation runs command pump speeds up to 1000 rpm (C).
+            u_max: PUMP_SPEED_LIMIT,
             x0: [0.0; 3],
         }
     }
@@ -111,7 +119,7 @@ crate::param_table!(PlantConfig {
     real "v_pos" ["m"] fixed v_max(0) "Position-sensor noise bound";
     real "v_vel" ["m/s"] fixed v_max(1) "Velocity-sensor noise bound";
     real "quantum" ["m"] fixed quantum "Encoder resolution (0: none; the seed's rig: 50 nm)";
-    real "u_max" ["rad/s"] tunable u_max "Pump-speed saturation |u| <= u_max";
+    real "u_max" ["rad/s"] tunable u_max "Pump-speed saturation |u| <= u_max (default 3000 rpm = 314.16 rad/s)";
     real "x0_pos" ["m"] fixed x0(0) "Initial position";
     real "x0_vel" ["m/s"] fixed x0(1) "Initial velocity";
     real "x0_acc" ["m/s2"] fixed x0(2) "Initial acceleration";

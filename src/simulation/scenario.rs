@@ -27,13 +27,14 @@ pub struct Scenario {
 }
 
 impl Default for Scenario {
-    /// The embedded default: SSMCF on the nonlinear plant, periodic
-    /// reference, "low" noise (SPEC 5.1).
+    /// The embedded default: SSMCF on the physical plant with stiction,
+    /// periodic reference, "low" noise (SPEC 5.1).
     fn default() -> Self {
         Scenario {
             name: "default".into(),
-            description: "SSMCF on the nonlinear thesis plant, periodic reference, low noise"
-                .into(),
+            description:
+                "SSMCF on the physical thesis plant with stiction, periodic reference, low noise"
+                    .into(),
             stop_time: 8.0,
             controller: ControllerConfig::default(),
             plant: PlantConfig::default(),

@@ -1,0 +1,380 @@
+#!/usr/bin/env python3
+"""Robust re-choice of every algorithm's defaults (SPEC 5.2).
+
+Objective: the worst case, over the +-20 % uncertainty box of SPEC 5.2, of
+the default loop's max |e_pos| (periodic reference, "low" noise, 8 s):
+
+* reduced plant (model 2): a3, a2, a11, a12, a13, b each independently in
+  [0.8, 1.2] x the thesis value;
+* physical plant (model 3) with stiction and the default pump-speed limit:
+  mass, area, displacement, volume, bulk_modulus, leakage, a1f, a2f, a3f
+  each independently in [0.8, 1.2] x the thesis value;
+
+while the controller keeps the nominal reduced model. A diverged or refused
+run counts as an infinite error. The design a candidate is judged on is
+seeded and fixed: every corner of the reduced box (64), a seeded sample of
+the physical box's 512 corners, a seeded Latin hypercube on each box
+(scipy.stats.qmc) and both nominal plants.
+
+Score: the worst case as a fraction of its goal (1e-4 m), kept from hiding
+a high noise floor by the median (goal 2e-5 m) and the nominal physical
+plant (goal 1e-5 m) as fractions of theirs: the largest of the three ratios,
+then the worst case. Below 1 every goal is met.
+
+Search: per algorithm, a seeded Latin hypercube over that algorithm's own
+parameters (log-uniform where a range spans decades), then a coordinate
+refinement of the best point. After the search the chosen defaults are checked on a fresh
+design (other seeds), which is what the docs report.
+
+`venv/bin/python scripts/tune_robust.py` (a few minutes per algorithm on 2 cores)
+writes docs/metrics/robust_tuning.json and docs/robust_tuning.md;
+`--quick` shrinks the designs and the search for a smoke run; `--check`
+evaluates the committed defaults (and, for SSMCF, the seed's law without
+the additions) on the fresh design; `--doc` writes docs/robust_tuning.md
+from the JSON.
+"""
+
+import argparse
+import itertools
+import json
+import math
+import os
+import subprocess
+import sys
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+import numpy as np
+from scipy.stats import qmc
+
+ROOT = Path(__file__).resolve().parent.parent
+EHA = ROOT / "target" / "release" / "eha"
+SCENARIO = ROOT / "scenarios" / "default.toml"
+
+# Nominal values: the thesis set (2.3) and the thesis' physical EHA (SPEC 2.2).
+REDUCED = {"a3": -71.0, "a2": 39000.0, "a11": 2100.0, "a12": 1610.0, "a13": 3.5, "b": 13.1}
+PHYSICAL = {
+    "mass": 20.0,
+    "area": 5.051e-4,
+    "displacement": 1.6925e-7,
+    "volume": 6.85e-5,
+    "bulk_modulus": 2.1e8,
+    "leakage": 5e-13,
+    "a1f": 2.1e4,
+    "a2f": -1450.0,
+    "a3f": 46.0,
+}
+BOX = 0.2
+
+# Per algorithm: the parameters searched, (low, high, log?) each. A
+# parameter has one default for every algorithm that reads it, so the
+# parameters SSMCF shares (the surface q_pos, the DSMC gains, the two
+# robustness additions) are searched on SSMCF, the default algorithm, and
+# the others are searched only on what they alone read, with the shared ones
+# at their committed defaults (re-run the search for 2 first). An empty
+# space is a check of the defaults. PID and SPC keep their model-free form.
+SEARCH = {
+    2: {"dsmc_kc": (20.0, 3000.0, True), "beta": (1.0, 1.6, False), "q_pos": (1e6, 1e9, True),
+        "dob_gain": (0.0, 0.5, False), "friction_comp": (0.0, 2.5, False)},
+    1: {"smc_kc": (1.0, 19.5, False)},
+    3: {},
+    4: {},
+    5: {"pid_kp": (2e3, 6e4, True), "pid_ki": (0.0, 2e5, False), "pid_kd": (0.0, 40.0, False)},
+    6: {"spc_p_far": (2e3, 3e4, True), "spc_p_near": (1e4, 2e5, True)},
+    7: {},
+}
+INTEGER = set()
+
+
+def plant_sets(kind, scale):
+    """--set arguments of one plant: kind 'reduced' or 'physical', scale a dict name -> factor."""
+    if kind == "reduced":
+        out = ["plant.model=2", "plant.param_set=0"]
+        out += [f"plant.{n}={float(v * scale.get(n, 1.0))!r}" for n, v in REDUCED.items()]
+    else:
+        out = ["plant.model=3", "plant.stiction=true"]
+        out += [f"plant.{n}={float(v * scale.get(n, 1.0))!r}" for n, v in PHYSICAL.items()]
+    return out
+
+
+def design(seed, n_lhs, n_phys_corners, all_reduced_corners=True):
+    """A list of (kind, scale) plant points."""
+    rng = np.random.default_rng(seed)
+    pts = [("reduced", {}), ("physical", {})]
+    names_r, names_p = list(REDUCED), list(PHYSICAL)
+    corners_r = list(itertools.product([1 - BOX, 1 + BOX], repeat=len(names_r)))
+    if not all_reduced_corners:
+        corners_r = [corners_r[i] for i in rng.choice(len(corners_r), 16, replace=False)]
+    pts += [("reduced", dict(zip(names_r, c))) for c in corners_r]
+    n_corners_p = 2 ** len(names_p)
+    for i in rng.choice(n_corners_p, n_phys_corners, replace=False):
+        bits = [(int(i) >> j) & 1 for j in range(len(names_p))]
+        pts.append(("physical", {n: (1 + BOX) if b else (1 - BOX) for n, b in zip(names_p, bits)}))
+    for kind, names in (("reduced", names_r), ("physical", names_p)):
+        if n_lhs:
+            u = qmc.LatinHypercube(d=len(names), seed=seed + (0 if kind == "reduced" else 1)).random(n_lhs)
+            pts += [(kind, dict(zip(names, 1 - BOX + 2 * BOX * row))) for row in u]
+    return pts
+
+
+def run(ctrl, kind, scale):
+    """max |e_pos| of one native run (inf when it diverges or is refused)."""
+    args = [str(EHA), "run", str(SCENARIO), "--out", OUT]
+    for k, v in ctrl.items():
+        args += ["--set", f"controller.{k}={v!r}" if not isinstance(v, bool) else f"controller.{k}={str(v).lower()}"]
+    for s in plant_sets(kind, scale):
+        args += ["--set", s]
+    p = subprocess.run(args, capture_output=True, text=True)
+    if p.returncode != 0:
+        if "error:" in p.stderr and "diverged" not in p.stderr:
+            raise SystemExit(f"refused: {' '.join(args)}\n{p.stderr}")
+        return math.inf
+    for line in p.stdout.splitlines():
+        if line.startswith("tracking error max"):
+            return float(line.split()[3])
+    raise SystemExit(f"no metrics in the output of {' '.join(args)}")
+
+
+OUT = os.environ.get("TUNE_OUT", "/tmp/eha_tune")
+
+
+def evaluate(ctrl, pts, pool):
+    errs = list(pool.map(lambda p: run(ctrl, p[0], p[1]), pts))
+    return np.array(errs)
+
+
+def stats(errs, pts):
+    out = {}
+    for kind in ("reduced", "physical"):
+        e = np.array([x for x, p in zip(errs, pts) if p[0] == kind])
+        nominal = [x for x, p in zip(errs, pts) if p[0] == kind and not p[1]][0]
+        finite = e[np.isfinite(e)]
+        out[kind] = {
+            "runs": int(e.size),
+            "diverged": int(e.size - finite.size),
+            "nominal": float(nominal),
+            "median": float(np.median(e)),
+            "p95": float(np.percentile(e, 95)) if finite.size == e.size else math.inf,
+            "worst": float(e.max()),
+        }
+    return out
+
+
+# The goals of the default loop (SPEC 5.2 / the robustness issue): worst
+# case over the box, median over the box, nominal physical plant.
+GOALS = {"worst": 1e-4, "median": 2e-5, "nominal_physical": 1e-5}
+
+
+def score(errs, pts):
+    """(largest goal ratio, worst): the worst case as a fraction of its goal,
+    kept from hiding a high noise floor by the median and the nominal
+    physical plant, each as a fraction of theirs. Below 1 every goal is met."""
+    worst = float(np.max(errs))
+    median = float(np.median(errs))
+    nominal = [e for e, p in zip(errs, pts) if p[0] == "physical" and not p[1]][0]
+    ratio = max(worst / GOALS["worst"], median / GOALS["median"], nominal / GOALS["nominal_physical"])
+    return (ratio, worst)
+
+
+def candidate(base, space, row):
+    c = dict(base)
+    for (name, (lo, hi, log)), x in zip(space.items(), row):
+        if log:
+            c[name] = float(math.exp(math.log(lo) + x * (math.log(hi) - math.log(lo))))
+        else:
+            c[name] = float(lo + x * (hi - lo))
+    return c
+
+
+def consistent(c):
+    """Keep the DSMC inequality Kc >= Sigma + 2 eps of E(26) with the layer: Sigma = Kc - 2 eps."""
+    if "dsmc_kc" in c:
+        c["phi_sigma"] = c["dsmc_kc"] - 2.0 * c.get("phi_eps", 2.0)
+    return c
+
+
+def search(alg, pts, pool, n_lhs, rounds, log):
+    space = SEARCH[alg]
+    base = {"algorithm": alg}
+    if not space:
+        return base, score(evaluate(base, pts, pool), pts)
+    best, best_s = None, (math.inf, math.inf)
+    rows = qmc.LatinHypercube(d=len(space), seed=100 + alg).random(n_lhs)
+    for row in rows:
+        c = consistent(candidate(base, space, row))
+        s = score(evaluate(c, pts, pool), pts)
+        log(f"  alg {alg} {c} -> goal ratio {s[0]:.3g} worst {s[1]:.3e}")
+        if s < best_s:
+            best, best_s = c, s
+    # Coordinate refinement: each parameter x {0.7, 1.4} (or +-step), `rounds` times.
+    for _ in range(rounds):
+        improved = False
+        for name, (lo, hi, logr) in space.items():
+            if lo == hi:
+                continue
+            for f in (0.5, 0.7, 1.4, 2.0):
+                c = dict(best)
+                v = c[name] * f if c[name] != 0 else (hi - lo) * 0.1
+                c[name] = float(min(max(v, lo), hi))
+                c = consistent(c)
+                s = score(evaluate(c, pts, pool), pts)
+                log(f"  alg {alg} refine {name}={c[name]:.4g} -> goal ratio {s[0]:.3g} worst {s[1]:.3e}")
+                if s < best_s:
+                    best, best_s, improved = c, s, True
+        if not improved:
+            break
+    return best, best_s
+
+
+# The defaults before the robust re-choice (the seed's law, no additions).
+BEFORE = {"algorithm": 2, "dsmc_kc": 20.0, "phi_sigma": 16.0, "beta": 1.0, "q_pos": 1e8,
+          "dob_gain": 0.0, "friction_comp": 0.0}
+
+
+def write(result, path):
+    old = json.loads(Path(path).read_text()) if Path(path).exists() else {}
+    old.update({k: v for k, v in result.items() if k not in ("algorithms", "check")})
+    old.setdefault("algorithms", {}).update(result.get("algorithms", {}))
+    if "check" in result:
+        old["check"] = result["check"]
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    Path(path).write_text(json.dumps(old, indent=1, sort_keys=True) + "\n")
+    print(f"wrote {path}", flush=True)
+
+
+NAMES = {1: "SMCF (SMC + VSF)", 2: "SSMCF (DSMC + SVSF)", 3: "SMC + KF", 4: "DSMC + EKF",
+         5: "PID", 6: "SPC", 7: "DSMC, measured full state"}
+
+
+def fmt(v):
+    if isinstance(v, float):
+        return "inf" if math.isinf(v) else f"{v:.3g}"
+    return str(v)
+
+
+def doc(path_json, path_md):
+    """docs/robust_tuning.md from the JSON the search and the check wrote."""
+    r = json.loads(Path(path_json).read_text())
+    chk = r.get("check", {})
+    out = ["# Robust defaults", "",
+           "Generated by `scripts/tune_robust.py --doc` from `docs/metrics/robust_tuning.json`",
+           "(the search: `scripts/tune_robust.py`; the check of the committed defaults:",
+           "`scripts/tune_robust.py --check`). Do not edit by hand.", "",
+           "**Objective.** The default loop (periodic reference, \"low\" noise, 8 s) with the controller's",
+           "nominal reduced model inside, on the +-20 % box of SPEC 5.2: the reduced plant with",
+           "a3, a2, a11, a12, a13, b each independently in [0.8, 1.2] x nominal, and the physical plant",
+           "with stiction and the 3000 rpm pump limit with mass, area, displacement, volume,",
+           "bulk_modulus, leakage, a1f, a2f, a3f each independently in [0.8, 1.2] x nominal. Per run the",
+           "max |e_pos|; a diverged run counts as infinite. Score: "
+           "max(worst / 1e-4 m, median / 2e-5 m, nominal physical / 1e-5 m), then the worst case.", "",
+           f"**Search.** Per algorithm a seeded Latin hypercube (scipy.stats.qmc) over its own parameters,"
+           f" then a coordinate refinement, each candidate judged on a fixed tuning design of"
+           f" {r.get('tune_design_runs', '?')} runs (both nominal plants, sampled corners of both boxes, a"
+           f" Latin hypercube on each). The result is checked on a fresh design (other seeds):"
+           f" {r.get('fresh_design_runs', '?')} runs, all 64 reduced corners, 24 physical corners and"
+           " 24 Latin-hypercube points per box.", ""]
+    out += ["| algorithm | searched (range) | chosen | tuning score |", "|---|---|---|---|"]
+    for a, e in sorted(r.get("algorithms", {}).items()):
+        space = ", ".join(f"{k} [{fmt(float(v[0]))}, {fmt(float(v[1]))}]" for k, v in e["search_space"].items())
+        chosen = ", ".join(f"{k} = {fmt(v)}" for k, v in e["chosen"].items() if k != "algorithm")
+        out.append(f"| {a} {NAMES[int(a)]} | {space} | {chosen} | {fmt(e['tuning_score'][0])} |")
+    if chk:
+        out += ["", "## The committed defaults on the fresh design", "",
+                "max |e_pos| in m over each box (diverged runs in the last column).", "",
+                "| algorithm | plant | nominal | median | 95th pct | worst | diverged |",
+                "|---|---|---|---|---|---|---|"]
+        for key in sorted(k for k in chk if k != "design"):
+            label = NAMES[int(key[0])] + (" before (seed law, no additions)" if key.endswith("before") else "")
+            for plant in ("reduced", "physical"):
+                st = chk[key]["stats"][plant]
+                out.append(f"| {label} | {plant} | {fmt(st['nominal'])} | {fmt(st['median'])} | "
+                           f"{fmt(st['p95'])} | {fmt(st['worst'])} | {st['diverged']} / {st['runs']} |")
+        if "2" in chk:
+            st = chk["2"]["stats"]
+            goals = [
+                ("physical plant, nominal <= 1e-5 m", st["physical"]["nominal"], 1e-5),
+                ("reduced plant, worst over the box <= 1e-4 m", st["reduced"]["worst"], 1e-4),
+                ("physical plant, worst over the box <= 1e-4 m", st["physical"]["worst"], 1e-4),
+                ("reduced plant, median <= 2e-5 m", st["reduced"]["median"], 2e-5),
+                ("physical plant, median <= 2e-5 m", st["physical"]["median"], 2e-5),
+            ]
+            out += ["", "## Goals of the default SSMCF loop", "", "| goal | obtained | met |", "|---|---|---|"]
+            out += [f"| {g} | {fmt(v)} | {'yes' if v <= lim else 'no'} |" for g, v, lim in goals]
+            div = st["reduced"]["diverged"] + st["physical"]["diverged"]
+            out.append(f"| no divergence anywhere in the box | {div} diverged | {'yes' if div == 0 else 'no'} |")
+            if "5" in chk:
+                e2, e5 = np.array(chk["2"]["errors"]), np.array(chk["5"]["errors"])
+                worse = int(np.sum(e2 >= e5))
+                ratio = float(np.max(e2 / e5))
+                out.append(f"| never worse than the PID baseline at any sampled point | {worse} points worse; "
+                           f"largest SSMCF / PID ratio {fmt(ratio)} | {'yes' if worse == 0 else 'no'} |")
+    Path(path_md).write_text("\n".join(out) + "\n")
+    print(f"wrote {path_md}")
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--algorithms", default="1,2,3,4,5,6,7")
+    ap.add_argument("--workers", type=int, default=os.cpu_count() or 2)
+    ap.add_argument("--check", action="store_true", help="only evaluate the current defaults on the fresh design")
+    ap.add_argument("--json", default=str(ROOT / "docs" / "metrics" / "robust_tuning.json"))
+    ap.add_argument("--doc", action="store_true", help="only write docs/robust_tuning.md from the JSON")
+    args = ap.parse_args()
+    if args.doc:
+        doc(args.json, ROOT / "docs" / "robust_tuning.md")
+        return
+    if not EHA.exists():
+        sys.exit(f"{EHA} is missing: run `cargo build --release --bin eha` first")
+    Path(OUT).mkdir(parents=True, exist_ok=True)
+    algs = [int(a) for a in args.algorithms.split(",")]
+    if args.quick:
+        tune_pts = design(seed=1, n_lhs=4, n_phys_corners=8, all_reduced_corners=False)
+        fresh_pts = design(seed=2, n_lhs=8, n_phys_corners=8, all_reduced_corners=False)
+        n_lhs, rounds = 3, 1
+    else:
+        tune_pts = design(seed=1, n_lhs=8, n_phys_corners=24, all_reduced_corners=False)
+        fresh_pts = design(seed=2, n_lhs=24, n_phys_corners=24)
+        n_lhs, rounds = 10, 1
+    log = lambda m: print(m, flush=True)
+    result = {
+        "objective": "minimise max(worst / 1e-4, median / 2e-5, nominal physical / 1e-5) of max |e_pos| (m) over the design, then the worst; diverged = inf",
+        "box": BOX,
+        "tune_design_runs": len(tune_pts),
+        "fresh_design_runs": len(fresh_pts),
+        "algorithms": {},
+    }
+    with ThreadPoolExecutor(args.workers) as pool:
+        if args.check:
+            result.setdefault("check", {})
+            result["check"]["design"] = [[k, sc] for k, sc in fresh_pts]
+            runs = {f"{alg}": {"algorithm": alg} for alg in algs}
+            runs["2_before"] = dict(BEFORE)
+            for key, ctrl in runs.items():
+                errs = evaluate(ctrl, fresh_pts, pool)
+                result["check"][key] = {"controller": ctrl, "errors": [float(e) for e in errs],
+                                        "stats": stats(errs, fresh_pts)}
+                log(f"check {key}: {json.dumps(result['check'][key]['stats'])}")
+                write(result, args.json)
+            return
+        for alg in algs:
+            if False:
+                pass
+            else:
+                chosen, s = search(alg, tune_pts, pool, n_lhs, rounds, log)
+                log(f"alg {alg}: chosen {chosen}, goal ratio {s[0]:.3g}, tuning worst {s[1]:.3e}")
+            entry = {
+                "search_space": {k: list(v) for k, v in SEARCH[alg].items()},
+                "chosen": chosen,
+                "tuning_score": list(s),
+                "fresh_chosen": stats(evaluate(chosen, fresh_pts, pool), fresh_pts),
+            }
+            result["algorithms"][str(alg)] = entry
+            log(json.dumps(entry, indent=1))
+            # Written after every algorithm: a run of a few algorithms
+            # updates their entries and keeps the others.
+            write(result, args.json)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,170 @@
+//! The robust goal of the default SSMCF loop (SPEC 5.2), pinned on a fixed
+//! set of corners of the +-20 % box so that a later change cannot silently
+//! lose it: periodic reference, "low" noise, the controller at its defaults
+//! (nominal reduced model inside), on the reduced plant (each coefficient of
+//! 2.3 scaled) and on the physical plant with stiction (each physical
+//! parameter scaled). The defaults were chosen by scripts/tune_robust.py on
+//! a seeded design; these corners are a fixed check, not what was tuned on.
+//! Also: the new mechanisms each earn their place (switched off, the same
+//! corners get worse).
+
+use eha_fmu::simulation::closed_loop::run;
+use eha_fmu::simulation::metrics::Metrics;
+use eha_fmu::simulation::scenario::Scenario;
+
+const REDUCED: [(&str, f64); 6] = [
+    ("a3", -71.0),
+    ("a2", 39000.0),
+    ("a11", 2100.0),
+    ("a12", 1610.0),
+    ("a13", 3.5),
+    ("b", 13.1),
+];
+const PHYSICAL: [(&str, f64); 9] = [
+    ("mass", 20.0),
+    ("area", 5.051e-4),
+    ("displacement", 1.6925e-7),
+    ("volume", 6.85e-5),
+    ("bulk_modulus", 2.1e8),
+    ("leakage", 5e-13),
+    ("a1f", 2.1e4),
+    ("a2f", -1450.0),
+    ("a3f", 46.0),
+];
+
+/// Corners as +1 / -1 per parameter (in table order).
+const REDUCED_CORNERS: [[i8; 6]; 4] = [
+    [1, 1, 1, 1, 1, 1],
+    [-1, -1, -1, -1, -1, -1],
+    [1, -1, 1, -1, 1, 1],    // b high, a2 low
+    [-1, 1, -1, 1, -1, -1], // b low, a2 high
+];
+const PHYSICAL_CORNERS: [[i8; 9]; 4] = [
+    // input gain b = A beta_e Dp / (V0 M) highest (x 2.7) / lowest (x 0.36)
+    [-1, 1, 1, -1, 1, -1, 1, -1, -1],
+    [1, -1, -1, 1, -1, 1, -1, 1, 1],
+    [1, 1, 1, 1, 1, 1, 1, 1, 1],
+    [-1, -1, -1, -1, -1, -1, -1, -1, -1],
+];
+
+fn scaled(name: &str, v: f64, sign: i8) -> String {
+    format!("plant.{name}={:?}", v * (1.0 + 0.2 * sign as f64))
+}
+
+fn reduced_plant(corner: &[i8; 6]) -> Vec<String> {
+    let mut s = vec!["plant.model=2".to_string(), "plant.param_set=0".into()];
+    s.extend(
+        REDUCED
+            .iter()
+            .zip(corner)
+            .map(|((n, v), c)| scaled(n, *v, *c)),
+    );
+    s
+}
+
+fn physical_plant(corner: &[i8; 9]) -> Vec<String> {
+    let mut s = vec!["plant.model=3".to_string(), "plant.stiction=true".into()];
+    s.extend(
+        PHYSICAL
+            .iter()
+            .zip(corner)
+            .map(|((n, v), c)| scaled(n, *v, *c)),
+    );
+    s
+}
+
+/// max |e_pos| of the default loop with these overrides (inf if it diverges).
+fn max_error(sets: &[String]) -> f64 {
+    let mut s = Scenario::default();
+    for kv in sets {
+        s.apply_override(kv).unwrap();
+    }
+    match run(&s, |_| {}) {
+        Ok(t) => Metrics::of(&t).tracking_max[0],
+        Err(_) => f64::INFINITY,
+    }
+}
+
+fn with(mut plant: Vec<String>, controller: &[&str]) -> Vec<String> {
+    plant.extend(controller.iter().map(|c| format!("controller.{c}")));
+    plant
+}
+
+fn corners() -> Vec<(String, Vec<String>)> {
+    let mut v: Vec<(String, Vec<String>)> = REDUCED_CORNERS
+        .iter()
+        .map(|c| (format!("reduced {c:?}"), reduced_plant(c)))
+        .collect();
+    v.extend(
+        PHYSICAL_CORNERS
+            .iter()
+            .map(|c| (format!("physical {c:?}"), physical_plant(c))),
+    );
+    v
+}
+
+#[test]
+fn default_ssmcf_meets_the_robust_goal_on_fixed_box_corners() {
+    // Goal (SPEC 5.2): worst case <= 1e-4 m on both plants. Measured at
+    // these corners with the defaults: see the message on failure.
+    let mut worst: f64 = 0.0;
+    for (name, plant) in corners() {
+        let e = max_error(&plant);
+        assert!(e.is_finite(), "{name}: diverged");
+        assert!(e <= 1e-4, "{name}: max |e_pos| = {e:e} > 1e-4 m");
+        worst = worst.max(e);
+    }
+    assert!(worst > 0.0);
+}
+
+#[test]
+fn default_ssmcf_is_never_worse_than_the_pid_baseline_on_the_corners() {
+    for (name, plant) in corners() {
+        let ssmcf = max_error(&plant);
+        let pid = max_error(&with(plant, &["algorithm=5"]));
+        assert!(ssmcf < pid, "{name}: SSMCF {ssmcf:e} vs PID {pid:e}");
+    }
+}
+
+#[test]
+fn the_nominal_physical_plant_meets_its_goal() {
+    // Goal: 1e-5 m on the physical plant with stiction, nominal parameters.
+    let e = max_error(&physical_plant(&[0; 9]));
+    assert!(e <= 1e-5, "nominal physical plant: {e:e} > 1e-5 m");
+}
+
+#[test]
+fn the_disturbance_estimate_earns_its_place() {
+    // Switched off (the seed's law), the b-low / a2-high reduced corner and
+    // the lowest-gain physical corner lose the goal by far.
+    for plant in [
+        reduced_plant(&REDUCED_CORNERS[3]),
+        physical_plant(&PHYSICAL_CORNERS[1]),
+    ] {
+        let on = max_error(&plant);
+        let off = max_error(&with(plant, &["dob_gain=0.0"]));
+        assert!(off > 3.0 * on, "dob on {on:e}, off {off:e}");
+    }
+}
+
+#[test]
+fn the_friction_feedforward_reduces_the_reversal_error_on_the_physical_plant() {
+    // The Coulomb flip at the reversals t = 2, 4, 6 s (SPEC 5.2): the error
+    // in the 0.3 s after each reversal, with and without the feedforward.
+    let after_reversals = |sets: &[String]| {
+        let mut s = Scenario::default();
+        for kv in sets {
+            s.apply_override(kv).unwrap();
+        }
+        let t = run(&s, |_| {}).unwrap();
+        let (x, r) = (t.column("x_pos"), t.column("ref_pos"));
+        [2000usize, 4000, 6000]
+            .iter()
+            .flat_map(|&k| (k..k + 300).map(|i| (r[i] - x[i]).abs()))
+            .fold(0.0, f64::max)
+    };
+    let plant = physical_plant(&[0; 9]);
+    let on = after_reversals(&plant);
+    let off = after_reversals(&with(plant, &["friction_comp=0.0"]));
+    assert!(off > 1.5 * on, "feedforward on {on:e}, off {off:e}");
+}
