@@ -118,8 +118,8 @@ def write_markdown(results, metrics, names):
     pairs = [("a_smcf_periodic_seed", "a_smcf_periodic", "A: SMCF, Kc/psi_c = 10/5 (seed) vs 10/10"),
              ("c_svsf_random_0_seed", "c_svsf_random_0", "C: revised SVSF gain scale Ts (seed) vs 0.3"),
              ("c_svsf_random_20_seed", "c_svsf_random_20", "C, 20 % model error: scale Ts (seed) vs 0.3"),
-             ("e_ssmcf_periodic_0", "e_ssmcf_periodic_0_project", "E: seed gains vs project defaults (LQ surface, Kc = 20)"),
-             ("e_ssmcf_periodic_20", "e_ssmcf_periodic_20_project", "E, 20 % model error: seed gains vs project defaults")]
+             ("e_ssmcf_periodic_0", "e_ssmcf_periodic_0_project", "E: seed gains vs project robust defaults"),
+             ("e_ssmcf_periodic_20", "e_ssmcf_periodic_20_project", "E, 20 % model error: seed gains vs project robust defaults")]
     lines += ["", "## Seed preset and project default, side by side", "",
               "| experiment | seed: max track pos (m) | project: max track pos (m) | seed: RMS est acc (m/s2) | project: RMS est acc (m/s2) |",
               "|---|---|---|---|---|"]

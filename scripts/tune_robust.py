@@ -75,7 +75,7 @@ BOX = 0.2
 # space is a check of the defaults. PID and SPC keep their model-free form.
 SEARCH = {
     2: {"dsmc_kc": (20.0, 3000.0, True), "beta": (1.0, 1.6, False), "q_pos": (1e6, 1e9, True),
-        "dob_gain": (0.0, 0.5, False), "friction_comp": (0.0, 2.5, False)},
+        "dob_gain": (0.0, 1.0, False), "friction_comp": (0.0, 2.5, False)},
     1: {"smc_kc": (1.0, 19.5, False)},
     3: {},
     4: {},
@@ -233,7 +233,7 @@ BEFORE = {"algorithm": 2, "dsmc_kc": 20.0, "phi_sigma": 16.0, "beta": 1.0, "q_po
 
 def write(result, path):
     old = json.loads(Path(path).read_text()) if Path(path).exists() else {}
-    old.update({k: v for k, v in result.items() if k not in ("algorithms", "check")})
+    old.update({k: v for k, v in result.items() if k not in ("algorithms", "check") and v is not None})
     old.setdefault("algorithms", {}).update(result.get("algorithms", {}))
     if "check" in result:
         old["check"] = result["check"]
@@ -270,9 +270,9 @@ def doc(path_json, path_md):
            f"**Search.** Per algorithm a seeded Latin hypercube (scipy.stats.qmc) over its own parameters,"
            f" then a coordinate refinement, each candidate judged on a fixed tuning design of"
            f" {r.get('tune_design_runs', '?')} runs (both nominal plants, sampled corners of both boxes, a"
-           f" Latin hypercube on each). The result is checked on a fresh design (other seeds):"
-           f" {r.get('fresh_design_runs', '?')} runs, all 64 reduced corners, 24 physical corners and"
-           " 24 Latin-hypercube points per box.", ""]
+           f" Latin hypercube on each). The committed defaults are checked on a fresh design (other seeds):"
+           f" {r.get('check_design_runs', '?')} runs, every corner of both boxes (64 reduced, 512 physical),"
+           " 24 Latin-hypercube points per box and both nominal plants.", ""]
     out += ["| algorithm | searched (range) | chosen | tuning score |", "|---|---|---|---|"]
     for a, e in sorted(r.get("algorithms", {}).items()):
         space = ", ".join(f"{k} [{fmt(float(v[0]))}, {fmt(float(v[1]))}]" for k, v in e["search_space"].items())
@@ -336,12 +336,17 @@ def main():
         tune_pts = design(seed=1, n_lhs=8, n_phys_corners=24, all_reduced_corners=False)
         fresh_pts = design(seed=2, n_lhs=24, n_phys_corners=24)
         n_lhs, rounds = 10, 1
+    if args.check and not args.quick:
+        # The committed defaults: every corner of both boxes and a fresh
+        # Latin hypercube (other seeds than the search's).
+        fresh_pts = design(seed=2, n_lhs=24, n_phys_corners=2 ** len(PHYSICAL))
     log = lambda m: print(m, flush=True)
     result = {
         "objective": "minimise max(worst / 1e-4, median / 2e-5, nominal physical / 1e-5) of max |e_pos| (m) over the design, then the worst; diverged = inf",
         "box": BOX,
         "tune_design_runs": len(tune_pts),
         "fresh_design_runs": len(fresh_pts),
+        "check_design_runs": len(fresh_pts) if args.check else None,
         "algorithms": {},
     }
     with ThreadPoolExecutor(args.workers) as pool:

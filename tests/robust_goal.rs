@@ -106,10 +106,12 @@ fn corners() -> Vec<(String, Vec<String>)> {
 #[test]
 fn default_ssmcf_meets_the_robust_goal_on_fixed_box_corners() {
     // Goal (SPEC 5.2): worst case <= 1e-4 m on both plants. Measured at
-    // these corners with the defaults: see the message on failure.
+    // these corners with the defaults: reduced 1.1e-5 .. 1.4e-5 m, physical
+    // 4.4e-6 .. 2.7e-5 m (the lowest-gain corner; PID: 1.9e-4 .. 7.4e-4 m).
     let mut worst: f64 = 0.0;
     for (name, plant) in corners() {
         let e = max_error(&plant);
+        eprintln!("{name}: {e:e}");
         assert!(e.is_finite(), "{name}: diverged");
         assert!(e <= 1e-4, "{name}: max |e_pos| = {e:e} > 1e-4 m");
         worst = worst.max(e);
@@ -122,6 +124,7 @@ fn default_ssmcf_is_never_worse_than_the_pid_baseline_on_the_corners() {
     for (name, plant) in corners() {
         let ssmcf = max_error(&plant);
         let pid = max_error(&with(plant, &["algorithm=5"]));
+        eprintln!("{name}: SSMCF {ssmcf:e}, PID {pid:e}");
         assert!(ssmcf < pid, "{name}: SSMCF {ssmcf:e} vs PID {pid:e}");
     }
 }
@@ -135,36 +138,63 @@ fn the_nominal_physical_plant_meets_its_goal() {
 
 #[test]
 fn the_disturbance_estimate_earns_its_place() {
-    // Switched off (the seed's law), the b-low / a2-high reduced corner and
-    // the lowest-gain physical corner lose the goal by far.
+    // Switched off, the b-low / a2-high reduced corner and the lowest-gain
+    // physical corner lose the goal: measured 1.1e-5 on / 2.8e-3 off and
+    // 2.7e-5 on / 2.3e-4 off.
     for plant in [
         reduced_plant(&REDUCED_CORNERS[3]),
         physical_plant(&PHYSICAL_CORNERS[1]),
     ] {
         let on = max_error(&plant);
         let off = max_error(&with(plant, &["dob_gain=0.0"]));
+        eprintln!("dob on {on:e}, off {off:e}");
         assert!(off > 3.0 * on, "dob on {on:e}, off {off:e}");
     }
 }
 
+/// Largest |e_pos| in the 0.3 s after each reversal t = 2, 4, 6 s.
+fn reversal_error(sets: &[String]) -> f64 {
+    let mut s = Scenario::default();
+    for kv in sets {
+        s.apply_override(kv).unwrap();
+    }
+    let t = run(&s, |_| {}).unwrap();
+    let (x, r) = (t.column("x_pos"), t.column("ref_pos"));
+    [2000usize, 4000, 6000]
+        .iter()
+        .flat_map(|&k| (k..k + 300).map(|i| (r[i] - x[i]).abs()))
+        .fold(0.0, f64::max)
+}
+
 #[test]
-fn the_friction_feedforward_reduces_the_reversal_error_on_the_physical_plant() {
-    // The Coulomb flip at the reversals t = 2, 4, 6 s (SPEC 5.2): the error
-    // in the 0.3 s after each reversal, with and without the feedforward.
-    let after_reversals = |sets: &[String]| {
-        let mut s = Scenario::default();
-        for kv in sets {
-            s.apply_override(kv).unwrap();
-        }
-        let t = run(&s, |_| {}).unwrap();
-        let (x, r) = (t.column("x_pos"), t.column("ref_pos"));
-        [2000usize, 4000, 6000]
-            .iter()
-            .flat_map(|&k| (k..k + 300).map(|i| (r[i] - x[i]).abs()))
-            .fold(0.0, f64::max)
-    };
+fn the_friction_feedforward_cancels_the_coulomb_flip_of_the_seed_law() {
+    // The seed's law (beta = 1, Kc = 20, Sigma = 16, Q = diag(1e8, 1, 1),
+    // no disturbance estimate) on the nominal physical plant: the flip of
+    // SPEC 5.2 sticks the piston for about 0.3 s. The feedforward with the
+    // thesis' a3f / M = 46 N / 20 kg removes most of it: measured 3.8e-4 m
+    // off, 6.5e-6 m on.
+    let seed_law = [
+        "beta=1.0",
+        "dsmc_kc=20.0",
+        "phi_sigma=16.0",
+        "q_pos=1e8",
+        "dob_gain=0.0",
+    ];
     let plant = physical_plant(&[0; 9]);
-    let on = after_reversals(&plant);
-    let off = after_reversals(&with(plant, &["friction_comp=0.0"]));
-    assert!(off > 1.5 * on, "feedforward on {on:e}, off {off:e}");
+    let off = reversal_error(&with(
+        with(plant.clone(), &seed_law),
+        &["friction_comp=0.0"],
+    ));
+    let on = reversal_error(&with(with(plant, &seed_law), &["friction_comp=2.3"]));
+    assert!(off > 10.0 * on, "feedforward on {on:e}, off {off:e}");
+}
+
+#[test]
+fn the_friction_feedforward_still_helps_at_the_defaults() {
+    // With the robust gains the feedback alone recovers faster, so the
+    // feedforward's share is smaller (measured 8.4e-6 m off, 7.4e-6 m on).
+    let plant = physical_plant(&[0; 9]);
+    let on = reversal_error(&plant);
+    let off = reversal_error(&with(plant, &["friction_comp=0.0"]));
+    assert!(off > on, "feedforward on {on:e}, off {off:e}");
 }

@@ -5,7 +5,10 @@
 //! max |e_pos| over the +-20 % box on the reduced and on the physical plant;
 //! docs/robust_tuning.md): q_pos, beta, dsmc_kc (phi_sigma = Kc - 2 eps,
 //! the E(26) bound), dob_gain, friction_comp, rounded to two or three
-//! digits. The seed's values (beta = 1, Kc = 20, Sigma = 16, q_pos = 1e8,
+//! digits (dob_gain: 0.6 and 0.7 score the same on the tuning design, 0.85
+//! loses the highest-gain physical corner, 0.6 the lowest: 0.65 keeps a
+//! margin both ways); the other algorithms' own gains (smc_kc, pid_*,
+//! spc_*) with these shared ones fixed. The seed's values (beta = 1, Kc = 20, Sigma = 16, q_pos = 1e8,
 //! no additions) are what the seed's scenarios set explicitly.
 
 use crate::control::pid::PidGains;
@@ -73,7 +76,7 @@ impl Default for ControllerConfig {
             surface: 1,
             c: [35.0, 370.0, 1.0],
             q: [2e7, 1.0, 1.0],
-            smc_kc: 10.0,
+            smc_kc: 4.0,
             smc_psi_c: 10.0,
             beta: 1.06,
             mu: 0.5,
@@ -92,7 +95,7 @@ impl Default for ControllerConfig {
             ekf_p0: 1.0,
             ekf_q: [1e-4, 1e-7, 1e-2],
             ekf_r: [1e-9, 1e-9],
-            pid: [20000.0, 0.0, 0.0, 2.25],
+            pid: [48000.0, 2e5, 12.0, 2.25],
             spc: [Spc::CASE_I.p_far, Spc::CASE_I.p_near, Spc::CASE_I.threshold],
             velocity_source: 1,
             reference: 1,
@@ -103,7 +106,7 @@ impl Default for ControllerConfig {
             input_amplitude: 100.0,
             input_hold: 1e-3,
             input_seed: 7,
-            dob_gain: 0.5,
+            dob_gain: 0.65,
             friction_comp: 0.82,
             friction_comp_samples: 2,
         }

@@ -908,6 +908,32 @@ mod tests {
     }
 
     #[test]
+    fn the_default_surface_slides_stably_and_the_dsmc_layer_contracts() {
+        // B(20)-(35): the sliding dynamics Phi11 - Phi12 F of the default LQ
+        // surface lie inside the unit circle.
+        let c = ControllerConfig::default();
+        let d = surface::design(c.ts, &Matrix3::from_diagonal(&c.q.into())).unwrap();
+        for (re, im) in d.sliding_eigenvalues {
+            assert!((re * re + im * im).sqrt() < 1.0, "{re} + {im}i");
+        }
+        // E(26): Kc >= Sigma + 2 eps. With beta = 1 the inside-layer factor
+        // of S_{k+1} = S_k - r Ts Kc sat(S_k / phi), phi = Ts (Sigma + eps),
+        // for a plant whose input gain is r times the model's, is
+        // 1 - r Kc / (Sigma + eps): it contracts for 0 < r < 2 (Sigma + eps) / Kc.
+        // That covers the reduced box (b x 0.8 .. 1.2) and the physical
+        // box's low side (x 0.36); above r = 1.97 (the physical box reaches
+        // x 2.7) S chatters inside +-r Ts Kc instead, which the measured
+        // corner runs (tests/robust_goal.rs) keep below the goal.
+        assert!(c.dsmc_kc >= c.phi_sigma + 2.0 * c.phi_eps);
+        let r_max = 2.0 * (c.phi_sigma + c.phi_eps) / c.dsmc_kc;
+        assert!(r_max > 1.2, "{r_max}");
+        for r in [0.36, 0.8, 1.0, 1.2] {
+            let factor = 1.0 - r * c.dsmc_kc / (c.phi_sigma + c.phi_eps);
+            assert!(factor.abs() < 1.0, "gain x {r}: factor {factor}");
+        }
+    }
+
+    #[test]
     fn the_seed_smc_pair_is_kept_with_a_warning() {
         let mut c = ControllerConfig::default();
         c.algorithm = 1;
