@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="EhaController" guid="{65b2c4fa-0b99-8280-88e7-58bfdeaf1a78}" description="Sliding-mode controller-filters for an electrohydraulic actuator: SMCF, SSMCF and baselines (EKF, PID, SPC)" generationTool="eha_fmu 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="EhaController" guid="{a33e0845-7e33-8f84-a420-b22b847ebce6}" description="Sliding-mode controller-filters for an electrohydraulic actuator: SMCF, SSMCF and baselines (EKF, PID, SPC)" generationTool="eha_fmu 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="EhaController" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1/m">
@@ -209,7 +209,7 @@
     </ScalarVariable>
     <!-- index 36 -->
     <ScalarVariable name="q_pos" valueReference="117" description="LQ weight on position error (surface = 1)" causality="parameter" variability="fixed" initial="exact">
-      <Real start="100000000.0"/>
+      <Real start="20000000.0"/>
     </ScalarVariable>
     <!-- index 37 -->
     <ScalarVariable name="q_vel" valueReference="118" description="LQ weight on velocity error (surface = 1)" causality="parameter" variability="fixed" initial="exact">
@@ -221,7 +221,7 @@
     </ScalarVariable>
     <!-- index 39 -->
     <ScalarVariable name="smc_kc" valueReference="120" description="Linear SMC sliding gain Kc, A(23)" causality="parameter" variability="tunable" initial="exact">
-      <Real start="10.0"/>
+      <Real start="2.7"/>
     </ScalarVariable>
     <!-- index 40 -->
     <ScalarVariable name="smc_psi_c" valueReference="121" description="Linear SMC boundary layer psi_c, A(23); 1 - Kc/psi_c must lie in (-1, 1)" causality="parameter" variability="tunable" initial="exact">
@@ -229,7 +229,7 @@
     </ScalarVariable>
     <!-- index 41 -->
     <ScalarVariable name="beta" valueReference="122" description="DSMC input-gain uncertainty bound beta &gt;= 1, E(3)" causality="parameter" variability="tunable" initial="exact">
-      <Real start="1.0"/>
+      <Real start="1.06"/>
     </ScalarVariable>
     <!-- index 42 -->
     <ScalarVariable name="mu" valueReference="123" description="DSMC boundary-layer adjusting gain 0 &lt; mu &lt; 1, E(27)" causality="parameter" variability="tunable" initial="exact">
@@ -237,11 +237,11 @@
     </ScalarVariable>
     <!-- index 43 -->
     <ScalarVariable name="dsmc_kc" valueReference="124" description="DSMC sliding gain Kc &gt;= Sigma + 2 eps, E(26)" causality="parameter" variability="tunable" initial="exact">
-      <Real unit="1/s" start="20.0"/>
+      <Real unit="1/s" start="125.0"/>
     </ScalarVariable>
     <!-- index 44 -->
     <ScalarVariable name="phi_sigma" valueReference="125" description="DSMC uncertainty bound Sigma of E(26)-(27)" causality="parameter" variability="tunable" initial="exact">
-      <Real unit="1/s" start="16.0"/>
+      <Real unit="1/s" start="121.0"/>
     </ScalarVariable>
     <!-- index 45 -->
     <ScalarVariable name="phi_eps" valueReference="126" description="DSMC margin epsilon &gt; 0 of E(26)-(27)" causality="parameter" variability="tunable" initial="exact">
@@ -333,15 +333,15 @@
     </ScalarVariable>
     <!-- index 67 -->
     <ScalarVariable name="pid_kp" valueReference="148" description="PID proportional gain" causality="parameter" variability="tunable" initial="exact">
-      <Real unit="rad/(s.m)" start="20000.0"/>
+      <Real unit="rad/(s.m)" start="48000.0"/>
     </ScalarVariable>
     <!-- index 68 -->
     <ScalarVariable name="pid_ki" valueReference="149" description="PID integral gain" causality="parameter" variability="tunable" initial="exact">
-      <Real unit="rad/(s2.m)" start="0.0"/>
+      <Real unit="rad/(s2.m)" start="200000.0"/>
     </ScalarVariable>
     <!-- index 69 -->
     <ScalarVariable name="pid_kd" valueReference="150" description="PID derivative gain" causality="parameter" variability="tunable" initial="exact">
-      <Real unit="rad/m" start="0.0"/>
+      <Real unit="rad/m" start="12.0"/>
     </ScalarVariable>
     <!-- index 70 -->
     <ScalarVariable name="pid_filter_hz" valueReference="151" description="PID second-order derivative-filter cut-off (A: 2.25 Hz)" causality="parameter" variability="tunable" initial="exact">
@@ -349,11 +349,11 @@
     </ScalarVariable>
     <!-- index 71 -->
     <ScalarVariable name="spc_p_far" valueReference="152" description="SPC gain when |e| &gt; threshold (B case I: 6980)" causality="parameter" variability="tunable" initial="exact">
-      <Real unit="rad/(s.m)" start="6980.0"/>
+      <Real unit="rad/(s.m)" start="9900.0"/>
     </ScalarVariable>
     <!-- index 72 -->
     <ScalarVariable name="spc_p_near" valueReference="153" description="SPC gain when |e| &lt;= threshold (B case I: 42800)" causality="parameter" variability="tunable" initial="exact">
-      <Real unit="rad/(s.m)" start="42800.0"/>
+      <Real unit="rad/(s.m)" start="120000.0"/>
     </ScalarVariable>
     <!-- index 73 -->
     <ScalarVariable name="spc_threshold" valueReference="154" description="SPC switching threshold (B: 5e-4 m)" causality="parameter" variability="tunable" initial="exact">
@@ -402,6 +402,18 @@
     <!-- index 84 -->
     <ScalarVariable name="input_seed" valueReference="165" description="Seed of the random input (input_mode = 1)" causality="parameter" variability="fixed" initial="exact">
       <Integer start="7"/>
+    </ScalarVariable>
+    <!-- index 85 -->
+    <ScalarVariable name="dob_gain" valueReference="166" description="Integral input-disturbance estimate d^ += g C K / (Ts C b^), u = u_law - d^ (model-based algorithms 1-4, 7; 0: off, the seed), 0 &lt;= g &lt;= 1" causality="parameter" variability="tunable" initial="exact">
+      <Real start="0.65"/>
+    </ScalarVariable>
+    <!-- index 86 -->
+    <ScalarVariable name="friction_comp" valueReference="167" description="Coulomb-friction feedforward a3f / M at the reference&apos;s velocity reversals (model-based algorithms 1-4, 7; 0: off, the seed; thesis EHA: 46 N / 20 kg = 2.3)" causality="parameter" variability="tunable" initial="exact">
+      <Real unit="m/s2" start="0.82"/>
+    </ScalarVariable>
+    <!-- index 87 -->
+    <ScalarVariable name="friction_comp_samples" valueReference="168" description="Samples the reversal impulse is spread over (&gt;= 1), so that the pump-speed limit can follow it" causality="parameter" variability="fixed" initial="exact">
+      <Integer start="2"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="EhaPlant" guid="{f935b5ff-b45a-847b-9f1f-c7a31065b1f7}" description="Electrohydraulic actuator: linear, nonlinear reduced or physical model with noise, encoder quantisation and pump saturation" generationTool="eha_fmu 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="EhaPlant" guid="{bdcfc5af-87ea-8028-844a-3bf41139bb10}" description="Electrohydraulic actuator: linear, nonlinear reduced or physical model with noise, encoder quantisation and pump saturation" generationTool="eha_fmu 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="EhaPlant" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1/m">
@@ -103,7 +103,7 @@
     </ScalarVariable>
     <!-- index 8 -->
     <ScalarVariable name="model" valueReference="101" description="Plant model: 1 linear (2.1), 2 nonlinear reduced (2.3), 3 physical (SPEC 2.3)" causality="parameter" variability="fixed" initial="exact">
-      <Integer start="2"/>
+      <Integer start="3"/>
     </ScalarVariable>
     <!-- index 9 -->
     <ScalarVariable name="integration" valueReference="102" description="1 faithful continuous time (exact ZOH / RK4 substeps), 2 the seed&apos;s forward-Euler map at Ts" causality="parameter" variability="fixed" initial="exact">
@@ -203,7 +203,7 @@
     </ScalarVariable>
     <!-- index 33 -->
     <ScalarVariable name="stiction" valueReference="126" description="Physical model: stick while |v| &lt; 1e-6 m/s and |A dP| &lt;= a3f" causality="parameter" variability="fixed" initial="exact">
-      <Boolean start="false"/>
+      <Boolean start="true"/>
     </ScalarVariable>
     <!-- index 34 -->
     <ScalarVariable name="process_noise" valueReference="127" description="Process noise: 0 none, 1 uniform, 2 Gaussian (sigma = bound/3, clipped)" causality="parameter" variability="fixed" initial="exact">
@@ -238,8 +238,8 @@
       <Real unit="m" start="5e-8"/>
     </ScalarVariable>
     <!-- index 42 -->
-    <ScalarVariable name="u_max" valueReference="135" description="Pump-speed saturation |u| &lt;= u_max" causality="parameter" variability="tunable" initial="exact">
-      <Real unit="rad/s" start="10000.0"/>
+    <ScalarVariable name="u_max" valueReference="135" description="Pump-speed saturation |u| &lt;= u_max (default 3000 rpm = 314.16 rad/s)" causality="parameter" variability="tunable" initial="exact">
+      <Real unit="rad/s" start="314.1592653589793"/>
     </ScalarVariable>
     <!-- index 43 -->
     <ScalarVariable name="x0_pos" valueReference="136" description="Initial position" causality="parameter" variability="fixed" initial="exact">

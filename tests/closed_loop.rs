@@ -29,14 +29,15 @@ fn noise_free_exact_model(s: &mut Scenario) {
 
 #[test]
 fn scenarios_track_within_measured_bounds() {
-    // measured max |x_d - x| (position): default 3.8e-6, smcf_linear 1.3e-6,
-    // dsmc_ekf 4.1e-6, ssmcf_perturbed_plant 3.8e-6, b2_smc_periodic 5.1e-5,
-    // a_pid_periodic 7.6e-5 m.
+    // measured max |x_d - x| (position) with the robust defaults: default
+    // (physical plant with stiction) 7.4e-6, smcf_linear 1.3e-6, dsmc_ekf
+    // (reduced plant) 1.6e-5, ssmcf_perturbed_plant 1.6e-5, b2_smc_periodic
+    // 5.1e-5, a_pid_periodic 7.6e-5 m.
     for (name, bound) in [
-        ("default", 1.2e-5),
+        ("default", 2.2e-5),
         ("smcf_linear", 4e-6),
-        ("dsmc_ekf", 1.2e-5),
-        ("ssmcf_perturbed_plant", 1.2e-5),
+        ("dsmc_ekf", 4.7e-5),
+        ("ssmcf_perturbed_plant", 4.8e-5),
         ("b2_smc_periodic", 1.5e-4),
         ("a_pid_periodic", 2.5e-4),
     ] {
@@ -85,6 +86,8 @@ fn smcf_on_the_seed_map_estimates_exactly_and_slides_to_zero_error() {
     // A's sliding poles (-2.74 +- 1.4j 1/s): measured 2.4e-11 m over 4..8 s.
     let mut s = scenario("smcf_linear");
     noise_free_exact_model(&mut s);
+    // (smcf_linear has no reversal feedforward: the linear model has no
+    // Coulomb friction; the disturbance estimate stays 0 with K = 0.)
     let t = run(&s, |_| {}).unwrap();
     let m = Metrics::of(&t);
     assert_eq!(m.estimation_max, [0.0; 3]);
