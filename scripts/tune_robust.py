@@ -270,9 +270,11 @@ def doc(path_json, path_md):
            f"**Search.** Per algorithm a seeded Latin hypercube (scipy.stats.qmc) over its own parameters,"
            f" then a coordinate refinement, each candidate judged on a fixed tuning design of"
            f" {r.get('tune_design_runs', '?')} runs (both nominal plants, sampled corners of both boxes, a"
-           f" Latin hypercube on each). The committed defaults are checked on a fresh design (other seeds):"
-           f" {r.get('check_design_runs', '?')} runs, every corner of both boxes (64 reduced, 512 physical),"
-           " 24 Latin-hypercube points per box and both nominal plants.", ""]
+           f" Latin hypercube on each). The committed defaults are checked on designs with other seeds:"
+           f" SSMCF, the seed's law and PID on {r.get('check_design_runs', '?')} runs (every corner of both"
+           " boxes, 64 reduced and 512 physical, 24 Latin-hypercube points per box, both nominal plants),"
+           f" the other algorithms on the smaller fresh design of the search ({r.get('fresh_design_runs', '?')} runs:"
+           " all 64 reduced corners, 24 physical corners, 24 Latin-hypercube points per box).", ""]
     out += ["| algorithm | searched (range) | chosen | tuning score |", "|---|---|---|---|"]
     for a, e in sorted(r.get("algorithms", {}).items()):
         space = ", ".join(f"{k} [{fmt(float(v[0]))}, {fmt(float(v[1]))}]" for k, v in e["search_space"].items())
@@ -281,13 +283,13 @@ def doc(path_json, path_md):
     if chk:
         out += ["", "## The committed defaults on the fresh design", "",
                 "max |e_pos| in m over each box (diverged runs in the last column).", "",
-                "| algorithm | plant | nominal | median | 95th pct | worst | diverged |",
-                "|---|---|---|---|---|---|---|"]
-        for key in sorted(k for k in chk if k != "design"):
+                "| algorithm | design | plant | nominal | median | 95th pct | worst | diverged |",
+                "|---|---|---|---|---|---|---|---|"]
+        for key in sorted(k for k in chk if k not in ("design", "fresh_design")):
             label = NAMES[int(key[0])] + (" before (seed law, no additions)" if key.endswith("before") else "")
             for plant in ("reduced", "physical"):
                 st = chk[key]["stats"][plant]
-                out.append(f"| {label} | {plant} | {fmt(st['nominal'])} | {fmt(st['median'])} | "
+                out.append(f"| {label} | {chk[key].get('design', '')} | {plant} | {fmt(st['nominal'])} | {fmt(st['median'])} | "
                            f"{fmt(st['p95'])} | {fmt(st['worst'])} | {st['diverged']} / {st['runs']} |")
         if "2" in chk:
             st = chk["2"]["stats"]
@@ -336,29 +338,32 @@ def main():
         tune_pts = design(seed=1, n_lhs=8, n_phys_corners=24, all_reduced_corners=False)
         fresh_pts = design(seed=2, n_lhs=24, n_phys_corners=24)
         n_lhs, rounds = 10, 1
-    if args.check and not args.quick:
-        # The committed defaults: every corner of both boxes and a fresh
-        # Latin hypercube (other seeds than the search's).
-        fresh_pts = design(seed=2, n_lhs=24, n_phys_corners=2 ** len(PHYSICAL))
+    # The committed defaults of SSMCF (the goals) and of the PID baseline it
+    # is compared with point by point: every corner of both boxes and a
+    # fresh Latin hypercube (other seeds than the search's).
+    full_pts = fresh_pts if args.quick else design(seed=2, n_lhs=24, n_phys_corners=2 ** len(PHYSICAL))
     log = lambda m: print(m, flush=True)
     result = {
         "objective": "minimise max(worst / 1e-4, median / 2e-5, nominal physical / 1e-5) of max |e_pos| (m) over the design, then the worst; diverged = inf",
         "box": BOX,
         "tune_design_runs": len(tune_pts),
         "fresh_design_runs": len(fresh_pts),
-        "check_design_runs": len(fresh_pts) if args.check else None,
+        "check_design_runs": len(full_pts) if args.check else None,
         "algorithms": {},
     }
     with ThreadPoolExecutor(args.workers) as pool:
         if args.check:
             result.setdefault("check", {})
-            result["check"]["design"] = [[k, sc] for k, sc in fresh_pts]
+            result["check"]["design"] = [[k, sc] for k, sc in full_pts]
+            result["check"]["fresh_design"] = [[k, sc] for k, sc in fresh_pts]
             runs = {f"{alg}": {"algorithm": alg} for alg in algs}
             runs["2_before"] = dict(BEFORE)
             for key, ctrl in runs.items():
-                errs = evaluate(ctrl, fresh_pts, pool)
+                pts = full_pts if key in ("2", "5", "2_before") else fresh_pts
+                errs = evaluate(ctrl, pts, pool)
                 result["check"][key] = {"controller": ctrl, "errors": [float(e) for e in errs],
-                                        "stats": stats(errs, fresh_pts)}
+                                        "design": "full" if pts is full_pts else "fresh",
+                                        "stats": stats(errs, pts)}
                 log(f"check {key}: {json.dumps(result['check'][key]['stats'])}")
                 write(result, args.json)
             return
