@@ -252,6 +252,13 @@ def fmt(v):
     return str(v)
 
 
+def committed_defaults():
+    """Start values of the controller's parameters, from the generated modelDescription."""
+    import xml.etree.ElementTree as ET
+    root = ET.parse(ROOT / "modelDescription" / "EhaController.xml").getroot()
+    return {sv.get("name"): sv[0].get("start") for sv in root.find("ModelVariables") if sv[0].get("start") is not None}
+
+
 def doc(path_json, path_md):
     """docs/robust_tuning.md from the JSON the search and the check wrote."""
     r = json.loads(Path(path_json).read_text())
@@ -275,13 +282,20 @@ def doc(path_json, path_md):
            " boxes, 64 reduced and 512 physical, 24 Latin-hypercube points per box, both nominal plants),"
            f" the other algorithms on the smaller fresh design of the search ({r.get('fresh_design_runs', '?')} runs:"
            " all 64 reduced corners, 24 physical corners, 24 Latin-hypercube points per box).", ""]
-    out += ["| algorithm | searched (range) | chosen | tuning score |", "|---|---|---|---|"]
+    starts = committed_defaults()
+    out += ["The committed defaults are the search's result rounded to two or three digits (read here",
+            "from `modelDescription/EhaController.xml`); where they differ otherwise, the comment at",
+            "`ControllerConfig::default` says why. A score below 1 meets every goal on the tuning design.", "",
+            "| algorithm | searched (range) | search result | committed default | tuning score |",
+            "|---|---|---|---|---|"]
     for a, e in sorted(r.get("algorithms", {}).items()):
-        space = ", ".join(f"{k} [{fmt(float(v[0]))}, {fmt(float(v[1]))}]" for k, v in e["search_space"].items())
-        chosen = ", ".join(f"{k} = {fmt(v)}" for k, v in e["chosen"].items() if k != "algorithm")
-        out.append(f"| {a} {NAMES[int(a)]} | {space} | {chosen} | {fmt(e['tuning_score'][0])} |")
+        space = ", ".join(f"{k} [{fmt(float(v[0]))}, {fmt(float(v[1]))}]" for k, v in e["search_space"].items()) or "(check only)"
+        chosen = ", ".join(f"{k} = {fmt(v)}" for k, v in e["chosen"].items() if k != "algorithm") or "-"
+        committed = ", ".join(f"{k} = {starts.get(k, '?')}" for k in e["chosen"] if k != "algorithm") or "-"
+        score = fmt(e["tuning_score"][0]) if "tuning_score" in e else "not recorded"
+        out.append(f"| {a} {NAMES[int(a)]} | {space} | {chosen} | {committed} | {score} |")
     if chk:
-        out += ["", "## The committed defaults on the fresh design", "",
+        out += ["", "## The committed defaults, checked", "",
                 "max |e_pos| in m over each box (diverged runs in the last column).", "",
                 "| algorithm | design | plant | nominal | median | 95th pct | worst | diverged |",
                 "|---|---|---|---|---|---|---|---|"]

@@ -108,10 +108,14 @@ fn peak_velocity(t: &Trace, from: usize) -> f64 {
 fn spc_is_unstable_on_the_seed_euler_map_but_not_on_the_faithful_linear_plant() {
     // SPEC 2.1 checked fact: forward Euler nearly cancels the damping, so
     // the SPC loop that is stable on the continuous actuator grows on it.
+    // B's case I gains (the SPC defaults were re-chosen on the robust
+    // objective, which does not include the linear plant).
     let mut s = Scenario::default();
     s.stop_time = 3.0;
     for kv in [
         "controller.algorithm=6",
+        "controller.spc_p_far=6980.0",
+        "controller.spc_p_near=42800.0",
         "controller.reference=4",
         "controller.ref_amplitude=1e-3",
         "plant.model=1",
