@@ -147,10 +147,10 @@ def test_bad_state_bytes_raise_in_fmpy_and_the_process_survives(fmus):
 
 
 def test_a_diverging_plant_ends_simulate_fmu_early_and_says_so(fmus, capsys):
-    # A linear, open-loop unstable custom plant: a3 < 0 without the friction
+    # A linear, open-loop unstable custom reduced plant: a3 < 0 without the friction
     # terms that would bound it; x grows like exp(3000 t) past any physical range.
     r = simulate_fmu(fmus["EhaPlant"], stop_time=2.0, output_interval=1e-3,
-                     start_values={"param_set": 0, "a3": -3000.0, "a11": 0.0, "a12": 0.0, "a13": 0.0,
+                     start_values={"model": 2, "param_set": 0, "a3": -3000.0, "a11": 0.0, "a12": 0.0, "a13": 0.0,
                                    "x0_acc": 1.0})
     t = r["time"]
     assert 0.001 < t[-1] < 1.0, "the run must stop where the plant diverged"

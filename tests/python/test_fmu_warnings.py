@@ -75,12 +75,12 @@ def test_seed_smc_pair_logs_the_stability_edge_warning_at_initialization(fmus, a
 
 
 def test_retuning_onto_the_stability_edge_logs_the_warning(fmus):
-    c = Controller(fmus["EhaController"], {"algorithm": 1})
+    c = Controller(fmus["EhaController"], {"algorithm": 1, "smc_kc": 10.0})
     try:
         assert c.exit_status == FMI2_OK, c.messages
         assert c.warnings() == []
         assert c.step(0.0) == FMI2_OK
-        # smc_psi_c is tunable: 10 -> 5 puts the default Kc = 10 on the edge
+        # smc_psi_c is tunable: 10 -> 5 puts Kc = 10 (A's value) on the edge
         assert c.set("smc_psi_c", 5.0) == FMI2_WARNING
         w = c.warnings()
         assert len(w) == 1 and w[0][1] == "logStatusWarning", w
