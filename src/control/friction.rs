@@ -68,6 +68,22 @@ impl ReversalCompensation {
         (self.last_sign, self.remaining, self.level) = (0.0, 0, 0.0);
     }
 
+    /// Take over the reversal state of a restored state (checked).
+    pub fn adopt(&mut self, from: &ReversalCompensation) -> Result<(), String> {
+        if ![-1.0, 0.0, 1.0].contains(&from.last_sign) {
+            return Err(format!("reversal sign {:?} is not -1, 0 or 1", from.last_sign));
+        }
+        if from.remaining > self.samples {
+            return Err(format!(
+                "reversal impulse has {} samples to go, more than friction_comp_samples = {}",
+                from.remaining, self.samples
+            ));
+        }
+        crate::restore::finite("reversal impulse level", &[from.level])?;
+        (self.last_sign, self.remaining, self.level) = (from.last_sign, from.remaining, from.level);
+        Ok(())
+    }
+
     /// The feedforward input of sample k, given the reference velocity of the
     /// next sample v_{d,k+1}.
     pub fn update(&mut self, vd_next: f64) -> f64 {

@@ -705,6 +705,12 @@ impl ControllerFilter {
             }
             _ => return Err("the input mode is not the one the parameters select".into()),
         }
+        c.dob.adopt(&from.dob)?;
+        c.friction.adopt(&from.friction)?;
+        if let Some(x) = &from.x_meas_prev {
+            finite("previous measured state", x.as_slice())?;
+        }
+        c.x_meas_prev = from.x_meas_prev;
         finite("previous input", &[from.u_prev])?;
         finite("previous position measurement", &[from.z_pos_prev])?;
         c.u_prev = from.u_prev;

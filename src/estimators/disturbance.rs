@@ -39,6 +39,13 @@ impl InputDisturbance {
         self.value
     }
 
+    /// Take over the estimate of a restored state (checked: finite).
+    pub fn adopt(&mut self, from: &InputDisturbance) -> Result<(), String> {
+        crate::restore::finite("disturbance estimate", &[from.value])?;
+        self.value = from.value;
+        Ok(())
+    }
+
     /// Fold in the filter correction C K_k; `ts_cb` = Ts C b^.
     pub fn update(&mut self, c_k: f64, ts_cb: f64) -> f64 {
         if self.gain > 0.0 {

@@ -92,6 +92,9 @@ pub const CONTROLLER: &[(&str, u32)] = &[
     ("input_amplitude", 163),
     ("input_hold", 164),
     ("input_seed", 165),
+    ("dob_gain", 166),
+    ("friction_comp", 167),
+    ("friction_comp_samples", 168),
 ];
 
 /// EhaPlant's parameters.

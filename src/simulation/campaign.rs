@@ -348,6 +348,7 @@ mod tests {
     #[test]
     fn effective_coefficients_follow_the_param_set() {
         let mut s = Scenario::default();
+        s.plant.model = 2; // the reduced model reads the coefficients
         s.plant.param_set = 4;
         let j = scenario_json(&s);
         // ssmcf-perturbed: a2 = 46800 in effect, 39000 in the custom slot
