@@ -36,7 +36,7 @@ const PHYSICAL: [(&str, f64); 9] = [
 const REDUCED_CORNERS: [[i8; 6]; 4] = [
     [1, 1, 1, 1, 1, 1],
     [-1, -1, -1, -1, -1, -1],
-    [1, -1, 1, -1, 1, 1],    // b high, a2 low
+    [1, -1, 1, -1, 1, 1],   // b high, a2 low
     [-1, 1, -1, 1, -1, -1], // b low, a2 high
 ];
 const PHYSICAL_CORNERS: [[i8; 9]; 4] = [

@@ -71,7 +71,10 @@ impl ReversalCompensation {
     /// Take over the reversal state of a restored state (checked).
     pub fn adopt(&mut self, from: &ReversalCompensation) -> Result<(), String> {
         if ![-1.0, 0.0, 1.0].contains(&from.last_sign) {
-            return Err(format!("reversal sign {:?} is not -1, 0 or 1", from.last_sign));
+            return Err(format!(
+                "reversal sign {:?} is not -1, 0 or 1",
+                from.last_sign
+            ));
         }
         if from.remaining > self.samples {
             return Err(format!(
