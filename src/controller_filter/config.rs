@@ -1,6 +1,15 @@
 //! The controller's named parameters (the EhaController FMU's parameter
-//! table). Defaults: SSMCF on the thesis nonlinear model with E's gains
-//! (SPEC 5.1), periodic reference, measured velocity.
+//! table). Defaults: SSMCF on the thesis nonlinear model (SPEC 5.1),
+//! periodic reference, measured velocity, with the gains chosen on the
+//! robust objective of SPEC 5.2 by scripts/tune_robust.py (worst case of
+//! max |e_pos| over the +-20 % box on the reduced and on the physical plant;
+//! docs/robust_tuning.md): q_pos, beta, dsmc_kc (phi_sigma = Kc - 2 eps,
+//! the E(26) bound), dob_gain, friction_comp, rounded to two or three
+//! digits (dob_gain: 0.6 and 0.7 score the same on the tuning design, 0.85
+//! loses the highest-gain physical corner, 0.6 the lowest: 0.65 keeps a
+//! margin both ways); the other algorithms' own gains (smc_kc, pid_*,
+//! spc_*) with these shared ones fixed. The seed's values (beta = 1, Kc = 20, Sigma = 16, q_pos = 1e8,
+//! no additions) are what the seed's scenarios set explicitly.
 
 use crate::control::pid::PidGains;
 use crate::control::spc::Spc;
@@ -49,6 +58,9 @@ pub struct ControllerConfig {
     pub input_amplitude: f64,
     pub input_hold: f64,
     pub input_seed: i32,
+    pub dob_gain: f64,
+    pub friction_comp: f64,
+    pub friction_comp_samples: i32,
 }
 
 impl Default for ControllerConfig {
@@ -63,13 +75,13 @@ impl Default for ControllerConfig {
             tanh_lambda: 100.0,
             surface: 1,
             c: [35.0, 370.0, 1.0],
-            q: [1e8, 1.0, 1.0],
-            smc_kc: 10.0,
+            q: [2e7, 1.0, 1.0],
+            smc_kc: 2.7,
             smc_psi_c: 10.0,
-            beta: 1.0,
+            beta: 1.06,
             mu: 0.5,
-            dsmc_kc: 20.0,
-            phi_sigma: 16.0,
+            dsmc_kc: 125.0,
+            phi_sigma: 121.0,
             phi_eps: 2.0,
             gain_feedforward: 0,
             vsf_y: 1.9,
@@ -83,8 +95,8 @@ impl Default for ControllerConfig {
             ekf_p0: 1.0,
             ekf_q: [1e-4, 1e-7, 1e-2],
             ekf_r: [1e-9, 1e-9],
-            pid: [20000.0, 0.0, 0.0, 2.25],
-            spc: [Spc::CASE_I.p_far, Spc::CASE_I.p_near, Spc::CASE_I.threshold],
+            pid: [48000.0, 2e5, 12.0, 2.25],
+            spc: [9900.0, 120000.0, Spc::CASE_I.threshold],
             velocity_source: 1,
             reference: 1,
             ref_amplitude: 0.01,
@@ -94,6 +106,9 @@ impl Default for ControllerConfig {
             input_amplitude: 100.0,
             input_hold: 1e-3,
             input_seed: 7,
+            dob_gain: 0.65,
+            friction_comp: 0.82,
+            friction_comp_samples: 2,
         }
     }
 }
@@ -184,4 +199,7 @@ crate::param_table!(ControllerConfig {
     real "input_amplitude" ["rad/s"] fixed input_amplitude "Random input amplitude (input_mode = 1)";
     real "input_hold" ["s"] fixed input_hold "Random input: a new value every input_hold seconds (input_mode = 1)";
     int "input_seed" [""] fixed input_seed "Seed of the random input (input_mode = 1)";
+    real "dob_gain" [""] tunable dob_gain "Integral input-disturbance estimate d^ += g C K / (Ts C b^), u = u_law - d^ (model-based algorithms 1-4, 7; 0: off, the seed), 0 <= g <= 1";
+    real "friction_comp" ["m/s2"] tunable friction_comp "Coulomb-friction feedforward a3f / M at the reference's velocity reversals (model-based algorithms 1-4, 7; 0: off, the seed; thesis EHA: 46 N / 20 kg = 2.3)";
+    int "friction_comp_samples" [""] fixed friction_comp_samples "Samples the reversal impulse is spread over (>= 1), so that the pump-speed limit can follow it";
 });
