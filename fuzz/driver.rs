@@ -28,10 +28,10 @@ use std::ptr::{null, null_mut};
 use std::sync::Mutex;
 
 use eha_fmu::fmi::fmi2::exports::*;
+use eha_fmu::fmi::fmi2::types::*;
 use eha_fmu::fmi::instance::Instance;
 use eha_fmu::fmi::model::{Causality, ModelInfo, VarType, Variable};
 use eha_fmu::fmi::state_machine::FmiState;
-use eha_fmu::fmi::fmi2::types::*;
 
 // ----- input ---------------------------------------------------------------------
 

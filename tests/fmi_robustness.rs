@@ -17,8 +17,8 @@ mod fmi_support;
 
 use std::ptr::{null, null_mut};
 
-use eha_fmu::fmi::model::{Causality, VarType, Variability};
 use eha_fmu::fmi::fmi2::types::*;
+use eha_fmu::fmi::model::{Causality, VarType, Variability};
 use fmi_support::*;
 
 fn ok(s: fmi2Status, f: &Fmu) {

@@ -10,10 +10,10 @@
 
 use std::ffi::CStr;
 
+use super::fmi2::types::*;
 use super::logging::Logger;
 use super::model::{Model, ModelInfo, StepError, VarType, Variability, Variable};
 use super::state_machine::{self as sm, FmiState, States};
-use super::fmi2::types::*;
 use super::variables::{type_name, VrIndex};
 
 /// First field of every instance, checked before a component pointer is

@@ -26,11 +26,11 @@
 
 use std::os::raw::c_void;
 
+use super::fmi2::types::*;
 use super::guid::GUID_LEN;
 use super::instance::{Instance, LayerFields};
 use super::model::Model;
 use super::state_machine::{self as sm, FmiState};
-use super::fmi2::types::*;
 
 pub const STATE_TAG: u64 = u64::from_le_bytes(*b"ehaFMU2s");
 pub const MAGIC: [u8; 8] = *b"EHAFMI2S";

@@ -184,6 +184,33 @@ impl PlantConfig {
                 "input gain 0: the plant cannot be controlled",
             ));
         }
+        // The plant discretises the linear model by exp() over one substep
+        // (LinearEha::zoh, built for every model kind). nalgebra's scaling
+        // and squaring never returns for an exponent whose entries overflow
+        // (omega_n^2 = 1e300 hung fmi2ExitInitializationMode: found by the
+        // fuzz driver), so the exponent's 1-norm is bounded: 1e6 is 1e5
+        // times the seed's default (9.8) and e^1e6 per substep is no actuator.
+        let dt = match integration {
+            Integration::Faithful => ts / self.substeps as f64,
+            Integration::SeedEuler => ts,
+        };
+        let zoh_norm = dt * (1.0 + wn2).max(1.0 + tzw.abs()).max(gain.abs());
+        if !(zoh_norm <= 1e6) {
+            return Err(ConfigError::new(
+                if wn2 >= tzw.abs().max(gain.abs()) {
+                    "lin_omega_n2"
+                } else if tzw.abs() >= gain.abs() {
+                    "lin_two_zeta_omega_n"
+                } else {
+                    "lin_gain"
+                },
+                format!(
+                    "the linear model moves by exp({zoh_norm:e}) per integration substep of {dt:e} s \
+                     (lin_omega_n2 = {wn2:e}, lin_two_zeta_omega_n = {tzw:e}, lin_gain = {gain:e}); \
+                     at most 1e6 per substep"
+                ),
+            ));
+        }
         let names = ["mass", "area", "displacement", "volume", "bulk_modulus"];
         for (i, n) in names.iter().enumerate() {
             positive(n, self.phys[i])?;
@@ -278,5 +305,20 @@ mod tests {
         c.param_set = 0;
         c.coeffs[5] = 0.0;
         assert_eq!(c.build().unwrap_err().param, "b");
+        // A linear model too stiff to discretise is refused, naming the
+        // dominant coefficient (1e6 per substep of Ts / 4 = 2.5e-4 s).
+        for (name, i) in [
+            ("lin_omega_n2", 0),
+            ("lin_two_zeta_omega_n", 1),
+            ("lin_gain", 2),
+        ] {
+            let mut c = PlantConfig::default();
+            c.lin[i] = 4.1e9;
+            let e = c.build().unwrap_err();
+            assert_eq!(e.param, name, "{e}");
+            assert!(e.reason.contains("at most 1e6"), "{e}");
+            c.lin[i] = 3.9e9;
+            c.build().unwrap();
+        }
     }
 }

@@ -9,8 +9,8 @@ use std::os::raw::{c_char, c_int, c_void};
 use std::sync::Mutex;
 
 use eha_fmu::fmi::fmi2::exports;
-use eha_fmu::fmi::model::{ModelInfo, VarType, Variable};
 use eha_fmu::fmi::fmi2::types::*;
+use eha_fmu::fmi::model::{ModelInfo, VarType, Variable};
 
 // ----- the API ----------------------------------------------------------------
 

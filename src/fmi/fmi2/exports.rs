@@ -24,13 +24,13 @@ use std::os::raw::c_void;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::ptr;
 
+use super::types::*;
 use crate::fmi::guid::guid;
 use crate::fmi::instance::{Instance, INSTANCE_MAGIC};
 use crate::fmi::logging::Logger;
 use crate::fmi::model::ModelInfo;
 use crate::fmi::resource::path_from_file_uri;
 use crate::fmi::state_machine::{self as sm, FmiState, States};
-use super::types::*;
 use crate::fmi::variables::VrIndex;
 
 // ----- helpers --------------------------------------------------------------
