@@ -4,9 +4,9 @@
 //! freeing from every state, and loading/unloading the built library.
 //!
 //! The large tables call the `extern "C"` exports of the rlib directly;
-//! the same table and the load/unload tests go through
-//! target/release/libeha_fmu.so opened with dlopen (scripts/build_fmus.sh
-//! builds it before `cargo test --release`).
+//! the same table and the load/unload tests go through the built
+//! libeha_fmu.so opened with dlopen (the cdylib Cargo builds with these
+//! tests, `fmi_support::so_path`).
 //!
 //! Value references are looked up by name in the adapters' variable tables,
 //! so the tests follow the tables as they grow.

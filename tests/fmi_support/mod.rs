@@ -87,9 +87,26 @@ api! {
 
 // ----- the built library ----------------------------------------------------------
 
-/// target/release/libeha_fmu.so, built by scripts/build_fmus.sh before the suite.
+/// The FMU library built with this test binary: Cargo compiles the library
+/// target with all its crate types, so the cdylib lies next to the test
+/// executable (target/<profile>/deps/) on a fresh clone after a plain
+/// `cargo test`; otherwise target/release/libeha_fmu.so from
+/// scripts/build_fmus.sh.
 pub fn so_path() -> std::path::PathBuf {
-    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("target/release/libeha_fmu.so")
+    let name = format!(
+        "{}eha_fmu{}",
+        std::env::consts::DLL_PREFIX,
+        std::env::consts::DLL_SUFFIX
+    );
+    std::env::current_exe()
+        .ok()
+        .and_then(|exe| Some(exe.parent()?.join(&name)))
+        .filter(|p| p.exists())
+        .unwrap_or_else(|| {
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+                .join("target/release")
+                .join(&name)
+        })
 }
 
 /// A dlopen'ed copy of the FMU library; dlclose on drop.
