@@ -68,7 +68,8 @@ fn vr(info: &ModelInfo, name: &str) -> u32 {
         .vr
 }
 
-fn record(check: &str, outcome: &str, detail: &str) {
+fn record(fmu: &str, check: &str, outcome: &str, detail: &str) {
+    let platform = format!("{}-{}", std::env::consts::ARCH, std::env::consts::OS);
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("target/compat");
     let _ = std::fs::create_dir_all(&dir);
     if let Ok(mut f) = std::fs::OpenOptions::new()
@@ -78,15 +79,14 @@ fn record(check: &str, outcome: &str, detail: &str) {
     {
         let _ = writeln!(
             f,
-            "{{\"importer\": \"native adapter master\", \"importer_version\": \"{}\", \"fmu\": \"both\", \"fmi_version\": \"2.0\", \"platform\": \"{}\", \"check\": \"{check}\", \"outcome\": \"{outcome}\", \"detail\": \"{detail}\"}}",
+            "{{\"importer\": \"native adapter master\", \"importer_version\": \"{}\", \"fmu\": \"{fmu}\", \"fmi_version\": \"2.0\", \"platform\": \"{platform}\", \"check\": \"{check}\", \"outcome\": \"{outcome}\", \"detail\": \"{detail}\"}}",
             env!("CARGO_PKG_VERSION"),
-            std::env::consts::ARCH
         );
     }
 }
 
 /// Run `f` for every clock and ratio; record the outcome.
-fn for_every_master(check: &str, f: impl Fn(Clock, u64, u64, f64)) {
+fn for_every_master(fmu: &str, check: &str, f: impl Fn(Clock, u64, u64, f64)) {
     let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
         for clock in CLOCKS {
             for (num, den) in RATIOS {
@@ -98,9 +98,9 @@ fn for_every_master(check: &str, f: impl Fn(Clock, u64, u64, f64)) {
     }));
     let detail = format!("{STEPS} steps x 4 clocks x h = Ts, Ts/2, 3 Ts");
     match r {
-        Ok(()) => record(check, "pass", &detail),
+        Ok(()) => record(fmu, check, "pass", &detail),
         Err(e) => {
-            record(check, "fail", &detail);
+            record(fmu, check, "fail", &detail);
             std::panic::resume_unwind(e)
         }
     }
@@ -133,6 +133,7 @@ fn controller_executes_every_sample_once_in_order() {
     let ts = cfg.ts;
     let z_pos = 1e-4;
     for_every_master(
+        "EhaController",
         "every controller sample once, in order",
         |clock, num, den, start| {
             let mut fmu: Box<dyn Model> = (info.instantiate)();
@@ -198,6 +199,7 @@ fn plant_reaches_every_sample_once_in_order() {
     };
     let ts = cfg.ts;
     for_every_master(
+        "EhaPlant",
         "every plant sample once, in order",
         |clock, num, den, start| {
             let mut fmu: Box<dyn Model> = (info.instantiate)();
