@@ -559,8 +559,7 @@ pub fn write_package(fmu_dir: &Path, scenario_dir: &Path, out: &Path) -> Result<
     let stored =
         zip::write::SimpleFileOptions::default().compression_method(zip::CompressionMethod::Stored);
     for variant in &VARIANTS {
-        zip.start_file(variant.file, stored)
-            .map_err(|e| err(&e))?;
+        zip.start_file(variant.file, stored).map_err(|e| err(&e))?;
         zip.write_all(system_structure(variant)?.as_bytes())
             .map_err(|e| err(&e))?;
     }

@@ -583,9 +583,8 @@ fn campaign(args: &[String]) -> ExitCode {
     } else {
         std::fs::read_to_string(path).map_err(|e| format!("{path}: {e}"))
     };
-    let runs = match text.and_then(|t| {
-        parse_batch(&t, |p| Scenario::load(std::path::Path::new(p)))
-    }) {
+    let runs = match text.and_then(|t| parse_batch(&t, |p| Scenario::load(std::path::Path::new(p))))
+    {
         Ok(r) => r,
         Err(e) => {
             eprintln!("error: {e}");

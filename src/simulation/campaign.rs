@@ -77,11 +77,16 @@ pub fn parse_batch(
     }
     let base = match doc.get("base") {
         None => Scenario::default(),
-        Some(v) => load_base(v.as_str().ok_or("base must be a string (a scenario path)")?)?,
+        Some(v) => load_base(
+            v.as_str()
+                .ok_or("base must be a string (a scenario path)")?,
+        )?,
     };
     let runs = match doc.get("run") {
         None => return Ok(Vec::new()),
-        Some(v) => v.as_array().ok_or("run must be an array of tables [[run]]")?,
+        Some(v) => v
+            .as_array()
+            .ok_or("run must be an array of tables [[run]]")?,
     };
     let mut out = Vec::with_capacity(runs.len());
     for (n, r) in runs.iter().enumerate() {
@@ -100,8 +105,8 @@ pub fn parse_batch(
         }
         let mut s = base.clone();
         if let Some(m) = t.get("master") {
-            s.master = MasterOrder::parse(m.as_str().ok_or("master must be a string")?)
-                .map_err(ctx)?;
+            s.master =
+                MasterOrder::parse(m.as_str().ok_or("master must be a string")?).map_err(ctx)?;
         }
         if let Some(v) = t.get("stop_time") {
             let st = v
@@ -135,7 +140,12 @@ pub fn execute(spec: &RunSpec, check_only: bool) -> Outcome {
         };
     }
     match run(&spec.scenario, |_| {}) {
-        Ok(trace) => outcome(Status::Ok, String::new(), trace.rows(), Some(Metrics::of(&trace))),
+        Ok(trace) => outcome(
+            Status::Ok,
+            String::new(),
+            trace.rows(),
+            Some(Metrics::of(&trace)),
+        ),
         Err(RunError::Config(e)) => outcome(Status::Refused, e, 0, None),
         Err(e @ RunError::Diverged { .. }) => {
             let RunError::Diverged { ref trace, .. } = e else {
@@ -251,7 +261,10 @@ fn table_json<T: ParamTable>(cfg: &T, param_set: i32) -> String {
     // The coefficients a3..b in effect: a named parameter set overrides the
     // six custom values (param_set != 0), so the nominal a campaign scales
     // is the set's. One place resolves them: NonlinearEha::from_params.
-    let resolved = NonlinearEha::from_params(param_set, [1.0; 6], Friction::Sign).ok();
+    // The start values as the custom slot: from_params refuses a custom
+    // coefficient a preset would ignore unless it is the start value.
+    let start = crate::models::nonlinear::ParameterSet::Thesis.coefficients();
+    let resolved = NonlinearEha::from_params(param_set, start, Friction::Sign).ok();
     let mut fields = Vec::new();
     for (i, spec) in T::specs().iter().enumerate() {
         let kind = match spec.ty {
