@@ -77,11 +77,16 @@ pub fn parse_batch(
     }
     let base = match doc.get("base") {
         None => Scenario::default(),
-        Some(v) => load_base(v.as_str().ok_or("base must be a string (a scenario path)")?)?,
+        Some(v) => load_base(
+            v.as_str()
+                .ok_or("base must be a string (a scenario path)")?,
+        )?,
     };
     let runs = match doc.get("run") {
         None => return Ok(Vec::new()),
-        Some(v) => v.as_array().ok_or("run must be an array of tables [[run]]")?,
+        Some(v) => v
+            .as_array()
+            .ok_or("run must be an array of tables [[run]]")?,
     };
     let mut out = Vec::with_capacity(runs.len());
     for (n, r) in runs.iter().enumerate() {
@@ -100,8 +105,8 @@ pub fn parse_batch(
         }
         let mut s = base.clone();
         if let Some(m) = t.get("master") {
-            s.master = MasterOrder::parse(m.as_str().ok_or("master must be a string")?)
-                .map_err(ctx)?;
+            s.master =
+                MasterOrder::parse(m.as_str().ok_or("master must be a string")?).map_err(ctx)?;
         }
         if let Some(v) = t.get("stop_time") {
             let st = v
@@ -135,7 +140,12 @@ pub fn execute(spec: &RunSpec, check_only: bool) -> Outcome {
         };
     }
     match run(&spec.scenario, |_| {}) {
-        Ok(trace) => outcome(Status::Ok, String::new(), trace.rows(), Some(Metrics::of(&trace))),
+        Ok(trace) => outcome(
+            Status::Ok,
+            String::new(),
+            trace.rows(),
+            Some(Metrics::of(&trace)),
+        ),
         Err(RunError::Config(e)) => outcome(Status::Refused, e, 0, None),
         Err(e @ RunError::Diverged { .. }) => {
             let RunError::Diverged { ref trace, .. } = e else {
