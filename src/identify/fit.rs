@@ -327,21 +327,23 @@ pub fn identify(log: &Log, opt: &Options) -> Result<Identification, FitError> {
     }
     let n = log.len();
     let ts = log.ts;
-    // Velocity: measured, or the central difference of the position
-    // (second-order accurate; the ends repeat their neighbours).
+    // Velocity: measured, or the fourth-order central difference of the
+    // position, (-p[k+2] + 8 p[k+1] - 8 p[k-1] + p[k-2]) / (12 Ts): its gain
+    // error (omega Ts)^4 / 30 is negligible, where the two-point difference's
+    // (omega Ts)^2 / 6 (2.6e-3 at 20 Hz) biases the small friction terms
+    // the way a first-order hold does (see `svf`). The ends repeat their
+    // neighbours.
     let (v, source) = match &log.z_vel {
         Some(v) => (v.clone(), "z_vel (measured)"),
         None => {
             let p = &log.z_pos;
-            let mut v: Vec<f64> = (0..n)
-                .map(|k| {
-                    let (a, b) = (k.saturating_sub(1), (k + 1).min(n - 1));
-                    (p[b] - p[a]) / ((b - a) as f64 * ts)
-                })
-                .collect();
-            v[0] = v[1];
-            v[n - 1] = v[n - 2];
-            (v, "central difference of z_pos")
+            let mut v = vec![0.0; n];
+            for k in 2..n - 2 {
+                v[k] = (-p[k + 2] + 8.0 * p[k + 1] - 8.0 * p[k - 1] + p[k - 2]) / (12.0 * ts);
+            }
+            (v[0], v[1]) = (v[2], v[2]);
+            (v[n - 1], v[n - 2]) = (v[n - 3], v[n - 3]);
+            (v, "fourth-order central difference of z_pos")
         }
     };
     let pos_sigma = noise_sigma(&log.z_pos);
@@ -393,6 +395,8 @@ pub fn identify(log: &Log, opt: &Options) -> Result<Identification, FitError> {
     }
     let mut excluded = vec![false; n];
     excluded[..settle.min(n)].fill(true);
+    // The cubic reconstruction clamps at the last two samples.
+    excluded[n.saturating_sub(2)..].fill(true);
     let mut k = 0;
     while k < n {
         if flag[k] {
