@@ -286,8 +286,14 @@ fn identify_cmd(args: &[String]) -> ExitCode {
         .unwrap_or_default();
     let scenario = out.join(format!("{name}.toml"));
     let report = out.join(format!("{name}.report.toml"));
+    let scenario_text = output::identified_scenario(&id, &source);
+    let ssv = out.join(format!("{name}.ssv"));
     let written = std::fs::create_dir_all(&out)
-        .and_then(|_| std::fs::write(&scenario, output::identified_scenario(&id, &source)))
+        .and_then(|_| std::fs::write(&scenario, &scenario_text))
+        .map_err(|e| e.to_string())
+        // The same parameters as an SSP parameter set (src/ssp.rs).
+        .and_then(|_| eha_fmu::ssp::parameter_set(name, &scenario_text))
+        .and_then(|set| std::fs::write(&ssv, set.xml).map_err(|e| e.to_string()))
         .map_err(|e| e.to_string())
         .and_then(|_| output::report_toml(&id))
         .and_then(|r| std::fs::write(&report, r).map_err(|e| e.to_string()));
@@ -333,8 +339,9 @@ fn identify_cmd(args: &[String]) -> ExitCode {
         id.fit.free_run_vel_rmse
     );
     println!(
-        "scenario: {}\nreport: {}",
+        "scenario: {}\nparameter set: {}\nreport: {}",
         scenario.display(),
+        ssv.display(),
         report.display()
     );
     ExitCode::SUCCESS
@@ -427,6 +434,16 @@ fn design_cmd(args: &[String]) -> ExitCode {
         .and_then(|_| {
             std::fs::write(&out, output::designed_scenario(&des, &source))
                 .map_err(|e| e.to_string())
+        })
+        .and_then(|_| {
+            let stem = out
+                .file_stem()
+                .map(|f| f.to_string_lossy().into_owned())
+                .unwrap_or_default();
+            eha_fmu::ssp::parameter_set(&stem, &output::designed_scenario(&des, &source))
+        })
+        .and_then(|set| {
+            std::fs::write(out.with_extension("ssv"), set.xml).map_err(|e| e.to_string())
         })
         .and_then(|_| output::report_toml(&des))
         .and_then(|r| std::fs::write(&report, r).map_err(|e| e.to_string()));
@@ -583,9 +600,8 @@ fn campaign(args: &[String]) -> ExitCode {
     } else {
         std::fs::read_to_string(path).map_err(|e| format!("{path}: {e}"))
     };
-    let runs = match text.and_then(|t| {
-        parse_batch(&t, |p| Scenario::load(std::path::Path::new(p)))
-    }) {
+    let runs = match text.and_then(|t| parse_batch(&t, |p| Scenario::load(std::path::Path::new(p))))
+    {
         Ok(r) => r,
         Err(e) => {
             eprintln!("error: {e}");

@@ -30,6 +30,11 @@ def test_fmu_log_identified_and_designed_loop_tracks(fmus, tmp_path):
     bad = {n: e for n, e in errors.items() if e > TOL[n]}
     assert not bad, f"relative errors {errors}"
     assert rep["condition_number"] < 1e3
+    # The same parameters as an SSP parameter set beside the scenario.
+    import xml.etree.ElementTree as ET
+    ssv = ET.parse(str(tmp_path / "identified.ssv")).getroot()
+    names = {p.get("name"): p for p in ssv.iter("{http://ssp-standard.org/SSP1/SystemStructureParameterValues}Parameter")}
+    assert {"controller.b", "plant.b", "controller.a3", "plant.model"} <= set(names)
     d = identify.design(rep["report_path"], out=str(tmp_path / "designed.toml"))
     assert d["e26_ok"] and d["layer_stable"]
     import tomllib
