@@ -65,10 +65,10 @@
   </UnitDefinitions>
   <LogCategories>
     <Category name="logEvents" description="Life cycle: instantiation, initialization, termination, reset, FMU state operations"/>
-    <Category name="logStatusWarning" description="Messages with status fmi2Warning (on by default)"/>
-    <Category name="logStatusDiscard" description="Messages with status fmi2Discard, e.g. why a step was discarded (on by default)"/>
-    <Category name="logStatusError" description="Messages with status fmi2Error (always reported)"/>
-    <Category name="logStatusFatal" description="Messages with status fmi2Fatal (always reported)"/>
+    <Category name="logStatusWarning" description="Messages with status Warning (on by default)"/>
+    <Category name="logStatusDiscard" description="Messages with status Discard, e.g. why a step was discarded (on by default)"/>
+    <Category name="logStatusError" description="Messages with status Error (always reported)"/>
+    <Category name="logStatusFatal" description="Messages with status Fatal (always reported)"/>
     <Category name="logAll" description="Trace of every FMI function call (verbose)"/>
   </LogCategories>
   <DefaultExperiment startTime="0.0" stopTime="8.0" stepSize="0.001"/>

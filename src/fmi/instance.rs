@@ -2,24 +2,73 @@
 //! behaviour of every FMI function once the C arguments have been turned
 //! into Rust values by `exports`. Nothing here knows what the model computes.
 //!
-//! Error policy: every function that returns fmi2Error has logged why
+//! Error policy: every function that returns Status::Error has logged why
 //! (naming the function, and for an illegal call the state). `exports` then
 //! moves the instance to the Error state, in which FMI 2.0 section 2.1.3
 //! only allows reset, terminate, restoring an FMU state, reading values for
 //! debugging, and freeing.
 
 use std::ffi::CStr;
+use std::os::raw::c_int;
 
 use super::logging::Logger;
 use super::model::{Model, ModelInfo, StepError, VarType, Variability, Variable};
-use super::state_machine::{self as sm, FmiState, States};
-use super::fmi2::types::*;
-use super::variables::{type_name, VrIndex};
+use super::state_machine::{self as sm, FmiState, States, Table};
+use super::status::Status;
+use super::variables::VrIndex;
 
-/// First field of every instance, checked before a component pointer is
-/// used, so a stale or foreign pointer is refused instead of misread (best
-/// effort: it cannot make a dangling pointer safe).
-pub const INSTANCE_MAGIC: u64 = u64::from_le_bytes(*b"ehaFMU2i");
+/// A handle to an FMU state as the C ABI passes it (fmi2FMUstate,
+/// fmi3FMUState).
+pub type FmuStatePtr = *mut std::os::raw::c_void;
+
+/// What distinguishes the ABI faces inside the shared runtime: the
+/// calling-sequence table, the names the standard gives to states and
+/// functions in messages, and the instance magic (so an instance of one face
+/// passed to the other face's functions is refused like a foreign pointer).
+pub struct Face {
+    /// "2.0", "3.0".
+    pub version: &'static str,
+    /// First field of every instance of this face, checked before a
+    /// component pointer is used, so a stale or foreign pointer is refused
+    /// instead of misread (best effort: it cannot make a dangling pointer safe).
+    pub magic: u64,
+    pub table: Table,
+    pub state_name: fn(FmiState) -> &'static str,
+    /// The standard's name of a variable type (Real / Float64, ...).
+    pub type_name: fn(VarType) -> &'static str,
+    /// The function that frees an instance (for the message after Fatal).
+    pub free_instance: &'static str,
+    /// The function that sets the start and stop time (for messages).
+    pub setup_experiment: &'static str,
+    /// How the importer learns, after a discarded step, that the FMU has
+    /// terminated and where the last good step ended (`{t}` is replaced).
+    pub discard_note: fn(f64) -> String,
+}
+
+/// A C boolean as a face receives and returns it: `c_int` in FMI 2.0, a
+/// one-byte C99 `bool` (read as `u8`) in FMI 3.0. Any non-zero value is true.
+pub trait CBool: Copy + std::fmt::Debug {
+    fn from_bool(b: bool) -> Self;
+    fn is_true(self) -> bool;
+}
+
+impl CBool for c_int {
+    fn from_bool(b: bool) -> Self {
+        b as c_int
+    }
+    fn is_true(self) -> bool {
+        self != 0
+    }
+}
+
+impl CBool for u8 {
+    fn from_bool(b: bool) -> Self {
+        b as u8
+    }
+    fn is_true(self) -> bool {
+        self != 0
+    }
+}
 
 /// The layer's own per-instance values; also what an FMU state saves besides
 /// the model (never callbacks, names or pointers).
@@ -57,6 +106,7 @@ impl LayerFields {
 #[repr(C)]
 pub struct Instance {
     magic: u64,
+    pub face: &'static Face,
     pub info: &'static ModelInfo,
     pub guid: &'static str,
     pub index: VrIndex,
@@ -85,7 +135,9 @@ pub fn times_match(a: f64, b: f64, h: f64) -> bool {
 }
 
 impl Instance {
+    #[allow(clippy::too_many_arguments)]
     pub fn new(
+        face: &'static Face,
         info: &'static ModelInfo,
         guid: &'static str,
         index: VrIndex,
@@ -95,7 +147,8 @@ impl Instance {
         model: Box<dyn Model>,
     ) -> Instance {
         Instance {
-            magic: INSTANCE_MAGIC,
+            magic: face.magic,
+            face,
             info,
             guid,
             index,
@@ -107,7 +160,7 @@ impl Instance {
         }
     }
 
-    /// Called by fmi2FreeInstance just before the memory is released.
+    /// Called by the face's FreeInstance just before the memory is released.
     pub fn invalidate(&mut self) {
         self.magic = 0;
     }
@@ -116,33 +169,39 @@ impl Instance {
         self.fields.state
     }
 
-    /// Log `func: msg` as an error and return fmi2Error.
-    pub fn error(&self, func: &str, msg: &str) -> fmi2Status {
-        self.log.log(fmi2Error, &format!("{func}: {msg}"));
-        fmi2Error
+    /// Log `func: msg` as an error and return Status::Error.
+    pub fn error(&self, func: &str, msg: &str) -> Status {
+        self.log.log(Status::Error, &format!("{func}: {msg}"));
+        Status::Error
     }
 
     /// Refuse a call that is not legal in the current state.
-    pub fn check(&self, func: &str, allowed: States) -> Result<(), fmi2Status> {
+    pub fn check(&self, func: &str, allowed: States) -> Result<(), Status> {
         let state = self.fields.state;
         if state == FmiState::Fatal {
             self.log.log(
-                fmi2Fatal,
-                &format!("{func}: the instance is unusable after a fatal error; only fmi2FreeInstance is allowed"),
+                Status::Fatal,
+                &format!(
+                    "{func}: the instance is unusable after a fatal error; only {} is allowed",
+                    self.face.free_instance
+                ),
             );
-            return Err(fmi2Fatal);
+            return Err(Status::Fatal);
         }
         if allowed.contains(state) {
             Ok(())
         } else {
             Err(self.error(
                 func,
-                &format!("illegal call sequence in state {}", state.name()),
+                &format!(
+                    "illegal call sequence in state {}",
+                    (self.face.state_name)(state)
+                ),
             ))
         }
     }
 
-    fn lookup(&self, func: &str, vr: u32, ty: VarType) -> Result<&'static Variable, fmi2Status> {
+    fn lookup(&self, func: &str, vr: u32, ty: VarType) -> Result<&'static Variable, Status> {
         match self.index.get(vr) {
             Some(v) if v.ty == ty => Ok(v),
             Some(v) => Err(self.error(
@@ -150,8 +209,8 @@ impl Instance {
                 &format!(
                     "variable \"{}\" (vr={vr}) is {}, not {}",
                     v.name,
-                    type_name(v.ty),
-                    type_name(ty)
+                    (self.face.type_name)(v.ty),
+                    (self.face.type_name)(ty)
                 ),
             )),
             None => Err(self.error(func, &format!("unknown value reference {vr}"))),
@@ -160,42 +219,46 @@ impl Instance {
 
     // ----- life cycle -------------------------------------------------------
 
-    pub fn set_debug_logging(&mut self, logging_on: bool, names: &[Option<&CStr>]) -> fmi2Status {
-        const F: &str = "fmi2SetDebugLogging";
-        if let Err(s) = self.check(F, sm::SET_DEBUG_LOGGING) {
+    pub fn set_debug_logging(
+        &mut self,
+        func: &str,
+        logging_on: bool,
+        names: &[Option<&CStr>],
+    ) -> Status {
+        if let Err(s) = self.check(func, self.face.table.set_debug_logging) {
             return s;
         }
         match self.log.set_debug_logging(logging_on, names) {
-            Ok(()) => fmi2OK,
-            Err(msg) => self.error(F, &msg),
+            Ok(()) => Status::OK,
+            Err(msg) => self.error(func, &msg),
         }
     }
 
     pub fn setup_experiment(
         &mut self,
+        func: &str,
         tolerance: Option<f64>,
         start_time: f64,
         stop_time: Option<f64>,
-    ) -> fmi2Status {
-        const F: &str = "fmi2SetupExperiment";
-        if let Err(s) = self.check(F, sm::SETUP_EXPERIMENT) {
+    ) -> Status {
+        if let Err(s) = self.check(func, self.face.table.setup_experiment) {
             return s;
         }
         self.log.trace(|| {
             let opt = |x: Option<f64>| x.map_or("undefined".to_string(), |v| format!("{v:?}"));
             format!(
-                "{F}(tolerance={}, startTime={start_time:?}, stopTime={})",
+                "{func}(tolerance={}, startTime={start_time:?}, stopTime={})",
                 opt(tolerance),
                 opt(stop_time)
             )
         });
         if !start_time.is_finite() {
-            return self.error(F, &format!("startTime {start_time} is not finite"));
+            return self.error(func, &format!("startTime {start_time} is not finite"));
         }
         if let Some(stop) = stop_time {
             if !stop.is_finite() || stop < start_time {
                 return self.error(
-                    F,
+                    func,
                     &format!("stopTime {stop} must be finite and >= startTime {start_time}"),
                 );
             }
@@ -205,28 +268,26 @@ impl Instance {
         self.fields.stop_time = stop_time;
         self.fields.time = start_time;
         self.fields.last_successful_time = start_time;
-        fmi2OK
+        Status::OK
     }
 
-    pub fn enter_initialization_mode(&mut self) -> fmi2Status {
-        const F: &str = "fmi2EnterInitializationMode";
-        if let Err(s) = self.check(F, sm::ENTER_INITIALIZATION_MODE) {
+    pub fn enter_initialization_mode(&mut self, func: &str) -> Status {
+        if let Err(s) = self.check(func, self.face.table.enter_initialization_mode) {
             return s;
         }
         self.fields.state = FmiState::InitializationMode;
         self.fields.time = self.fields.start_time;
         self.log.event(|| {
             format!(
-                "{F}: entered initialization mode at t = {:?}",
+                "{func}: entered initialization mode at t = {:?}",
                 self.fields.start_time
             )
         });
-        fmi2OK
+        Status::OK
     }
 
-    pub fn exit_initialization_mode(&mut self) -> fmi2Status {
-        const F: &str = "fmi2ExitInitializationMode";
-        if let Err(s) = self.check(F, sm::EXIT_INITIALIZATION_MODE) {
+    pub fn exit_initialization_mode(&mut self, func: &str) -> Status {
+        if let Err(s) = self.check(func, self.face.table.exit_initialization_mode) {
             return s;
         }
         let t0 = self.fields.start_time;
@@ -236,120 +297,122 @@ impl Instance {
                 self.fields.time = t0;
                 self.fields.last_successful_time = t0;
                 self.fields.terminated = false;
-                self.log.event(|| format!("{F}: initialized at t = {t0:?}"));
-                // FMI 2.0 section 2.1.3: fmi2Warning means "the logger was
+                self.log
+                    .event(|| format!("{func}: initialized at t = {t0:?}"));
+                // FMI 2.0 section 2.1.3: Status::Warning means "the logger was
                 // called with a warning, the computation can continue".
-                self.log_model_warnings(F)
+                self.log_model_warnings(func)
             }
-            Err(msg) => self.error(F, &msg),
+            Err(msg) => self.error(func, &msg),
         }
     }
 
-    pub fn terminate(&mut self) -> fmi2Status {
-        const F: &str = "fmi2Terminate";
-        if let Err(s) = self.check(F, sm::TERMINATE) {
+    pub fn terminate(&mut self, func: &str) -> Status {
+        if let Err(s) = self.check(func, self.face.table.terminate) {
             return s;
         }
         self.fields.state = FmiState::Terminated;
         self.log
-            .event(|| format!("{F}: terminated at t = {:?}", self.fields.time));
-        fmi2OK
+            .event(|| format!("{func}: terminated at t = {:?}", self.fields.time));
+        Status::OK
     }
 
     /// Back to Instantiated with every start value: a fresh model, the
     /// layer's fields as after fmi2Instantiate. Callbacks, name, resource
     /// location and logging settings stay (FMI 2.0 section 2.1.6).
-    pub fn reset(&mut self) -> fmi2Status {
-        const F: &str = "fmi2Reset";
-        if let Err(s) = self.check(F, sm::RESET) {
+    pub fn reset(&mut self, func: &str) -> Status {
+        if let Err(s) = self.check(func, self.face.table.reset) {
             return s;
         }
         self.model = (self.info.instantiate)();
         self.fields = LayerFields::after_instantiate();
-        self.log.event(|| format!("{F}: reset to the start values"));
-        fmi2OK
+        self.log
+            .event(|| format!("{func}: reset to the start values"));
+        Status::OK
     }
 
     // ----- values -----------------------------------------------------------
 
-    pub fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> fmi2Status {
-        const F: &str = "fmi2GetReal";
-        if let Err(s) = self.check(F, sm::GET_VALUES) {
+    pub fn get_real(&mut self, func: &str, vrs: &[u32], out: &mut [f64]) -> Status {
+        if let Err(s) = self.check(func, self.face.table.get_values) {
             return s;
         }
         for (&vr, slot) in vrs.iter().zip(out.iter_mut()) {
-            if let Err(s) = self.lookup(F, vr, VarType::Real) {
+            if let Err(s) = self.lookup(func, vr, VarType::Real) {
                 return s;
             }
             *slot = self.model.get_real(vr);
         }
-        self.log.trace(|| format!("{F}(vr={vrs:?}) -> {out:?}"));
-        fmi2OK
+        self.log.trace(|| format!("{func}(vr={vrs:?}) -> {out:?}"));
+        Status::OK
     }
 
-    pub fn get_integer(&mut self, vrs: &[u32], out: &mut [fmi2Integer]) -> fmi2Status {
-        const F: &str = "fmi2GetInteger";
-        if let Err(s) = self.check(F, sm::GET_VALUES) {
+    pub fn get_integer(&mut self, func: &str, vrs: &[u32], out: &mut [i32]) -> Status {
+        if let Err(s) = self.check(func, self.face.table.get_values) {
             return s;
         }
         for (&vr, slot) in vrs.iter().zip(out.iter_mut()) {
-            if let Err(s) = self.lookup(F, vr, VarType::Integer) {
+            if let Err(s) = self.lookup(func, vr, VarType::Integer) {
                 return s;
             }
             *slot = self.model.get_integer(vr);
         }
-        self.log.trace(|| format!("{F}(vr={vrs:?}) -> {out:?}"));
-        fmi2OK
+        self.log.trace(|| format!("{func}(vr={vrs:?}) -> {out:?}"));
+        Status::OK
     }
 
-    pub fn get_boolean(&mut self, vrs: &[u32], out: &mut [fmi2Boolean]) -> fmi2Status {
-        const F: &str = "fmi2GetBoolean";
-        if let Err(s) = self.check(F, sm::GET_VALUES) {
+    pub fn get_boolean<B: CBool>(&mut self, func: &str, vrs: &[u32], out: &mut [B]) -> Status {
+        if let Err(s) = self.check(func, self.face.table.get_values) {
             return s;
         }
         for (&vr, slot) in vrs.iter().zip(out.iter_mut()) {
-            if let Err(s) = self.lookup(F, vr, VarType::Boolean) {
+            if let Err(s) = self.lookup(func, vr, VarType::Boolean) {
                 return s;
             }
-            *slot = if self.model.get_boolean(vr) {
-                fmi2True
-            } else {
-                fmi2False
-            };
+            *slot = B::from_bool(self.model.get_boolean(vr));
         }
-        self.log.trace(|| format!("{F}(vr={vrs:?}) -> {out:?}"));
-        fmi2OK
+        self.log.trace(|| format!("{func}(vr={vrs:?}) -> {out:?}"));
+        Status::OK
     }
 
     /// There are no String variables: any reference is unknown or of
     /// another type.
-    pub fn get_string(&mut self, vrs: &[u32]) -> fmi2Status {
-        self.no_strings("fmi2GetString", sm::GET_VALUES, vrs)
+    pub fn get_string(&mut self, func: &str, vrs: &[u32]) -> Status {
+        self.no_variables_of(func, self.face.table.get_values, vrs, "String")
     }
 
-    pub fn set_string(&mut self, vrs: &[u32]) -> fmi2Status {
-        self.no_strings("fmi2SetString", sm::SET_VALUES, vrs)
+    pub fn set_string(&mut self, func: &str, vrs: &[u32]) -> Status {
+        self.no_variables_of(func, self.face.table.set_values, vrs, "String")
     }
 
-    fn no_strings(&mut self, func: &str, allowed: States, vrs: &[u32]) -> fmi2Status {
+    /// Access to a type this FMU has no variables of (String; in FMI 3.0
+    /// also Float32, the other integer types, Binary, Clock): any reference
+    /// is unknown or of another type, so the call is an error naming it.
+    pub fn no_variables_of(
+        &mut self,
+        func: &str,
+        allowed: States,
+        vrs: &[u32],
+        ty: &str,
+    ) -> Status {
         if let Err(s) = self.check(func, allowed) {
             return s;
         }
         let Some(&vr) = vrs.first() else {
-            return fmi2OK;
+            return Status::OK;
         };
         match self.index.get(vr) {
             Some(v) => self.error(
                 func,
                 &format!(
-                    "variable \"{}\" (vr={vr}) is {}, not String",
+                    "variable \"{}\" (vr={vr}) is {}, not {ty}",
                     v.name,
-                    type_name(v.ty)
+                    (self.face.type_name)(v.ty)
                 ),
             ),
             None => self.error(
                 func,
-                &format!("unknown value reference {vr} (this FMU has no String variables)"),
+                &format!("unknown value reference {vr} (this FMU has no {ty} variables)"),
             ),
         }
     }
@@ -357,20 +420,20 @@ impl Instance {
     /// First pass of every Set*: all references known, of the right type and
     /// settable now, so an invalid array changes nothing.
     /// Ok(true) when a tunable parameter is among `vrs` (see `after_set`).
-    fn check_settable(&self, func: &str, vrs: &[u32], ty: VarType) -> Result<bool, fmi2Status> {
-        self.check(func, sm::SET_VALUES)?;
+    fn check_settable(&self, func: &str, vrs: &[u32], ty: VarType) -> Result<bool, Status> {
+        self.check(func, self.face.table.set_values)?;
         let state = self.fields.state;
         let mut tunable = false;
         for &vr in vrs {
             let var = self.lookup(func, vr, ty)?;
             tunable |= var.variability == Variability::Tunable;
-            if let Err(why) = sm::may_set(var, state) {
+            if let Err(why) = sm::may_set(var, state, self.face.table.set_values) {
                 return Err(self.error(
                     func,
                     &format!(
                         "cannot set \"{}\" (vr={vr}) in state {}: it {why}",
                         var.name,
-                        state.name()
+                        (self.face.state_name)(state)
                     ),
                 ));
             }
@@ -378,117 +441,117 @@ impl Instance {
         Ok(tunable)
     }
 
-    fn model_result(&self, func: &str, r: Result<(), String>) -> Result<(), fmi2Status> {
+    fn model_result(&self, func: &str, r: Result<(), String>) -> Result<(), Status> {
         r.map_err(|msg| self.error(func, &msg))
     }
 
-    /// Log the warnings the model has collected, each with fmi2Warning in
-    /// logStatusWarning and prefixed by `func`; fmi2Warning if there were
-    /// any, else fmi2OK. Allocates nothing when there are none.
-    fn log_model_warnings(&mut self, func: &str) -> fmi2Status {
+    /// Log the warnings the model has collected, each with Status::Warning in
+    /// logStatusWarning and prefixed by `func`; Status::Warning if there were
+    /// any, else Status::OK. Allocates nothing when there are none.
+    fn log_model_warnings(&mut self, func: &str) -> Status {
         let warnings = self.model.take_warnings();
         if warnings.is_empty() {
-            return fmi2OK;
+            return Status::OK;
         }
         for w in &warnings {
-            self.log.log(fmi2Warning, &format!("{func}: {w}"));
+            self.log.log(Status::Warning, &format!("{func}: {w}"));
         }
-        fmi2Warning
+        Status::Warning
     }
 
     /// After a successful Set*: report the model's warnings if a tunable
     /// parameter was among the variables set (a retune may have produced
     /// some); inputs and fixed parameters never do, so the per-step input
     /// path stays as it was.
-    fn after_set(&mut self, func: &str, tunable: bool) -> fmi2Status {
+    fn after_set(&mut self, func: &str, tunable: bool) -> Status {
         if tunable {
             self.log_model_warnings(func)
         } else {
-            fmi2OK
+            Status::OK
         }
     }
 
-    pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> fmi2Status {
-        const F: &str = "fmi2SetReal";
-        let tunable = match self.check_settable(F, vrs, VarType::Real) {
+    pub fn set_real(&mut self, func: &str, vrs: &[u32], values: &[f64]) -> Status {
+        let tunable = match self.check_settable(func, vrs, VarType::Real) {
             Ok(t) => t,
             Err(s) => return s,
         };
         self.log
-            .trace(|| format!("{F}(vr={vrs:?}, value={values:?})"));
+            .trace(|| format!("{func}(vr={vrs:?}, value={values:?})"));
         for (&vr, &x) in vrs.iter().zip(values) {
             let r = self.model.set_real(vr, x);
-            if let Err(s) = self.model_result(F, r) {
+            if let Err(s) = self.model_result(func, r) {
                 return s;
             }
         }
-        self.after_set(F, tunable)
+        self.after_set(func, tunable)
     }
 
-    pub fn set_integer(&mut self, vrs: &[u32], values: &[fmi2Integer]) -> fmi2Status {
-        const F: &str = "fmi2SetInteger";
-        let tunable = match self.check_settable(F, vrs, VarType::Integer) {
+    pub fn set_integer(&mut self, func: &str, vrs: &[u32], values: &[i32]) -> Status {
+        let tunable = match self.check_settable(func, vrs, VarType::Integer) {
             Ok(t) => t,
             Err(s) => return s,
         };
         self.log
-            .trace(|| format!("{F}(vr={vrs:?}, value={values:?})"));
+            .trace(|| format!("{func}(vr={vrs:?}, value={values:?})"));
         for (&vr, &x) in vrs.iter().zip(values) {
             let r = self.model.set_integer(vr, x);
-            if let Err(s) = self.model_result(F, r) {
+            if let Err(s) = self.model_result(func, r) {
                 return s;
             }
         }
-        self.after_set(F, tunable)
+        self.after_set(func, tunable)
     }
 
-    pub fn set_boolean(&mut self, vrs: &[u32], values: &[fmi2Boolean]) -> fmi2Status {
-        const F: &str = "fmi2SetBoolean";
-        let tunable = match self.check_settable(F, vrs, VarType::Boolean) {
+    pub fn set_boolean<B: CBool>(&mut self, func: &str, vrs: &[u32], values: &[B]) -> Status {
+        let tunable = match self.check_settable(func, vrs, VarType::Boolean) {
             Ok(t) => t,
             Err(s) => return s,
         };
         self.log
-            .trace(|| format!("{F}(vr={vrs:?}, value={values:?})"));
+            .trace(|| format!("{func}(vr={vrs:?}, value={values:?})"));
         for (&vr, &x) in vrs.iter().zip(values) {
             // C truth: any non-zero int is true.
-            let r = self.model.set_boolean(vr, x != fmi2False);
-            if let Err(s) = self.model_result(F, r) {
+            let r = self.model.set_boolean(vr, x.is_true());
+            if let Err(s) = self.model_result(func, r) {
                 return s;
             }
         }
-        self.after_set(F, tunable)
+        self.after_set(func, tunable)
     }
 
     // ----- stepping ---------------------------------------------------------
 
     /// fmi2DoStep (FMI 2.0 section 4.2.2), always synchronous.
     ///
-    /// A discarded step (the model cannot continue) returns fmi2Discard,
+    /// A discarded step (the model cannot continue) returns Status::Discard,
     /// sets Terminated = true, keeps LastSuccessfulTime at `t` and enters
     /// StepFailed, as the standard's state machine prescribes: from there the
     /// importer may read values and statuses, terminate, reset, restore an
-    /// FMU state, or free; another fmi2DoStep is an illegal call (fmi2Error).
-    pub fn do_step(&mut self, t: f64, h: f64) -> fmi2Status {
-        const F: &str = "fmi2DoStep";
-        if let Err(s) = self.check(F, sm::DO_STEP) {
+    /// FMU state, or free; another fmi2DoStep is an illegal call (Status::Error).
+    pub fn do_step(&mut self, func: &str, t: f64, h: f64) -> Status {
+        if let Err(s) = self.check(func, self.face.table.do_step) {
             return s;
         }
-        self.log
-            .trace(|| format!("{F}(currentCommunicationPoint={t:?}, communicationStepSize={h:?})"));
+        self.log.trace(|| {
+            format!("{func}(currentCommunicationPoint={t:?}, communicationStepSize={h:?})")
+        });
         if !t.is_finite() {
-            return self.error(F, &format!("currentCommunicationPoint {t} is not finite"));
+            return self.error(
+                func,
+                &format!("currentCommunicationPoint {t} is not finite"),
+            );
         }
         if !(h > 0.0 && h.is_finite()) {
             return self.error(
-                F,
+                func,
                 &format!("communicationStepSize must be > 0 and finite, got {h:?}"),
             );
         }
         let now = self.fields.time;
         if !times_match(t, now, h) {
             return self.error(
-                F,
+                func,
                 &format!(
                     "currentCommunicationPoint {t:?} does not match the FMU's time {now:?} (difference {:e}); \
                      a step must start where the previous one ended",
@@ -499,15 +562,15 @@ impl Instance {
         let end = t + h;
         if end == t {
             return self.error(
-                F,
+                func,
                 &format!("communicationStepSize {h:e} is too small to advance the time {t:?}"),
             );
         }
         if let Some(stop) = self.fields.stop_time {
             if end > stop && !times_match(end, stop, h) {
                 return self.error(
-                    F,
-                    &format!("a step from {t:?} by {h:?} would end after the stop time {stop:?} set in fmi2SetupExperiment"),
+                    func,
+                    &format!("a step from {t:?} by {h:?} would end after the stop time {stop:?} set in {}", self.face.setup_experiment),
                 );
             }
         }
@@ -515,7 +578,7 @@ impl Instance {
             Ok(()) => {
                 self.fields.time = end;
                 self.fields.last_successful_time = end;
-                fmi2OK
+                Status::OK
             }
             Err(StepError::Discard(msg)) => {
                 self.fields.time = t;
@@ -523,142 +586,27 @@ impl Instance {
                 self.fields.terminated = true;
                 self.fields.state = FmiState::StepFailed;
                 self.log.log(
-                    fmi2Discard,
-                    &format!("{F}: step from {t:?} discarded, the FMU has terminated (fmi2Terminated = true, fmi2LastSuccessfulTime = {t:?}): {msg}"),
+                    Status::Discard,
+                    &format!(
+                        "{func}: step from {t:?} discarded, the FMU has terminated ({}): {msg}",
+                        (self.face.discard_note)(t)
+                    ),
                 );
-                fmi2Discard
+                Status::Discard
             }
-            Err(StepError::Error(msg)) => self.error(F, &msg),
+            Err(StepError::Error(msg)) => self.error(func, &msg),
         }
-    }
-
-    // ----- status -----------------------------------------------------------
-
-    /// A status this FMU cannot provide: fmi2Discard, which FMI 2.0 section
-    /// 2.1.3 prescribes for "the slave is not able to return the required
-    /// status information" (fmi2Error would end the instance over a query).
-    #[allow(non_upper_case_globals)] // the standard's constant names
-    fn status_unavailable(&self, func: &str, kind: fmi2StatusKind) -> fmi2Status {
-        let why = match kind {
-            fmi2DoStepStatus | fmi2PendingStatus => {
-                "is only available while an asynchronous fmi2DoStep is pending, and this FMU never returns fmi2Pending"
-            }
-            fmi2LastSuccessfulTime => "is a Real status; use fmi2GetRealStatus",
-            fmi2Terminated => "is a Boolean status; use fmi2GetBooleanStatus",
-            _ => "is not a status kind of FMI 2.0",
-        };
-        self.log.log(
-            fmi2Discard,
-            &format!("{func}: status kind {} ({}) {why}", kind.name(), kind.0),
-        );
-        fmi2Discard
-    }
-
-    pub fn get_status(&self, kind: fmi2StatusKind, out: Option<&mut fmi2Status>) -> fmi2Status {
-        const F: &str = "fmi2GetStatus";
-        if let Err(s) = self.check(F, sm::GET_STATUS) {
-            return s;
-        }
-        if out.is_none() {
-            return self.error(F, "value must not be NULL");
-        }
-        self.status_unavailable(F, kind)
-    }
-
-    pub fn get_real_status(&self, kind: fmi2StatusKind, out: Option<&mut f64>) -> fmi2Status {
-        const F: &str = "fmi2GetRealStatus";
-        if let Err(s) = self.check(F, sm::GET_STATUS) {
-            return s;
-        }
-        let Some(out) = out else {
-            return self.error(F, "value must not be NULL");
-        };
-        if kind == fmi2LastSuccessfulTime {
-            *out = self.fields.last_successful_time;
-            fmi2OK
-        } else {
-            self.status_unavailable(F, kind)
-        }
-    }
-
-    pub fn get_integer_status(
-        &self,
-        kind: fmi2StatusKind,
-        out: Option<&mut fmi2Integer>,
-    ) -> fmi2Status {
-        const F: &str = "fmi2GetIntegerStatus";
-        if let Err(s) = self.check(F, sm::GET_STATUS) {
-            return s;
-        }
-        if out.is_none() {
-            return self.error(F, "value must not be NULL");
-        }
-        self.status_unavailable(F, kind)
-    }
-
-    pub fn get_boolean_status(
-        &self,
-        kind: fmi2StatusKind,
-        out: Option<&mut fmi2Boolean>,
-    ) -> fmi2Status {
-        const F: &str = "fmi2GetBooleanStatus";
-        if let Err(s) = self.check(F, sm::GET_STATUS) {
-            return s;
-        }
-        let Some(out) = out else {
-            return self.error(F, "value must not be NULL");
-        };
-        if kind == fmi2Terminated {
-            *out = if self.fields.terminated {
-                fmi2True
-            } else {
-                fmi2False
-            };
-            fmi2OK
-        } else {
-            self.status_unavailable(F, kind)
-        }
-    }
-
-    pub fn get_string_status(
-        &self,
-        kind: fmi2StatusKind,
-        out: Option<&mut fmi2String>,
-    ) -> fmi2Status {
-        const F: &str = "fmi2GetStringStatus";
-        if let Err(s) = self.check(F, sm::GET_STATUS) {
-            return s;
-        }
-        if out.is_none() {
-            return self.error(F, "value must not be NULL");
-        }
-        self.status_unavailable(F, kind)
     }
 
     // ----- unsupported ------------------------------------------------------
 
     /// A function this FMU exports but does not provide (the capability
-    /// flags say so): fmi2Error with the reason.
-    pub fn unsupported(&self, func: &str, allowed: States, why: &str) -> fmi2Status {
+    /// flags say so): Status::Error with the reason.
+    pub fn unsupported(&self, func: &str, allowed: States, why: &str) -> Status {
         if let Err(s) = self.check(func, allowed) {
             return s;
         }
         self.error(func, why)
-    }
-
-    pub fn cancel_step(&self) -> fmi2Status {
-        const F: &str = "fmi2CancelStep";
-        // Only the Fatal check: CancelStep is illegal in every state we have.
-        if let Err(s) = self.check(F, sm::LIVE) {
-            return s;
-        }
-        self.error(
-            F,
-            &format!(
-                "illegal call sequence in state {}: no asynchronous step is in progress (fmi2DoStep never returns fmi2Pending)",
-                self.fields.state.name()
-            ),
-        )
     }
 }
 

@@ -1,5 +1,7 @@
 //! Messages to the importer's logger and the log categories of
-//! fmi2SetDebugLogging (FMI 2.0 sections 2.1.5 and 2.2.4).
+//! fmi2SetDebugLogging / fmi3SetDebugLogging (FMI 2.0 sections 2.1.5 and
+//! 2.2.4; FMI 3.0 section 2.3.5, whose standardized category names are the
+//! ones declared here).
 //!
 //! Policy (documented in the LogCategories descriptions too):
 //! * fmi2Error and fmi2Fatal messages are always delivered: FMI 2.0 section
@@ -12,8 +14,11 @@
 //!   Get/Set/DoStep success paths never allocate.
 
 use std::ffi::{CStr, CString};
+use std::os::raw::c_void;
 
-use super::fmi2::types::*;
+use super::fmi2::types::fmi2CallbackFunctions;
+use super::fmi3::types::fmi3LogMessageCallback;
+use super::status::Status;
 
 /// One declared log category.
 pub struct CategoryInfo {
@@ -45,23 +50,22 @@ pub const CATEGORIES: [CategoryInfo; CATEGORY_COUNT] = [
     CategoryInfo {
         name: "logStatusWarning",
         c_name: c"logStatusWarning",
-        description: "Messages with status fmi2Warning (on by default)",
+        description: "Messages with status Warning (on by default)",
     },
     CategoryInfo {
         name: "logStatusDiscard",
         c_name: c"logStatusDiscard",
-        description:
-            "Messages with status fmi2Discard, e.g. why a step was discarded (on by default)",
+        description: "Messages with status Discard, e.g. why a step was discarded (on by default)",
     },
     CategoryInfo {
         name: "logStatusError",
         c_name: c"logStatusError",
-        description: "Messages with status fmi2Error (always reported)",
+        description: "Messages with status Error (always reported)",
     },
     CategoryInfo {
         name: "logStatusFatal",
         c_name: c"logStatusFatal",
-        description: "Messages with status fmi2Fatal (always reported)",
+        description: "Messages with status Fatal (always reported)",
     },
     CategoryInfo {
         name: "logAll",
@@ -71,13 +75,13 @@ pub const CATEGORIES: [CategoryInfo; CATEGORY_COUNT] = [
 ];
 
 impl Category {
-    pub fn for_status(status: fmi2Status) -> Category {
+    pub fn for_status(status: Status) -> Category {
         match status {
-            fmi2OK | fmi2Pending => Category::Events,
-            fmi2Warning => Category::StatusWarning,
-            fmi2Discard => Category::StatusDiscard,
-            fmi2Error => Category::StatusError,
-            fmi2Fatal => Category::StatusFatal,
+            Status::OK | Status::Pending => Category::Events,
+            Status::Warning => Category::StatusWarning,
+            Status::Discard => Category::StatusDiscard,
+            Status::Error => Category::StatusError,
+            Status::Fatal => Category::StatusFatal,
         }
     }
 
@@ -116,49 +120,86 @@ pub fn escape_message(msg: &str) -> CString {
     CString::new(out).unwrap_or_default()
 }
 
+/// FMI 3.0's logMessage takes the message as plain text (no format, no
+/// variable-name escapes): only NUL bytes, which would truncate it, go.
+pub fn plain_message(msg: &str) -> CString {
+    CString::new(msg.bytes().filter(|&b| b != 0).collect::<Vec<u8>>()).unwrap_or_default()
+}
+
+/// Where the messages of one instance go: the callbacks of the face that
+/// created it, copied at instantiation.
+#[derive(Clone, Copy, Debug)]
+pub enum Sink {
+    /// fmi2CallbackFunctions.logger, variadic, with the instance name.
+    Fmi2(fmi2CallbackFunctions),
+    /// fmi3LogMessageCallback with the instance environment.
+    Fmi3 {
+        environment: *mut c_void,
+        log_message: fmi3LogMessageCallback,
+    },
+}
+
+// SAFETY: the importer's pointers are only passed back to its callbacks; an
+// instance is used by one thread at a time (FMI 2.0 section 2.1.4, 3.0 2.2).
+unsafe impl Send for Sink {}
+
 /// Call the importer's logger once. Does nothing without a logger.
 ///
 /// # Safety
-/// `callbacks.logger`, if set, must be a valid fmi2CallbackLogger.
+/// The sink's callback, if set, must be valid for its face's signature.
 pub unsafe fn call_logger(
-    callbacks: &fmi2CallbackFunctions,
+    sink: &Sink,
     instance_name: &CStr,
-    status: fmi2Status,
+    status: Status,
     category: Category,
     msg: &str,
 ) {
-    if let Some(logger) = callbacks.logger {
-        let text = escape_message(msg);
-        logger(
-            callbacks.componentEnvironment,
-            instance_name.as_ptr(),
-            status,
-            category.info().c_name.as_ptr(),
-            text.as_ptr(),
-        );
+    match sink {
+        Sink::Fmi2(callbacks) => {
+            if let Some(logger) = callbacks.logger {
+                let text = escape_message(msg);
+                logger(
+                    callbacks.componentEnvironment,
+                    instance_name.as_ptr(),
+                    status,
+                    category.info().c_name.as_ptr(),
+                    text.as_ptr(),
+                );
+            }
+        }
+        Sink::Fmi3 {
+            environment,
+            log_message,
+        } => {
+            if let Some(log_message) = log_message {
+                let text = plain_message(msg);
+                log_message(
+                    *environment,
+                    status,
+                    category.info().c_name.as_ptr(),
+                    text.as_ptr(),
+                );
+            }
+        }
     }
 }
 
 /// The logging side of an instance: callbacks, name and enabled categories.
 pub struct Logger {
-    callbacks: fmi2CallbackFunctions,
+    sink: Sink,
     instance_name: CString,
     enabled: [bool; CATEGORY_COUNT],
 }
 
 impl Logger {
-    pub fn new(
-        callbacks: fmi2CallbackFunctions,
-        instance_name: CString,
-        logging_on: bool,
-    ) -> Logger {
+    pub fn new(sink: Sink, instance_name: CString, logging_on: bool) -> Logger {
         let mut enabled = [logging_on; CATEGORY_COUNT];
         enabled[Category::StatusWarning as usize] = true;
         enabled[Category::StatusDiscard as usize] = true;
         enabled[Category::StatusError as usize] = true;
         enabled[Category::StatusFatal as usize] = true;
         Logger {
-            callbacks,
+            sink,
             instance_name,
             enabled,
         }
@@ -168,8 +209,8 @@ impl Logger {
         &self.instance_name
     }
 
-    pub fn callbacks(&self) -> &fmi2CallbackFunctions {
-        &self.callbacks
+    pub fn sink(&self) -> &Sink {
+        &self.sink
     }
 
     /// Whether a message of this category reaches the logger.
@@ -179,28 +220,28 @@ impl Logger {
     }
 
     /// Log `msg` in the category that belongs to `status`.
-    pub fn log(&self, status: fmi2Status, msg: &str) {
+    pub fn log(&self, status: Status, msg: &str) {
         self.log_in(status, Category::for_status(status), msg);
     }
 
-    pub fn log_in(&self, status: fmi2Status, category: Category, msg: &str) {
+    pub fn log_in(&self, status: Status, category: Category, msg: &str) {
         if self.is_enabled(category) {
-            // SAFETY: the callbacks were checked and copied at fmi2Instantiate.
-            unsafe { call_logger(&self.callbacks, &self.instance_name, status, category, msg) }
+            // SAFETY: the callbacks were checked and copied at instantiation.
+            unsafe { call_logger(&self.sink, &self.instance_name, status, category, msg) }
         }
     }
 
     /// A life-cycle message, formatted only when logEvents is on.
     pub fn event(&self, make: impl FnOnce() -> String) {
         if self.is_enabled(Category::Events) {
-            self.log_in(fmi2OK, Category::Events, &make());
+            self.log_in(Status::OK, Category::Events, &make());
         }
     }
 
     /// A call trace, formatted only when logAll is on.
     pub fn trace(&self, make: impl FnOnce() -> String) {
         if self.is_enabled(Category::All) {
-            self.log_in(fmi2OK, Category::All, &make());
+            self.log_in(Status::OK, Category::All, &make());
         }
     }
 
@@ -249,6 +290,7 @@ impl Logger {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::fmi::fmi2::types::*;
 
     #[test]
     fn percent_and_hash_are_escaped() {
@@ -268,7 +310,7 @@ mod tests {
             stepFinished: None,
             componentEnvironment: std::ptr::null_mut(),
         };
-        Logger::new(cb, CString::new("x").unwrap_or_default(), false)
+        Logger::new(Sink::Fmi2(cb), CString::new("x").unwrap_or_default(), false)
     }
 
     #[test]

@@ -7,12 +7,19 @@
 //! a model computes.
 //!
 //! The faces turn the C ABI of one FMI version into calls of that runtime:
-//! * [`fmi2`]: the FMI 2.0 exports, C types and modelDescription.xml 2.0.
+//! * [`fmi2`]: the FMI 2.0 exports, C types, state table and
+//!   modelDescription.xml 2.0;
+//! * [`fmi3`]: the same for FMI 3.0 Co-Simulation.
+//!
+//! `abi` is the C boundary both share (pointer checks, panic guard, error
+//! policy), `status` the status type both return.
 //!
 //! The crate root provides `crate::exported_models()`, the models this
 //! binary serves; instantiation picks one by GUID.
 
+pub mod abi;
 pub mod fmi2;
+pub mod fmi3;
 pub mod guid;
 pub mod instance;
 pub mod logging;
@@ -20,6 +27,7 @@ pub mod model;
 pub mod resource;
 pub mod state;
 pub mod state_machine;
+pub mod status;
 pub mod units;
 pub mod variables;
 

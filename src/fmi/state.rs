@@ -27,10 +27,10 @@
 use std::os::raw::c_void;
 
 use super::guid::GUID_LEN;
-use super::instance::{Instance, LayerFields};
+use super::instance::{FmuStatePtr, Instance, LayerFields};
 use super::model::Model;
-use super::state_machine::{self as sm, FmiState};
-use super::fmi2::types::*;
+use super::state_machine::FmiState;
+use super::status::Status;
 
 pub const STATE_TAG: u64 = u64::from_le_bytes(*b"ehaFMU2s");
 pub const MAGIC: [u8; 8] = *b"EHAFMI2S";
@@ -232,7 +232,7 @@ impl Instance {
     /// # Safety
     /// `p` must be NULL or point to readable memory (an FMU state from any
     /// FMU); a dangling pointer cannot be detected.
-    unsafe fn own_state<'a>(&self, p: fmi2FMUstate) -> Result<&'a mut FmuState, String> {
+    unsafe fn own_state<'a>(&self, p: FmuStatePtr) -> Result<&'a mut FmuState, String> {
         if p.is_null() {
             return Err("FMUstate is NULL".into());
         }
@@ -250,7 +250,7 @@ impl Instance {
         Ok(&mut *s)
     }
 
-    fn new_state_box(&self, fields: LayerFields, model: Box<dyn Model>) -> fmi2FMUstate {
+    fn new_state_box(&self, fields: LayerFields, model: Box<dyn Model>) -> FmuStatePtr {
         Box::into_raw(Box::new(FmuState {
             tag: STATE_TAG,
             guid: guid_bytes(self.guid),
@@ -265,13 +265,12 @@ impl Instance {
     ///
     /// # Safety
     /// `*slot` must be NULL or a pointer returned by this FMU.
-    pub unsafe fn get_fmu_state(&mut self, slot: Option<&mut fmi2FMUstate>) -> fmi2Status {
-        const F: &str = "fmi2GetFMUstate";
-        if let Err(s) = self.check(F, sm::FMU_STATE) {
+    pub unsafe fn get_fmu_state(&mut self, func: &str, slot: Option<&mut FmuStatePtr>) -> Status {
+        if let Err(s) = self.check(func, self.face.table.fmu_state) {
             return s;
         }
         let Some(slot) = slot else {
-            return self.error(F, "FMUstate must not be NULL");
+            return self.error(func, "FMUstate must not be NULL");
         };
         if slot.is_null() {
             *slot = self.new_state_box(self.fields, self.model.clone_box());
@@ -282,12 +281,14 @@ impl Instance {
                     st.model = self.model.clone_box();
                     st.serialized = None;
                 }
-                Err(msg) => return self.error(F, &format!("{msg}; pass NULL to get a new state")),
+                Err(msg) => {
+                    return self.error(func, &format!("{msg}; pass NULL to get a new state"))
+                }
             }
         }
         self.log
-            .event(|| format!("{F}: state saved at t = {:?}", self.fields.time));
-        fmi2OK
+            .event(|| format!("{func}: state saved at t = {:?}", self.fields.time));
+        Status::OK
     }
 
     /// fmi2SetFMUstate: restores the model and the layer's fields, including
@@ -296,9 +297,8 @@ impl Instance {
     ///
     /// # Safety
     /// `p` must be NULL or a pointer returned by an FMU.
-    pub unsafe fn set_fmu_state(&mut self, p: fmi2FMUstate) -> fmi2Status {
-        const F: &str = "fmi2SetFMUstate";
-        if let Err(s) = self.check(F, sm::FMU_STATE) {
+    pub unsafe fn set_fmu_state(&mut self, func: &str, p: FmuStatePtr) -> Status {
+        if let Err(s) = self.check(func, self.face.table.set_fmu_state) {
             return s;
         }
         match self.own_state(p) {
@@ -307,14 +307,14 @@ impl Instance {
                 self.fields = st.fields;
                 self.log.event(|| {
                     format!(
-                        "{F}: state restored: t = {:?}, state {}",
+                        "{func}: state restored: t = {:?}, state {}",
                         self.fields.time,
-                        self.fields.state.name()
+                        (self.face.state_name)(self.fields.state)
                     )
                 });
-                fmi2OK
+                Status::OK
             }
-            Err(msg) => self.error(F, &msg),
+            Err(msg) => self.error(func, &msg),
         }
     }
 
@@ -322,31 +322,26 @@ impl Instance {
     ///
     /// # Safety
     /// `*slot` must be NULL or a pointer returned by an FMU, not yet freed.
-    pub unsafe fn free_fmu_state(&mut self, slot: Option<&mut fmi2FMUstate>) -> fmi2Status {
-        const F: &str = "fmi2FreeFMUstate";
-        if let Err(s) = self.check(F, sm::FMU_STATE) {
+    pub unsafe fn free_fmu_state(&mut self, func: &str, slot: Option<&mut FmuStatePtr>) -> Status {
+        if let Err(s) = self.check(func, self.face.table.fmu_state) {
             return s;
         }
-        let Some(slot) = slot else { return fmi2OK };
+        let Some(slot) = slot else { return Status::OK };
         if slot.is_null() {
-            return fmi2OK;
+            return Status::OK;
         }
         match self.own_state(*slot) {
             Ok(st) => {
                 st.tag = 0; // a second free of the same pointer is then refused
                 drop(Box::from_raw(st as *mut FmuState));
                 *slot = std::ptr::null_mut();
-                fmi2OK
+                Status::OK
             }
-            Err(msg) => self.error(F, &msg),
+            Err(msg) => self.error(func, &msg),
         }
     }
 
-    unsafe fn serialized_bytes<'a>(
-        &self,
-        func: &str,
-        p: fmi2FMUstate,
-    ) -> Result<&'a [u8], fmi2Status> {
+    unsafe fn serialized_bytes<'a>(&self, func: &str, p: FmuStatePtr) -> Result<&'a [u8], Status> {
         let st = self.own_state(p).map_err(|msg| self.error(func, &msg))?;
         if st.serialized.is_none() {
             let bytes = encode(self.guid, &st.fields, st.model.as_ref()).map_err(|msg| {
@@ -364,20 +359,20 @@ impl Instance {
     /// `p` must be NULL or a pointer returned by an FMU.
     pub unsafe fn serialized_fmu_state_size(
         &mut self,
-        p: fmi2FMUstate,
+        func: &str,
+        p: FmuStatePtr,
         out: Option<&mut usize>,
-    ) -> fmi2Status {
-        const F: &str = "fmi2SerializedFMUstateSize";
-        if let Err(s) = self.check(F, sm::FMU_STATE) {
+    ) -> Status {
+        if let Err(s) = self.check(func, self.face.table.fmu_state) {
             return s;
         }
         let Some(out) = out else {
-            return self.error(F, "size must not be NULL");
+            return self.error(func, "size must not be NULL");
         };
-        match self.serialized_bytes(F, p) {
+        match self.serialized_bytes(func, p) {
             Ok(b) => {
                 *out = b.len();
-                fmi2OK
+                Status::OK
             }
             Err(s) => s,
         }
@@ -387,61 +382,61 @@ impl Instance {
     /// `p` must be NULL or a pointer returned by an FMU.
     pub unsafe fn serialize_fmu_state(
         &mut self,
-        p: fmi2FMUstate,
+        func: &str,
+        p: FmuStatePtr,
         buf: Option<&mut [u8]>,
-    ) -> fmi2Status {
-        const F: &str = "fmi2SerializeFMUstate";
-        if let Err(s) = self.check(F, sm::FMU_STATE) {
+    ) -> Status {
+        if let Err(s) = self.check(func, self.face.table.fmu_state) {
             return s;
         }
-        let bytes = match self.serialized_bytes(F, p) {
+        let bytes = match self.serialized_bytes(func, p) {
             Ok(b) => b,
             Err(s) => return s,
         };
         let Some(buf) = buf else {
-            return self.error(F, "serializedState must not be NULL");
+            return self.error(func, "serializedState must not be NULL");
         };
         if buf.len() < bytes.len() {
             return self.error(
-                F,
+                func,
                 &format!(
-                    "a buffer of {} bytes is too small: this state needs {} (see fmi2SerializedFMUstateSize)",
+                    "a buffer of {} bytes is too small: this state needs {} (ask for the serialized size first)",
                     buf.len(),
                     bytes.len()
                 ),
             );
         }
         buf[..bytes.len()].copy_from_slice(bytes);
-        fmi2OK
+        Status::OK
     }
 
     /// fmi2DeSerializeFMUstate: checks everything before building a state,
-    /// so bad bytes give fmi2Error and a message, never a crash.
+    /// so bad bytes give Status::Error and a message, never a crash.
     ///
     /// # Safety
     /// `*slot` must be NULL or a pointer returned by an FMU.
     pub unsafe fn deserialize_fmu_state(
         &mut self,
+        func: &str,
         bytes: Option<&[u8]>,
-        slot: Option<&mut fmi2FMUstate>,
-    ) -> fmi2Status {
-        const F: &str = "fmi2DeSerializeFMUstate";
-        if let Err(s) = self.check(F, sm::FMU_STATE) {
+        slot: Option<&mut FmuStatePtr>,
+    ) -> Status {
+        if let Err(s) = self.check(func, self.face.table.fmu_state) {
             return s;
         }
         let Some(slot) = slot else {
-            return self.error(F, "FMUstate must not be NULL");
+            return self.error(func, "FMUstate must not be NULL");
         };
         let Some(bytes) = bytes else {
-            return self.error(F, "serializedState must not be NULL");
+            return self.error(func, "serializedState must not be NULL");
         };
         let (fields, model_bytes) = match decode(bytes, self.guid) {
             Ok(x) => x,
-            Err(msg) => return self.error(F, &msg),
+            Err(msg) => return self.error(func, &msg),
         };
         let mut model = (self.info.instantiate)();
         if let Err(msg) = model.deserialize(model_bytes) {
-            return self.error(F, &format!("the model state cannot be restored: {msg}"));
+            return self.error(func, &format!("the model state cannot be restored: {msg}"));
         }
         if slot.is_null() {
             *slot = self.new_state_box(fields, model);
@@ -452,10 +447,12 @@ impl Instance {
                     st.model = model;
                     st.serialized = None;
                 }
-                Err(msg) => return self.error(F, &format!("{msg}; pass NULL to get a new state")),
+                Err(msg) => {
+                    return self.error(func, &format!("{msg}; pass NULL to get a new state"))
+                }
             }
         }
-        fmi2OK
+        Status::OK
     }
 }
 

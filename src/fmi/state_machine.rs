@@ -1,9 +1,11 @@
-//! The Co-Simulation state machine of FMI 2.0 section 4.2.4 and, per
-//! function, the states in which a call is legal.
+//! The states of an instance, shared by both faces, and the table type in
+//! which each face says per operation in which states a call is legal.
 //!
-//! StepInProgress does not exist here: fmi2DoStep is always synchronous and
-//! never returns fmi2Pending. StepCanceled is kept for completeness of the
-//! tables but cannot be reached for the same reason.
+//! The states are those of FMI 2.0 section 4.2.4; FMI 3.0 Co-Simulation
+//! without event mode has the same ones under other names (StepComplete is
+//! FMI 3.0's Step Mode; see `fmi3::state_table`). StepInProgress does not
+//! exist here: stepping is always synchronous. StepCanceled is kept for
+//! completeness of the tables but cannot be reached for the same reason.
 
 use super::model::{Causality, Variability, Variable};
 
@@ -94,45 +96,39 @@ pub const LIVE: States = States::of(&[
     Error,
 ]);
 
-pub const SET_DEBUG_LOGGING: States = LIVE;
-pub const SETUP_EXPERIMENT: States = States::of(&[Instantiated]);
-pub const ENTER_INITIALIZATION_MODE: States = States::of(&[Instantiated]);
-pub const EXIT_INITIALIZATION_MODE: States = States::of(&[InitializationMode]);
-/// The standard lists StepComplete and StepFailed; Error is added because
-/// after fmi2Error an importer may still terminate (FMI-CHECKLIST), and
-/// StepCanceled is where a canceled step would end up.
-pub const TERMINATE: States = States::of(&[StepComplete, StepFailed, StepCanceled, Error]);
-pub const RESET: States = LIVE;
-/// Values may be read for debugging even after a failure (standard table,
-/// footnotes 7 and 8).
-pub const GET_VALUES: States = States::of(&[
-    InitializationMode,
-    StepComplete,
-    StepFailed,
-    StepCanceled,
-    Terminated,
-    Error,
-]);
-/// Which variables may be set in these states is decided by `may_set`.
-pub const SET_VALUES: States = States::of(&[Instantiated, InitializationMode, StepComplete]);
-pub const FMU_STATE: States = LIVE;
-pub const GET_DIRECTIONAL_DERIVATIVE: States = GET_VALUES;
-pub const SET_REAL_INPUT_DERIVATIVES: States =
-    States::of(&[Instantiated, InitializationMode, StepComplete]);
-pub const GET_REAL_OUTPUT_DERIVATIVES: States =
-    States::of(&[StepComplete, StepFailed, StepCanceled, Terminated, Error]);
-pub const DO_STEP: States = States::of(&[StepComplete]);
-/// Only legal in StepInProgress, which this FMU never enters.
-pub const CANCEL_STEP: States = States::of(&[]);
-pub const GET_STATUS: States = States::of(&[StepComplete, StepFailed, Terminated]);
+/// Per operation of the runtime, the states in which a face allows it. Each
+/// face (`fmi2::state_table`, `fmi3::state_table`) fills one from its
+/// standard's calling-sequence table; the runtime checks every call against
+/// it before doing anything.
+#[derive(Clone, Copy, Debug)]
+pub struct Table {
+    pub set_debug_logging: States,
+    pub setup_experiment: States,
+    pub enter_initialization_mode: States,
+    pub exit_initialization_mode: States,
+    pub terminate: States,
+    pub reset: States,
+    pub get_values: States,
+    /// Which variables may be set in these states is decided by `may_set`.
+    pub set_values: States,
+    /// Get, free, size, serialize and deserialize FMU states.
+    pub fmu_state: States,
+    /// Restore an FMU state.
+    pub set_fmu_state: States,
+    pub do_step: States,
+    pub get_status: States,
+}
 
 /// Whether `var` may be set in `state` (FMI 2.0 section 4.2.4, footnotes 1-3
-/// of the calling-sequence table). `Err` carries the reason for the message.
-pub fn may_set(var: &Variable, state: FmiState) -> Result<(), &'static str> {
+/// of the calling-sequence table; FMI 3.0 section 4.2's table says the same
+/// for the variables this layer has). `set_values` is the face's set of
+/// states in which any Set is legal. `Err` carries the reason for the
+/// message.
+pub fn may_set(var: &Variable, state: FmiState, set_values: States) -> Result<(), &'static str> {
     match var.causality {
         Causality::Output => Err("is an output; outputs are computed by the FMU and cannot be set"),
         Causality::Input => {
-            if SET_VALUES.contains(state) {
+            if set_values.contains(state) {
                 Ok(())
             } else {
                 Err("is an input and cannot be set in this state")
@@ -142,7 +138,7 @@ pub fn may_set(var: &Variable, state: FmiState) -> Result<(), &'static str> {
             (_, Instantiated | InitializationMode) => Ok(()),
             (Variability::Tunable, StepComplete) => Ok(()),
             (Variability::Fixed, _) => {
-                Err("is a fixed parameter; it can only be set before fmi2ExitInitializationMode")
+                Err("is a fixed parameter; it can only be set before initialization mode is exited")
             }
             _ => Err("is a parameter and cannot be set in this state"),
         },
@@ -153,6 +149,12 @@ pub fn may_set(var: &Variable, state: FmiState) -> Result<(), &'static str> {
 mod tests {
     use super::*;
     use crate::fmi::model::VarType;
+
+    const SET_VALUES: States = States::of(&[Instantiated, InitializationMode, StepComplete]);
+
+    fn may_set(var: &Variable, state: FmiState) -> Result<(), &'static str> {
+        super::may_set(var, state, SET_VALUES)
+    }
 
     fn var(c: Causality, v: Variability) -> Variable {
         Variable {

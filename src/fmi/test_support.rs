@@ -7,8 +7,8 @@ use std::os::raw::c_void;
 use std::sync::{Mutex, OnceLock};
 
 use super::fmi2::exports::instantiate_from;
-use super::model::*;
 use super::fmi2::types::*;
+use super::model::*;
 
 /// GUID of COUNTER_INFO, pinned by `guid::tests::guid_is_pinned`.
 pub const COUNTER_GUID: &str = "{fe11da40-4867-8eb6-abbd-c5e2b4b90284}";

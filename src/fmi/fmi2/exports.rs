@@ -18,206 +18,45 @@
 //! thread at a time. NULL pointers are checked; dangling ones cannot be.
 #![allow(non_snake_case, clippy::missing_safety_doc)]
 
-use std::any::Any;
 use std::ffi::{CStr, CString};
 use std::os::raw::c_void;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::ptr;
 
-use crate::fmi::guid::guid;
-use crate::fmi::instance::{Instance, INSTANCE_MAGIC};
-use crate::fmi::logging::Logger;
+use super::state_table::{self as sm, state_name, TABLE};
+use super::types::*;
+use crate::fmi::abi::{
+    create_instance, find_model, get_values, instance_ptr, opt_mut, panic_message, set_values,
+    slice_in, slice_out, string_values, with_instance as with_face_instance,
+};
+use crate::fmi::instance::{Face, Instance};
+use crate::fmi::logging::{Logger, Sink};
 use crate::fmi::model::ModelInfo;
 use crate::fmi::resource::path_from_file_uri;
-use crate::fmi::state_machine::{self as sm, FmiState, States};
-use super::types::*;
-use crate::fmi::variables::VrIndex;
 
-// ----- helpers --------------------------------------------------------------
-
-/// The instance behind a component pointer, if it looks like one of ours.
-unsafe fn instance_ptr(c: fmi2Component) -> Option<*mut Instance> {
-    if c.is_null() {
-        return None;
-    }
-    let p = c as *mut Instance;
-    // Read only the first word (`Instance` is repr(C), the magic comes
-    // first): no reference to a whole `Instance` exists before it checks out.
-    if !p.is_aligned() || ptr::read(c as *const u64) != INSTANCE_MAGIC {
-        return None;
-    }
-    Some(p)
+fn discard_note(t: f64) -> String {
+    format!("fmi2Terminated = true, fmi2LastSuccessfulTime = {t:?}")
 }
 
-fn panic_message(payload: &(dyn Any + Send)) -> String {
-    if let Some(s) = payload.downcast_ref::<&str>() {
-        (*s).to_string()
-    } else if let Some(s) = payload.downcast_ref::<String>() {
-        s.clone()
-    } else {
-        "unknown panic payload".to_string()
-    }
-}
+/// The FMI 2.0 face of the shared runtime.
+pub static FACE: Face = Face {
+    version: "2.0",
+    magic: u64::from_le_bytes(*b"ehaFMU2i"),
+    table: TABLE,
+    state_name,
+    type_name: crate::fmi::variables::type_name,
+    free_instance: "fmi2FreeInstance",
+    setup_experiment: "fmi2SetupExperiment",
+    discard_note,
+};
 
-/// Run `f` on the instance behind `c` with the error and panic policy of
-/// this module.
+#[inline]
 unsafe fn with_instance(
     c: fmi2Component,
     func: &'static str,
     f: impl FnOnce(&mut Instance) -> fmi2Status,
 ) -> fmi2Status {
-    let Some(p) = instance_ptr(c) else {
-        return fmi2Error;
-    };
-    let result = catch_unwind(AssertUnwindSafe(|| f(&mut *p)));
-    // The closure's borrow has ended, whether it returned or unwound.
-    let inst = &mut *p;
-    match result {
-        Ok(status) => {
-            if status == fmi2Error
-                && !matches!(inst.fields.state, FmiState::Fatal | FmiState::StartAndEnd)
-            {
-                inst.fields.state = FmiState::Error;
-            }
-            status
-        }
-        Err(payload) => {
-            inst.fields.state = FmiState::Fatal;
-            let msg = panic_message(payload.as_ref());
-            let _ = catch_unwind(AssertUnwindSafe(|| {
-                inst.log.log(
-                    fmi2Fatal,
-                    &format!("{func}: internal error (Rust panic: {msg}); the instance is unusable, only fmi2FreeInstance is allowed"),
-                );
-                drop(payload);
-            }));
-            fmi2Fatal
-        }
-    }
-}
-
-/// A C array the importer passes in, as a slice.
-unsafe fn slice_in<'a, T>(
-    inst: &Instance,
-    func: &str,
-    what: &str,
-    p: *const T,
-    n: usize,
-) -> Result<&'a [T], fmi2Status> {
-    if p.is_null() {
-        return Err(inst.error(func, &format!("{what} must not be NULL (length {n})")));
-    }
-    if !p.is_aligned() || n > isize::MAX as usize / std::mem::size_of::<T>().max(1) {
-        return Err(inst.error(
-            func,
-            &format!("{what} is not a valid array of {n} elements"),
-        ));
-    }
-    Ok(std::slice::from_raw_parts(p, n))
-}
-
-/// A C array the FMU writes into, as a slice.
-unsafe fn slice_out<'a, T>(
-    inst: &Instance,
-    func: &str,
-    what: &str,
-    p: *mut T,
-    n: usize,
-) -> Result<&'a mut [T], fmi2Status> {
-    slice_in(inst, func, what, p as *const T, n)?;
-    Ok(std::slice::from_raw_parts_mut(p, n))
-}
-
-/// A single out-parameter: None if NULL or misaligned.
-unsafe fn opt_mut<'a, T>(p: *mut T) -> Option<&'a mut T> {
-    if p.is_null() || !p.is_aligned() {
-        None
-    } else {
-        Some(&mut *p)
-    }
-}
-
-unsafe fn get_values<T>(
-    c: fmi2Component,
-    func: &'static str,
-    vr: *const fmi2ValueReference,
-    nvr: usize,
-    value: *mut T,
-    get: fn(&mut Instance, &[u32], &mut [T]) -> fmi2Status,
-) -> fmi2Status {
-    with_instance(c, func, |inst| {
-        if let Err(s) = inst.check(func, sm::GET_VALUES) {
-            return s;
-        }
-        if nvr == 0 {
-            return fmi2OK;
-        }
-        let vrs = match slice_in(inst, func, "vr", vr, nvr) {
-            Ok(v) => v,
-            Err(s) => return s,
-        };
-        let out = match slice_out(inst, func, "value", value, nvr) {
-            Ok(v) => v,
-            Err(s) => return s,
-        };
-        get(inst, vrs, out)
-    })
-}
-
-unsafe fn set_values<T>(
-    c: fmi2Component,
-    func: &'static str,
-    vr: *const fmi2ValueReference,
-    nvr: usize,
-    value: *const T,
-    set: fn(&mut Instance, &[u32], &[T]) -> fmi2Status,
-) -> fmi2Status {
-    with_instance(c, func, |inst| {
-        if let Err(s) = inst.check(func, sm::SET_VALUES) {
-            return s;
-        }
-        if nvr == 0 {
-            return fmi2OK;
-        }
-        let vrs = match slice_in(inst, func, "vr", vr, nvr) {
-            Ok(v) => v,
-            Err(s) => return s,
-        };
-        let values = match slice_in(inst, func, "value", value, nvr) {
-            Ok(v) => v,
-            Err(s) => return s,
-        };
-        set(inst, vrs, values)
-    })
-}
-
-/// The reference arrays of String access are checked like the others even
-/// though no String variable exists.
-unsafe fn string_values(
-    c: fmi2Component,
-    func: &'static str,
-    allowed: States,
-    vr: *const fmi2ValueReference,
-    nvr: usize,
-    value_is_null: bool,
-    access: fn(&mut Instance, &[u32]) -> fmi2Status,
-) -> fmi2Status {
-    with_instance(c, func, |inst| {
-        if let Err(s) = inst.check(func, allowed) {
-            return s;
-        }
-        if nvr == 0 {
-            return fmi2OK;
-        }
-        let vrs = match slice_in(inst, func, "vr", vr, nvr) {
-            Ok(v) => v,
-            Err(s) => return s,
-        };
-        if value_is_null {
-            return inst.error(func, &format!("value must not be NULL (nvr = {nvr})"));
-        }
-        access(inst, vrs)
-    })
+    with_face_instance(&FACE, c, func, f)
 }
 
 // ----- inquire, logging, life cycle -----------------------------------------
@@ -259,7 +98,7 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
                 }
             })
             .collect();
-        inst.set_debug_logging(loggingOn != fmi2False, &names)
+        inst.set_debug_logging(F, loggingOn != fmi2False, &names)
     })
 }
 
@@ -317,7 +156,7 @@ pub unsafe fn instantiate_from(
     } else {
         CStr::from_ptr(instance_name).to_owned()
     };
-    let log = Logger::new(callbacks, name.clone(), logging_on != fmi2False);
+    let log = Logger::new(Sink::Fmi2(callbacks), name.clone(), logging_on != fmi2False);
     let result = catch_unwind(AssertUnwindSafe(|| {
         instantiate_checked(models, log, fmu_type, fmu_guid, resource_location)
     }));
@@ -327,7 +166,7 @@ pub unsafe fn instantiate_from(
         Err(payload) => {
             let msg = panic_message(payload.as_ref());
             let _ = catch_unwind(AssertUnwindSafe(|| {
-                let log = Logger::new(callbacks, name, false);
+                let log = Logger::new(Sink::Fmi2(callbacks), name, false);
                 log.log(
                     fmi2Fatal,
                     &format!("fmi2Instantiate: internal error (Rust panic: {msg})"),
@@ -369,16 +208,9 @@ unsafe fn instantiate_checked(
         return fail("fmuGUID must not be NULL".into());
     }
     let wanted = CStr::from_ptr(fmu_guid).to_bytes();
-    let Some(&info) = models.iter().find(|m| guid(m).as_bytes() == wanted) else {
-        let offered: Vec<String> = models
-            .iter()
-            .map(|m| format!("{} {}", m.model_identifier, guid(m)))
-            .collect();
-        return fail(format!(
-            "unknown fmuGUID \"{}\": it does not match the modelDescription.xml this binary was built with (this binary provides: {})",
-            String::from_utf8_lossy(wanted),
-            if offered.is_empty() { "no models".to_string() } else { offered.join(", ") }
-        ));
+    let info = match find_model(models, "fmuGUID", wanted) {
+        Ok(info) => info,
+        Err(msg) => return fail(msg),
     };
     let (uri, path) = if resource_location.is_null() {
         (None, None)
@@ -395,37 +227,20 @@ unsafe fn instantiate_checked(
         }
         (Some(uri), path)
     };
-    let index = match VrIndex::build((info.variables)()) {
-        Ok(i) => i,
-        Err(msg) => {
-            return fail(format!(
-                "the variable table of {} is inconsistent: {msg}",
-                info.model_identifier
-            ))
+    match create_instance(&FACE, F, info, log, uri, path) {
+        Ok(inst) => Some(inst),
+        Err((log, msg)) => {
+            log.log(fmi2Error, &format!("{F}: {msg}"));
+            None
         }
-    };
-    let model = (info.instantiate)();
-    log.event(|| {
-        format!(
-            "{F}: instance of {} created (GUID {})",
-            info.model_identifier,
-            guid(info)
-        )
-    });
-    Some(Instance::new(
-        info,
-        guid(info),
-        index,
-        log,
-        uri,
-        path,
-        model,
-    ))
+    }
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
-    let Some(p) = instance_ptr(c) else { return };
+    let Some(p) = instance_ptr(&FACE, c) else {
+        return;
+    };
     let _ = catch_unwind(AssertUnwindSafe(|| {
         (*p).log
             .event(|| "fmi2FreeInstance: instance freed".to_string());
@@ -445,6 +260,7 @@ pub unsafe extern "C" fn fmi2SetupExperiment(
 ) -> fmi2Status {
     with_instance(c, "fmi2SetupExperiment", |inst| {
         inst.setup_experiment(
+            "fmi2SetupExperiment",
             (toleranceDefined != fmi2False).then_some(tolerance),
             startTime,
             (stopTimeDefined != fmi2False).then_some(stopTime),
@@ -455,25 +271,25 @@ pub unsafe extern "C" fn fmi2SetupExperiment(
 #[no_mangle]
 pub unsafe extern "C" fn fmi2EnterInitializationMode(c: fmi2Component) -> fmi2Status {
     with_instance(c, "fmi2EnterInitializationMode", |inst| {
-        inst.enter_initialization_mode()
+        inst.enter_initialization_mode("fmi2EnterInitializationMode")
     })
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Status {
     with_instance(c, "fmi2ExitInitializationMode", |inst| {
-        inst.exit_initialization_mode()
+        inst.exit_initialization_mode("fmi2ExitInitializationMode")
     })
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2Terminate(c: fmi2Component) -> fmi2Status {
-    with_instance(c, "fmi2Terminate", |inst| inst.terminate())
+    with_instance(c, "fmi2Terminate", |inst| inst.terminate("fmi2Terminate"))
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2Reset(c: fmi2Component) -> fmi2Status {
-    with_instance(c, "fmi2Reset", |inst| inst.reset())
+    with_instance(c, "fmi2Reset", |inst| inst.reset("fmi2Reset"))
 }
 
 // ----- values ---------------------------------------------------------------
@@ -485,7 +301,16 @@ pub unsafe extern "C" fn fmi2GetReal(
     nvr: usize,
     value: *mut fmi2Real,
 ) -> fmi2Status {
-    get_values(c, "fmi2GetReal", vr, nvr, value, Instance::get_real)
+    get_values(
+        &FACE,
+        c,
+        "fmi2GetReal",
+        vr,
+        nvr,
+        value,
+        nvr,
+        Instance::get_real,
+    )
 }
 
 #[no_mangle]
@@ -495,7 +320,16 @@ pub unsafe extern "C" fn fmi2GetInteger(
     nvr: usize,
     value: *mut fmi2Integer,
 ) -> fmi2Status {
-    get_values(c, "fmi2GetInteger", vr, nvr, value, Instance::get_integer)
+    get_values(
+        &FACE,
+        c,
+        "fmi2GetInteger",
+        vr,
+        nvr,
+        value,
+        nvr,
+        Instance::get_integer,
+    )
 }
 
 #[no_mangle]
@@ -505,7 +339,16 @@ pub unsafe extern "C" fn fmi2GetBoolean(
     nvr: usize,
     value: *mut fmi2Boolean,
 ) -> fmi2Status {
-    get_values(c, "fmi2GetBoolean", vr, nvr, value, Instance::get_boolean)
+    get_values(
+        &FACE,
+        c,
+        "fmi2GetBoolean",
+        vr,
+        nvr,
+        value,
+        nvr,
+        Instance::get_boolean::<fmi2Boolean>,
+    )
 }
 
 #[no_mangle]
@@ -516,9 +359,10 @@ pub unsafe extern "C" fn fmi2GetString(
     value: *mut fmi2String,
 ) -> fmi2Status {
     string_values(
+        &FACE,
         c,
         "fmi2GetString",
-        sm::GET_VALUES,
+        |t| t.get_values,
         vr,
         nvr,
         value.is_null(),
@@ -533,7 +377,16 @@ pub unsafe extern "C" fn fmi2SetReal(
     nvr: usize,
     value: *const fmi2Real,
 ) -> fmi2Status {
-    set_values(c, "fmi2SetReal", vr, nvr, value, Instance::set_real)
+    set_values(
+        &FACE,
+        c,
+        "fmi2SetReal",
+        vr,
+        nvr,
+        value,
+        nvr,
+        Instance::set_real,
+    )
 }
 
 #[no_mangle]
@@ -543,7 +396,16 @@ pub unsafe extern "C" fn fmi2SetInteger(
     nvr: usize,
     value: *const fmi2Integer,
 ) -> fmi2Status {
-    set_values(c, "fmi2SetInteger", vr, nvr, value, Instance::set_integer)
+    set_values(
+        &FACE,
+        c,
+        "fmi2SetInteger",
+        vr,
+        nvr,
+        value,
+        nvr,
+        Instance::set_integer,
+    )
 }
 
 #[no_mangle]
@@ -553,7 +415,16 @@ pub unsafe extern "C" fn fmi2SetBoolean(
     nvr: usize,
     value: *const fmi2Boolean,
 ) -> fmi2Status {
-    set_values(c, "fmi2SetBoolean", vr, nvr, value, Instance::set_boolean)
+    set_values(
+        &FACE,
+        c,
+        "fmi2SetBoolean",
+        vr,
+        nvr,
+        value,
+        nvr,
+        Instance::set_boolean::<fmi2Boolean>,
+    )
 }
 
 #[no_mangle]
@@ -564,9 +435,10 @@ pub unsafe extern "C" fn fmi2SetString(
     value: *const fmi2String,
 ) -> fmi2Status {
     string_values(
+        &FACE,
         c,
         "fmi2SetString",
-        sm::SET_VALUES,
+        |t| t.set_values,
         vr,
         nvr,
         value.is_null(),
@@ -582,13 +454,15 @@ pub unsafe extern "C" fn fmi2GetFMUstate(
     FMUstate: *mut fmi2FMUstate,
 ) -> fmi2Status {
     with_instance(c, "fmi2GetFMUstate", |inst| {
-        inst.get_fmu_state(opt_mut(FMUstate))
+        inst.get_fmu_state("fmi2GetFMUstate", opt_mut(FMUstate))
     })
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, FMUstate: fmi2FMUstate) -> fmi2Status {
-    with_instance(c, "fmi2SetFMUstate", |inst| inst.set_fmu_state(FMUstate))
+    with_instance(c, "fmi2SetFMUstate", |inst| {
+        inst.set_fmu_state("fmi2SetFMUstate", FMUstate)
+    })
 }
 
 #[no_mangle]
@@ -597,7 +471,7 @@ pub unsafe extern "C" fn fmi2FreeFMUstate(
     FMUstate: *mut fmi2FMUstate,
 ) -> fmi2Status {
     with_instance(c, "fmi2FreeFMUstate", |inst| {
-        inst.free_fmu_state(opt_mut(FMUstate))
+        inst.free_fmu_state("fmi2FreeFMUstate", opt_mut(FMUstate))
     })
 }
 
@@ -608,7 +482,7 @@ pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
     size: *mut usize,
 ) -> fmi2Status {
     with_instance(c, "fmi2SerializedFMUstateSize", |inst| {
-        inst.serialized_fmu_state_size(FMUstate, opt_mut(size))
+        inst.serialized_fmu_state_size("fmi2SerializedFMUstateSize", FMUstate, opt_mut(size))
     })
 }
 
@@ -629,7 +503,7 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(
                 Err(s) => return s,
             }
         };
-        inst.serialize_fmu_state(FMUstate, buf)
+        inst.serialize_fmu_state(F, FMUstate, buf)
     })
 }
 
@@ -656,7 +530,7 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
                 Err(s) => return s,
             }
         };
-        inst.deserialize_fmu_state(bytes, opt_mut(FMUstate))
+        inst.deserialize_fmu_state(F, bytes, opt_mut(FMUstate))
     })
 }
 
@@ -724,13 +598,19 @@ pub unsafe extern "C" fn fmi2DoStep(
     _noSetFMUStatePriorToCurrentPoint: fmi2Boolean,
 ) -> fmi2Status {
     with_instance(c, "fmi2DoStep", |inst| {
-        inst.do_step(currentCommunicationPoint, communicationStepSize)
+        inst.do_step(
+            "fmi2DoStep",
+            currentCommunicationPoint,
+            communicationStepSize,
+        )
     })
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2CancelStep(c: fmi2Component) -> fmi2Status {
-    with_instance(c, "fmi2CancelStep", |inst| inst.cancel_step())
+    with_instance(c, "fmi2CancelStep", |inst| {
+        inst.cancel_step("fmi2CancelStep")
+    })
 }
 
 #[no_mangle]
@@ -740,7 +620,7 @@ pub unsafe extern "C" fn fmi2GetStatus(
     value: *mut fmi2Status,
 ) -> fmi2Status {
     with_instance(c, "fmi2GetStatus", |inst| {
-        inst.get_status(s, opt_mut(value))
+        inst.get_status("fmi2GetStatus", s, opt_mut(value))
     })
 }
 
@@ -751,7 +631,7 @@ pub unsafe extern "C" fn fmi2GetRealStatus(
     value: *mut fmi2Real,
 ) -> fmi2Status {
     with_instance(c, "fmi2GetRealStatus", |inst| {
-        inst.get_real_status(s, opt_mut(value))
+        inst.get_real_status("fmi2GetRealStatus", s, opt_mut(value))
     })
 }
 
@@ -762,7 +642,7 @@ pub unsafe extern "C" fn fmi2GetIntegerStatus(
     value: *mut fmi2Integer,
 ) -> fmi2Status {
     with_instance(c, "fmi2GetIntegerStatus", |inst| {
-        inst.get_integer_status(s, opt_mut(value))
+        inst.get_integer_status("fmi2GetIntegerStatus", s, opt_mut(value))
     })
 }
 
@@ -773,7 +653,7 @@ pub unsafe extern "C" fn fmi2GetBooleanStatus(
     value: *mut fmi2Boolean,
 ) -> fmi2Status {
     with_instance(c, "fmi2GetBooleanStatus", |inst| {
-        inst.get_boolean_status(s, opt_mut(value))
+        inst.get_boolean_status("fmi2GetBooleanStatus", s, opt_mut(value))
     })
 }
 
@@ -784,7 +664,7 @@ pub unsafe extern "C" fn fmi2GetStringStatus(
     value: *mut fmi2String,
 ) -> fmi2Status {
     with_instance(c, "fmi2GetStringStatus", |inst| {
-        inst.get_string_status(s, opt_mut(value))
+        inst.get_string_status("fmi2GetStringStatus", s, opt_mut(value))
     })
 }
 

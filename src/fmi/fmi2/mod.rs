@@ -3,6 +3,8 @@
 
 pub mod exports;
 pub mod model_description;
+pub mod state_table;
+pub mod status_kinds;
 pub mod types;
 
 pub use model_description::model_description_xml;

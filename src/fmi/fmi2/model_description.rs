@@ -16,7 +16,9 @@ pub use crate::fmi::guid::guid;
 use crate::fmi::logging::CATEGORIES;
 use crate::fmi::model::{Causality, ModelInfo, VarType};
 use crate::fmi::units::{base_unit, BASE_NAMES};
-use crate::fmi::variables::{causality_name, start_value, validate_table, variability_name, StartValue};
+use crate::fmi::variables::{
+    causality_name, start_value, validate_table, variability_name, StartValue,
+};
 
 /// The generator named in modelDescription.xml.
 pub const GENERATION_TOOL: &str = concat!("eha_fmu ", env!("CARGO_PKG_VERSION"));

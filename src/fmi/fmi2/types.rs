@@ -26,34 +26,16 @@ pub type fmi2Byte = c_char;
 pub const fmi2True: fmi2Boolean = 1;
 pub const fmi2False: fmi2Boolean = 0;
 
-/// fmi2Status (FMI 2.0 section 2.1.3). Only ever produced by this crate, so a
-/// Rust enum is safe here; `repr(C)` gives it the size of a C enum.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
-pub enum fmi2Status {
-    fmi2OK = 0,
-    fmi2Warning = 1,
-    fmi2Discard = 2,
-    fmi2Error = 3,
-    fmi2Fatal = 4,
-    fmi2Pending = 5,
-}
+/// fmi2Status (FMI 2.0 section 2.1.3): the runtime's `Status`, whose values
+/// are the standard's.
+pub use crate::fmi::status::Status as fmi2Status;
 
-pub use fmi2Status::{fmi2Discard, fmi2Error, fmi2Fatal, fmi2OK, fmi2Pending, fmi2Warning};
-
-impl fmi2Status {
-    /// The name used in log messages.
-    pub fn name(self) -> &'static str {
-        match self {
-            fmi2OK => "fmi2OK",
-            fmi2Warning => "fmi2Warning",
-            fmi2Discard => "fmi2Discard",
-            fmi2Error => "fmi2Error",
-            fmi2Fatal => "fmi2Fatal",
-            fmi2Pending => "fmi2Pending",
-        }
-    }
-}
+pub use crate::fmi::status::Status::Discard as fmi2Discard;
+pub use crate::fmi::status::Status::Error as fmi2Error;
+pub use crate::fmi::status::Status::Fatal as fmi2Fatal;
+pub use crate::fmi::status::Status::Pending as fmi2Pending;
+pub use crate::fmi::status::Status::Warning as fmi2Warning;
+pub use crate::fmi::status::Status::OK as fmi2OK;
 
 /// fmi2Type as received from the importer.
 #[repr(transparent)]

@@ -1,0 +1,306 @@
+//! The C boundary both faces share: checking an instance pointer, running
+//! a call under the panic guard and the error policy, and turning C arrays
+//! into slices only after checking them. Each face's exports are one call
+//! into these with its own `Face`.
+//!
+//! Policy, for every function of every face:
+//! * a NULL or foreign instance (or one of the other face) gets Error
+//!   (nothing to log to);
+//! * nvr == 0 is OK before any pointer check;
+//! * a panic becomes Fatal with a logged message, and the instance goes to
+//!   Fatal, where only FreeInstance is allowed;
+//! * a function that returns Error moves the instance to the Error state.
+#![allow(clippy::missing_safety_doc)]
+
+use std::any::Any;
+use std::os::raw::c_void;
+use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::ptr;
+
+use super::guid::guid;
+use super::instance::{Face, Instance};
+use super::logging::Logger;
+use super::model::ModelInfo;
+use super::state_machine::{FmiState, States, Table};
+use super::status::Status;
+use super::variables::VrIndex;
+
+// ----- helpers --------------------------------------------------------------
+
+/// The instance behind a component pointer, if it looks like one of this
+/// face's.
+pub unsafe fn instance_ptr(face: &Face, c: *mut c_void) -> Option<*mut Instance> {
+    if c.is_null() {
+        return None;
+    }
+    let p = c as *mut Instance;
+    // Read only the first word (`Instance` is repr(C), the magic comes
+    // first): no reference to a whole `Instance` exists before it checks out.
+    if !p.is_aligned() || ptr::read(c as *const u64) != face.magic {
+        return None;
+    }
+    Some(p)
+}
+
+pub fn panic_message(payload: &(dyn Any + Send)) -> String {
+    if let Some(s) = payload.downcast_ref::<&str>() {
+        (*s).to_string()
+    } else if let Some(s) = payload.downcast_ref::<String>() {
+        s.clone()
+    } else {
+        "unknown panic payload".to_string()
+    }
+}
+
+/// Run `f` on the instance behind `c` with the error and panic policy of
+/// this module.
+#[inline]
+pub unsafe fn with_instance(
+    face: &Face,
+    c: *mut c_void,
+    func: &'static str,
+    f: impl FnOnce(&mut Instance) -> Status,
+) -> Status {
+    let Some(p) = instance_ptr(face, c) else {
+        return Status::Error;
+    };
+    let result = catch_unwind(AssertUnwindSafe(|| f(&mut *p)));
+    // The closure's borrow has ended, whether it returned or unwound.
+    let inst = &mut *p;
+    match result {
+        Ok(status) => {
+            if status == Status::Error
+                && !matches!(inst.fields.state, FmiState::Fatal | FmiState::StartAndEnd)
+            {
+                inst.fields.state = FmiState::Error;
+            }
+            status
+        }
+        Err(payload) => {
+            inst.fields.state = FmiState::Fatal;
+            let msg = panic_message(payload.as_ref());
+            let _ = catch_unwind(AssertUnwindSafe(|| {
+                inst.log.log(
+                    Status::Fatal,
+                    &format!(
+                        "{func}: internal error (Rust panic: {msg}); the instance is unusable, only {} is allowed",
+                        inst.face.free_instance
+                    ),
+                );
+                drop(payload);
+            }));
+            Status::Fatal
+        }
+    }
+}
+
+/// A C array the importer passes in, as a slice.
+pub unsafe fn slice_in<'a, T>(
+    inst: &Instance,
+    func: &str,
+    what: &str,
+    p: *const T,
+    n: usize,
+) -> Result<&'a [T], Status> {
+    if p.is_null() {
+        return Err(inst.error(func, &format!("{what} must not be NULL (length {n})")));
+    }
+    if !p.is_aligned() || n > isize::MAX as usize / std::mem::size_of::<T>().max(1) {
+        return Err(inst.error(
+            func,
+            &format!("{what} is not a valid array of {n} elements"),
+        ));
+    }
+    Ok(std::slice::from_raw_parts(p, n))
+}
+
+/// A C array the FMU writes into, as a slice.
+pub unsafe fn slice_out<'a, T>(
+    inst: &Instance,
+    func: &str,
+    what: &str,
+    p: *mut T,
+    n: usize,
+) -> Result<&'a mut [T], Status> {
+    slice_in(inst, func, what, p as *const T, n)?;
+    Ok(std::slice::from_raw_parts_mut(p, n))
+}
+
+/// A single out-parameter: None if NULL or misaligned.
+pub unsafe fn opt_mut<'a, T>(p: *mut T) -> Option<&'a mut T> {
+    if p.is_null() || !p.is_aligned() {
+        None
+    } else {
+        Some(&mut *p)
+    }
+}
+
+/// A Get of scalars: `n_values` must equal `nvr` (FMI 3.0's nValues; FMI
+/// 2.0 passes nvr).
+#[allow(clippy::too_many_arguments)]
+#[inline]
+pub unsafe fn get_values<T>(
+    face: &Face,
+    c: *mut c_void,
+    func: &'static str,
+    vr: *const u32,
+    nvr: usize,
+    value: *mut T,
+    n_values: usize,
+    get: fn(&mut Instance, &str, &[u32], &mut [T]) -> Status,
+) -> Status {
+    with_instance(face, c, func, |inst| {
+        if let Err(s) = inst.check(func, inst.face.table.get_values) {
+            return s;
+        }
+        if n_values != nvr {
+            return inst.error(func, &format!("nValues = {n_values} but {nvr} value references are given: every variable of this FMU is a scalar"));
+        }
+        if nvr == 0 {
+            return Status::OK;
+        }
+        let vrs = match slice_in(inst, func, "vr", vr, nvr) {
+            Ok(v) => v,
+            Err(s) => return s,
+        };
+        let out = match slice_out(inst, func, "value", value, nvr) {
+            Ok(v) => v,
+            Err(s) => return s,
+        };
+        get(inst, func, vrs, out)
+    })
+}
+
+/// A Set of scalars, like `get_values`.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+pub unsafe fn set_values<T>(
+    face: &Face,
+    c: *mut c_void,
+    func: &'static str,
+    vr: *const u32,
+    nvr: usize,
+    value: *const T,
+    n_values: usize,
+    set: fn(&mut Instance, &str, &[u32], &[T]) -> Status,
+) -> Status {
+    with_instance(face, c, func, |inst| {
+        if let Err(s) = inst.check(func, inst.face.table.set_values) {
+            return s;
+        }
+        if n_values != nvr {
+            return inst.error(func, &format!("nValues = {n_values} but {nvr} value references are given: every variable of this FMU is a scalar"));
+        }
+        if nvr == 0 {
+            return Status::OK;
+        }
+        let vrs = match slice_in(inst, func, "vr", vr, nvr) {
+            Ok(v) => v,
+            Err(s) => return s,
+        };
+        let values = match slice_in(inst, func, "value", value, nvr) {
+            Ok(v) => v,
+            Err(s) => return s,
+        };
+        set(inst, func, vrs, values)
+    })
+}
+
+/// The reference arrays of String access are checked like the others even
+/// though no String variable exists.
+#[allow(clippy::too_many_arguments)]
+pub unsafe fn string_values(
+    face: &Face,
+    c: *mut c_void,
+    func: &'static str,
+    allowed: fn(&Table) -> States,
+    vr: *const u32,
+    nvr: usize,
+    value_is_null: bool,
+    access: fn(&mut Instance, &str, &[u32]) -> Status,
+) -> Status {
+    with_instance(face, c, func, |inst| {
+        if let Err(s) = inst.check(func, allowed(&inst.face.table)) {
+            return s;
+        }
+        if nvr == 0 {
+            return Status::OK;
+        }
+        let vrs = match slice_in(inst, func, "vr", vr, nvr) {
+            Ok(v) => v,
+            Err(s) => return s,
+        };
+        if value_is_null {
+            return inst.error(func, &format!("value must not be NULL (nvr = {nvr})"));
+        }
+        access(inst, func, vrs)
+    })
+}
+
+// ----- instantiation ----------------------------------------------------------
+
+/// The model whose GUID (FMI 2.0) or instantiation token (FMI 3.0, the same
+/// string) is `wanted`; Err names what this binary provides.
+pub fn find_model(
+    models: &[&'static ModelInfo],
+    id_name: &str,
+    wanted: &[u8],
+) -> Result<&'static ModelInfo, String> {
+    match models.iter().find(|m| guid(m).as_bytes() == wanted) {
+        Some(&info) => Ok(info),
+        None => {
+            let offered: Vec<String> = models
+                .iter()
+                .map(|m| format!("{} {}", m.model_identifier, guid(m)))
+                .collect();
+            Err(format!(
+                "unknown {id_name} \"{}\": it does not match the modelDescription.xml this binary was built with (this binary provides: {})",
+                String::from_utf8_lossy(wanted),
+                if offered.is_empty() { "no models".to_string() } else { offered.join(", ") }
+            ))
+        }
+    }
+}
+
+/// A new instance of `info` for `face`, after the face has checked its own
+/// arguments. Err if the variable table is inconsistent.
+pub fn create_instance(
+    face: &'static Face,
+    func: &str,
+    info: &'static ModelInfo,
+    log: Logger,
+    resource_location: Option<String>,
+    resource_path: Option<String>,
+) -> Result<Instance, (Logger, String)> {
+    let index = match VrIndex::build((info.variables)()) {
+        Ok(i) => i,
+        Err(msg) => {
+            return Err((
+                log,
+                format!(
+                    "the variable table of {} is inconsistent: {msg}",
+                    info.model_identifier
+                ),
+            ))
+        }
+    };
+    let model = (info.instantiate)();
+    log.event(|| {
+        format!(
+            "{func}: instance of {} created (FMI {}, GUID {})",
+            info.model_identifier,
+            face.version,
+            guid(info)
+        )
+    });
+    Ok(Instance::new(
+        face,
+        info,
+        guid(info),
+        index,
+        log,
+        resource_location,
+        resource_path,
+        model,
+    ))
+}
