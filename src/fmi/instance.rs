@@ -36,6 +36,10 @@ pub struct Face {
     pub state_name: fn(FmiState) -> &'static str,
     /// The standard's name of a variable type (Real / Float64, ...).
     pub type_name: fn(VarType) -> &'static str,
+    /// The value reference of the independent variable `time`, if this
+    /// face's modelDescription declares one (FMI 3.0 requires exactly one;
+    /// FMI 2.0 has none). Reading it gives the FMU's time.
+    pub time_vr: Option<u32>,
     /// The function that frees an instance (for the message after Fatal).
     pub free_instance: &'static str,
     /// The function that sets the start and stop time (for messages).
@@ -338,6 +342,10 @@ impl Instance {
             return s;
         }
         for (&vr, slot) in vrs.iter().zip(out.iter_mut()) {
+            if self.index.get(vr).is_none() && self.face.time_vr == Some(vr) {
+                *slot = self.fields.time;
+                continue;
+            }
             if let Err(s) = self.lookup(func, vr, VarType::Real) {
                 return s;
             }

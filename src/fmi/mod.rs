@@ -30,6 +30,7 @@ pub mod state_machine;
 pub mod status;
 pub mod units;
 pub mod variables;
+pub mod xml;
 
 #[cfg(test)]
 pub(crate) mod test_support;

@@ -45,6 +45,7 @@ pub static FACE: Face = Face {
     table: TABLE,
     state_name,
     type_name: crate::fmi::variables::type_name,
+    time_vr: None,
     free_instance: "fmi2FreeInstance",
     setup_experiment: "fmi2SetupExperiment",
     discard_note,
@@ -61,17 +62,17 @@ unsafe fn with_instance(
 
 // ----- inquire, logging, life cycle -----------------------------------------
 
-#[no_mangle]
+#[cfg_attr(feature = "fmi2", no_mangle)]
 pub extern "C" fn fmi2GetTypesPlatform() -> *const fmi2Char {
     c"default".as_ptr()
 }
 
-#[no_mangle]
+#[cfg_attr(feature = "fmi2", no_mangle)]
 pub extern "C" fn fmi2GetVersion() -> *const fmi2Char {
     c"2.0".as_ptr()
 }
 
-#[no_mangle]
+#[cfg_attr(feature = "fmi2", no_mangle)]
 pub unsafe extern "C" fn fmi2SetDebugLogging(
     c: fmi2Component,
     loggingOn: fmi2Boolean,
@@ -102,7 +103,7 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
     })
 }
 
-#[no_mangle]
+#[cfg_attr(feature = "fmi2", no_mangle)]
 pub unsafe extern "C" fn fmi2Instantiate(
     instanceName: fmi2String,
     fmuType: fmi2Type,
@@ -236,7 +237,7 @@ unsafe fn instantiate_checked(
     }
 }
 
-#[no_mangle]
+#[cfg_attr(feature = "fmi2", no_mangle)]
 pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
     let Some(p) = instance_ptr(&FACE, c) else {
         return;
@@ -249,7 +250,7 @@ pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
     }));
 }
 
-#[no_mangle]
+#[cfg_attr(feature = "fmi2", no_mangle)]
 pub unsafe extern "C" fn fmi2SetupExperiment(
     c: fmi2Component,
     toleranceDefined: fmi2Boolean,
@@ -268,33 +269,33 @@ pub unsafe extern "C" fn fmi2SetupExperiment(
     })
 }
 
-#[no_mangle]
+#[cfg_attr(feature = "fmi2", no_mangle)]
 pub unsafe extern "C" fn fmi2EnterInitializationMode(c: fmi2Component) -> fmi2Status {
     with_instance(c, "fmi2EnterInitializationMode", |inst| {
         inst.enter_initialization_mode("fmi2EnterInitializationMode")
     })
 }
 
-#[no_mangle]
+#[cfg_attr(feature = "fmi2", no_mangle)]
 pub unsafe extern "C" fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Status {
     with_instance(c, "fmi2ExitInitializationMode", |inst| {
         inst.exit_initialization_mode("fmi2ExitInitializationMode")
     })
 }
 
-#[no_mangle]
+#[cfg_attr(feature = "fmi2", no_mangle)]
 pub unsafe extern "C" fn fmi2Terminate(c: fmi2Component) -> fmi2Status {
     with_instance(c, "fmi2Terminate", |inst| inst.terminate("fmi2Terminate"))
 }
 
-#[no_mangle]
+#[cfg_attr(feature = "fmi2", no_mangle)]
 pub unsafe extern "C" fn fmi2Reset(c: fmi2Component) -> fmi2Status {
     with_instance(c, "fmi2Reset", |inst| inst.reset("fmi2Reset"))
 }
 
 // ----- values ---------------------------------------------------------------
 
-#[no_mangle]
+#[cfg_attr(feature = "fmi2", no_mangle)]
 pub unsafe extern "C" fn fmi2GetReal(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
@@ -313,7 +314,7 @@ pub unsafe extern "C" fn fmi2GetReal(
     )
 }
 
-#[no_mangle]
+#[cfg_attr(feature = "fmi2", no_mangle)]
 pub unsafe extern "C" fn fmi2GetInteger(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
@@ -332,7 +333,7 @@ pub unsafe extern "C" fn fmi2GetInteger(
     )
 }
 
-#[no_mangle]
+#[cfg_attr(feature = "fmi2", no_mangle)]
 pub unsafe extern "C" fn fmi2GetBoolean(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
@@ -351,7 +352,7 @@ pub unsafe extern "C" fn fmi2GetBoolean(
     )
 }
 
-#[no_mangle]
+#[cfg_attr(feature = "fmi2", no_mangle)]
 pub unsafe extern "C" fn fmi2GetString(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
@@ -370,7 +371,7 @@ pub unsafe extern "C" fn fmi2GetString(
     )
 }
 
-#[no_mangle]
+#[cfg_attr(feature = "fmi2", no_mangle)]
 pub unsafe extern "C" fn fmi2SetReal(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
@@ -389,7 +390,7 @@ pub unsafe extern "C" fn fmi2SetReal(
     )
 }
 
-#[no_mangle]
+#[cfg_attr(feature = "fmi2", no_mangle)]
 pub unsafe extern "C" fn fmi2SetInteger(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
@@ -408,7 +409,7 @@ pub unsafe extern "C" fn fmi2SetInteger(
     )
 }
 
-#[no_mangle]
+#[cfg_attr(feature = "fmi2", no_mangle)]
 pub unsafe extern "C" fn fmi2SetBoolean(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
@@ -427,7 +428,7 @@ pub unsafe extern "C" fn fmi2SetBoolean(
     )
 }
 
-#[no_mangle]
+#[cfg_attr(feature = "fmi2", no_mangle)]
 pub unsafe extern "C" fn fmi2SetString(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
@@ -448,7 +449,7 @@ pub unsafe extern "C" fn fmi2SetString(
 
 // ----- FMU state --------------------------------------------------------------
 
-#[no_mangle]
+#[cfg_attr(feature = "fmi2", no_mangle)]
 pub unsafe extern "C" fn fmi2GetFMUstate(
     c: fmi2Component,
     FMUstate: *mut fmi2FMUstate,
@@ -458,14 +459,14 @@ pub unsafe extern "C" fn fmi2GetFMUstate(
     })
 }
 
-#[no_mangle]
+#[cfg_attr(feature = "fmi2", no_mangle)]
 pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, FMUstate: fmi2FMUstate) -> fmi2Status {
     with_instance(c, "fmi2SetFMUstate", |inst| {
         inst.set_fmu_state("fmi2SetFMUstate", FMUstate)
     })
 }
 
-#[no_mangle]
+#[cfg_attr(feature = "fmi2", no_mangle)]
 pub unsafe extern "C" fn fmi2FreeFMUstate(
     c: fmi2Component,
     FMUstate: *mut fmi2FMUstate,
@@ -475,7 +476,7 @@ pub unsafe extern "C" fn fmi2FreeFMUstate(
     })
 }
 
-#[no_mangle]
+#[cfg_attr(feature = "fmi2", no_mangle)]
 pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
     c: fmi2Component,
     FMUstate: fmi2FMUstate,
@@ -486,7 +487,7 @@ pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
     })
 }
 
-#[no_mangle]
+#[cfg_attr(feature = "fmi2", no_mangle)]
 pub unsafe extern "C" fn fmi2SerializeFMUstate(
     c: fmi2Component,
     FMUstate: fmi2FMUstate,
@@ -507,7 +508,7 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(
     })
 }
 
-#[no_mangle]
+#[cfg_attr(feature = "fmi2", no_mangle)]
 pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
     c: fmi2Component,
     serializedState: *const fmi2Byte,
@@ -536,7 +537,7 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
 
 // ----- not provided -------------------------------------------------------------
 
-#[no_mangle]
+#[cfg_attr(feature = "fmi2", no_mangle)]
 pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
     c: fmi2Component,
     _vUnknown_ref: *const fmi2ValueReference,
@@ -556,7 +557,7 @@ pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
     })
 }
 
-#[no_mangle]
+#[cfg_attr(feature = "fmi2", no_mangle)]
 pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
     c: fmi2Component,
     _vr: *const fmi2ValueReference,
@@ -570,7 +571,7 @@ pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
     })
 }
 
-#[no_mangle]
+#[cfg_attr(feature = "fmi2", no_mangle)]
 pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
     c: fmi2Component,
     _vr: *const fmi2ValueReference,
@@ -590,7 +591,7 @@ pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
 
 // ----- stepping and status ------------------------------------------------------
 
-#[no_mangle]
+#[cfg_attr(feature = "fmi2", no_mangle)]
 pub unsafe extern "C" fn fmi2DoStep(
     c: fmi2Component,
     currentCommunicationPoint: fmi2Real,
@@ -606,14 +607,14 @@ pub unsafe extern "C" fn fmi2DoStep(
     })
 }
 
-#[no_mangle]
+#[cfg_attr(feature = "fmi2", no_mangle)]
 pub unsafe extern "C" fn fmi2CancelStep(c: fmi2Component) -> fmi2Status {
     with_instance(c, "fmi2CancelStep", |inst| {
         inst.cancel_step("fmi2CancelStep")
     })
 }
 
-#[no_mangle]
+#[cfg_attr(feature = "fmi2", no_mangle)]
 pub unsafe extern "C" fn fmi2GetStatus(
     c: fmi2Component,
     s: fmi2StatusKind,
@@ -624,7 +625,7 @@ pub unsafe extern "C" fn fmi2GetStatus(
     })
 }
 
-#[no_mangle]
+#[cfg_attr(feature = "fmi2", no_mangle)]
 pub unsafe extern "C" fn fmi2GetRealStatus(
     c: fmi2Component,
     s: fmi2StatusKind,
@@ -635,7 +636,7 @@ pub unsafe extern "C" fn fmi2GetRealStatus(
     })
 }
 
-#[no_mangle]
+#[cfg_attr(feature = "fmi2", no_mangle)]
 pub unsafe extern "C" fn fmi2GetIntegerStatus(
     c: fmi2Component,
     s: fmi2StatusKind,
@@ -646,7 +647,7 @@ pub unsafe extern "C" fn fmi2GetIntegerStatus(
     })
 }
 
-#[no_mangle]
+#[cfg_attr(feature = "fmi2", no_mangle)]
 pub unsafe extern "C" fn fmi2GetBooleanStatus(
     c: fmi2Component,
     s: fmi2StatusKind,
@@ -657,7 +658,7 @@ pub unsafe extern "C" fn fmi2GetBooleanStatus(
     })
 }
 
-#[no_mangle]
+#[cfg_attr(feature = "fmi2", no_mangle)]
 pub unsafe extern "C" fn fmi2GetStringStatus(
     c: fmi2Component,
     s: fmi2StatusKind,

@@ -45,6 +45,11 @@ pub fn type_name(t: VarType) -> &'static str {
     }
 }
 
+/// The value reference of the independent variable `time` that FMI 3.0
+/// requires in every modelDescription (section 2.4.7.4); no model table may
+/// use it (checked when the description is generated).
+pub const TIME_VR: u32 = 0;
+
 /// The FMI 3.0 face of the shared runtime.
 pub static FACE: Face = Face {
     version: "3.0",
@@ -52,6 +57,7 @@ pub static FACE: Face = Face {
     table: TABLE,
     state_name,
     type_name,
+    time_vr: Some(TIME_VR),
     free_instance: "fmi3FreeInstance",
     setup_experiment: "fmi3EnterInitializationMode",
     discard_note,
@@ -72,12 +78,12 @@ fn c_bool(b: bool) -> fmi3Boolean {
 
 // ----- inquire, logging, life cycle -----------------------------------------
 
-#[no_mangle]
+#[cfg_attr(feature = "fmi3", no_mangle)]
 pub extern "C" fn fmi3GetVersion() -> *const fmi3Char {
     c"3.0".as_ptr()
 }
 
-#[no_mangle]
+#[cfg_attr(feature = "fmi3", no_mangle)]
 pub unsafe extern "C" fn fmi3SetDebugLogging(
     instance: fmi3Instance,
     loggingOn: fmi3Boolean,
@@ -130,7 +136,7 @@ unsafe fn early_logger(
     )
 }
 
-#[no_mangle]
+#[cfg_attr(feature = "fmi3", no_mangle)]
 pub unsafe extern "C" fn fmi3InstantiateModelExchange(
     instanceName: fmi3String,
     _instantiationToken: fmi3String,
@@ -149,7 +155,7 @@ pub unsafe extern "C" fn fmi3InstantiateModelExchange(
     ptr::null_mut()
 }
 
-#[no_mangle]
+#[cfg_attr(feature = "fmi3", no_mangle)]
 pub unsafe extern "C" fn fmi3InstantiateScheduledExecution(
     instanceName: fmi3String,
     _instantiationToken: fmi3String,
@@ -171,7 +177,7 @@ pub unsafe extern "C" fn fmi3InstantiateScheduledExecution(
     ptr::null_mut()
 }
 
-#[no_mangle]
+#[cfg_attr(feature = "fmi3", no_mangle)]
 pub unsafe extern "C" fn fmi3InstantiateCoSimulation(
     instanceName: fmi3String,
     instantiationToken: fmi3String,
@@ -291,7 +297,7 @@ pub unsafe fn instantiate_from(
     }
 }
 
-#[no_mangle]
+#[cfg_attr(feature = "fmi3", no_mangle)]
 pub unsafe extern "C" fn fmi3FreeInstance(instance: fmi3Instance) {
     let Some(p) = instance_ptr(&FACE, instance) else {
         return;
@@ -304,7 +310,7 @@ pub unsafe extern "C" fn fmi3FreeInstance(instance: fmi3Instance) {
     }));
 }
 
-#[no_mangle]
+#[cfg_attr(feature = "fmi3", no_mangle)]
 pub unsafe extern "C" fn fmi3EnterInitializationMode(
     instance: fmi3Instance,
     toleranceDefined: fmi3Boolean,
@@ -330,19 +336,19 @@ pub unsafe extern "C" fn fmi3EnterInitializationMode(
     })
 }
 
-#[no_mangle]
+#[cfg_attr(feature = "fmi3", no_mangle)]
 pub unsafe extern "C" fn fmi3ExitInitializationMode(instance: fmi3Instance) -> fmi3Status {
     const F: &str = "fmi3ExitInitializationMode";
     with_instance(instance, F, |inst| inst.exit_initialization_mode(F))
 }
 
-#[no_mangle]
+#[cfg_attr(feature = "fmi3", no_mangle)]
 pub unsafe extern "C" fn fmi3Terminate(instance: fmi3Instance) -> fmi3Status {
     const F: &str = "fmi3Terminate";
     with_instance(instance, F, |inst| inst.terminate(F))
 }
 
-#[no_mangle]
+#[cfg_attr(feature = "fmi3", no_mangle)]
 pub unsafe extern "C" fn fmi3Reset(instance: fmi3Instance) -> fmi3Status {
     const F: &str = "fmi3Reset";
     with_instance(instance, F, |inst| inst.reset(F))
@@ -350,7 +356,7 @@ pub unsafe extern "C" fn fmi3Reset(instance: fmi3Instance) -> fmi3Status {
 
 // ----- values ---------------------------------------------------------------
 
-#[no_mangle]
+#[cfg_attr(feature = "fmi3", no_mangle)]
 pub unsafe extern "C" fn fmi3GetFloat64(
     instance: fmi3Instance,
     valueReferences: *const fmi3ValueReference,
@@ -370,7 +376,7 @@ pub unsafe extern "C" fn fmi3GetFloat64(
     )
 }
 
-#[no_mangle]
+#[cfg_attr(feature = "fmi3", no_mangle)]
 pub unsafe extern "C" fn fmi3GetInt32(
     instance: fmi3Instance,
     valueReferences: *const fmi3ValueReference,
@@ -390,7 +396,7 @@ pub unsafe extern "C" fn fmi3GetInt32(
     )
 }
 
-#[no_mangle]
+#[cfg_attr(feature = "fmi3", no_mangle)]
 pub unsafe extern "C" fn fmi3GetBoolean(
     instance: fmi3Instance,
     valueReferences: *const fmi3ValueReference,
@@ -410,7 +416,7 @@ pub unsafe extern "C" fn fmi3GetBoolean(
     )
 }
 
-#[no_mangle]
+#[cfg_attr(feature = "fmi3", no_mangle)]
 pub unsafe extern "C" fn fmi3SetFloat64(
     instance: fmi3Instance,
     valueReferences: *const fmi3ValueReference,
@@ -430,7 +436,7 @@ pub unsafe extern "C" fn fmi3SetFloat64(
     )
 }
 
-#[no_mangle]
+#[cfg_attr(feature = "fmi3", no_mangle)]
 pub unsafe extern "C" fn fmi3SetInt32(
     instance: fmi3Instance,
     valueReferences: *const fmi3ValueReference,
@@ -450,7 +456,7 @@ pub unsafe extern "C" fn fmi3SetInt32(
     )
 }
 
-#[no_mangle]
+#[cfg_attr(feature = "fmi3", no_mangle)]
 pub unsafe extern "C" fn fmi3SetBoolean(
     instance: fmi3Instance,
     valueReferences: *const fmi3ValueReference,
@@ -505,7 +511,7 @@ unsafe fn absent_type(
 
 macro_rules! absent_getters {
     ($($name:ident: $t:ty = $ty:literal;)*) => {$(
-        #[no_mangle]
+        #[cfg_attr(feature = "fmi3", no_mangle)]
         pub unsafe extern "C" fn $name(
             instance: fmi3Instance,
             valueReferences: *const fmi3ValueReference,
@@ -520,7 +526,7 @@ macro_rules! absent_getters {
 
 macro_rules! absent_setters {
     ($($name:ident: $t:ty = $ty:literal;)*) => {$(
-        #[no_mangle]
+        #[cfg_attr(feature = "fmi3", no_mangle)]
         pub unsafe extern "C" fn $name(
             instance: fmi3Instance,
             valueReferences: *const fmi3ValueReference,
@@ -557,7 +563,7 @@ absent_setters! {
     fmi3SetString: fmi3String = "String";
 }
 
-#[no_mangle]
+#[cfg_attr(feature = "fmi3", no_mangle)]
 pub unsafe extern "C" fn fmi3GetBinary(
     instance: fmi3Instance,
     valueReferences: *const fmi3ValueReference,
@@ -577,7 +583,7 @@ pub unsafe extern "C" fn fmi3GetBinary(
     )
 }
 
-#[no_mangle]
+#[cfg_attr(feature = "fmi3", no_mangle)]
 pub unsafe extern "C" fn fmi3SetBinary(
     instance: fmi3Instance,
     valueReferences: *const fmi3ValueReference,
@@ -597,7 +603,7 @@ pub unsafe extern "C" fn fmi3SetBinary(
     )
 }
 
-#[no_mangle]
+#[cfg_attr(feature = "fmi3", no_mangle)]
 pub unsafe extern "C" fn fmi3GetClock(
     instance: fmi3Instance,
     valueReferences: *const fmi3ValueReference,
@@ -615,7 +621,7 @@ pub unsafe extern "C" fn fmi3GetClock(
     )
 }
 
-#[no_mangle]
+#[cfg_attr(feature = "fmi3", no_mangle)]
 pub unsafe extern "C" fn fmi3SetClock(
     instance: fmi3Instance,
     valueReferences: *const fmi3ValueReference,
@@ -652,7 +658,7 @@ fn dependency_count(inst: &Instance, func: &str, vr: u32) -> Result<usize, fmi3S
     }
 }
 
-#[no_mangle]
+#[cfg_attr(feature = "fmi3", no_mangle)]
 pub unsafe extern "C" fn fmi3GetNumberOfVariableDependencies(
     instance: fmi3Instance,
     valueReference: fmi3ValueReference,
@@ -676,7 +682,7 @@ pub unsafe extern "C" fn fmi3GetNumberOfVariableDependencies(
     })
 }
 
-#[no_mangle]
+#[cfg_attr(feature = "fmi3", no_mangle)]
 pub unsafe extern "C" fn fmi3GetVariableDependencies(
     instance: fmi3Instance,
     dependent: fmi3ValueReference,
@@ -704,7 +710,7 @@ pub unsafe extern "C" fn fmi3GetVariableDependencies(
 
 // ----- FMU state --------------------------------------------------------------
 
-#[no_mangle]
+#[cfg_attr(feature = "fmi3", no_mangle)]
 pub unsafe extern "C" fn fmi3GetFMUState(
     instance: fmi3Instance,
     FMUState: *mut fmi3FMUState,
@@ -713,7 +719,7 @@ pub unsafe extern "C" fn fmi3GetFMUState(
     with_instance(instance, F, |inst| inst.get_fmu_state(F, opt_mut(FMUState)))
 }
 
-#[no_mangle]
+#[cfg_attr(feature = "fmi3", no_mangle)]
 pub unsafe extern "C" fn fmi3SetFMUState(
     instance: fmi3Instance,
     FMUState: fmi3FMUState,
@@ -722,7 +728,7 @@ pub unsafe extern "C" fn fmi3SetFMUState(
     with_instance(instance, F, |inst| inst.set_fmu_state(F, FMUState))
 }
 
-#[no_mangle]
+#[cfg_attr(feature = "fmi3", no_mangle)]
 pub unsafe extern "C" fn fmi3FreeFMUState(
     instance: fmi3Instance,
     FMUState: *mut fmi3FMUState,
@@ -733,7 +739,7 @@ pub unsafe extern "C" fn fmi3FreeFMUState(
     })
 }
 
-#[no_mangle]
+#[cfg_attr(feature = "fmi3", no_mangle)]
 pub unsafe extern "C" fn fmi3SerializedFMUStateSize(
     instance: fmi3Instance,
     FMUState: fmi3FMUState,
@@ -745,7 +751,7 @@ pub unsafe extern "C" fn fmi3SerializedFMUStateSize(
     })
 }
 
-#[no_mangle]
+#[cfg_attr(feature = "fmi3", no_mangle)]
 pub unsafe extern "C" fn fmi3SerializeFMUState(
     instance: fmi3Instance,
     FMUState: fmi3FMUState,
@@ -766,7 +772,7 @@ pub unsafe extern "C" fn fmi3SerializeFMUState(
     })
 }
 
-#[no_mangle]
+#[cfg_attr(feature = "fmi3", no_mangle)]
 pub unsafe extern "C" fn fmi3DeserializeFMUState(
     instance: fmi3Instance,
     serializedState: *const fmi3Byte,
@@ -794,7 +800,7 @@ pub unsafe extern "C" fn fmi3DeserializeFMUState(
 /// eventHandlingNeeded and earlyReturn are always false (no Event Mode, no
 /// early return); terminateSimulation is true after a discarded step;
 /// lastSuccessfulTime is the end of the step, or its start if discarded.
-#[no_mangle]
+#[cfg_attr(feature = "fmi3", no_mangle)]
 pub unsafe extern "C" fn fmi3DoStep(
     instance: fmi3Instance,
     currentCommunicationPoint: fmi3Float64,
@@ -850,7 +856,7 @@ const NO_EVENT_MODE: &str = "this FMU has no Event Mode (hasEventMode=\"false\")
 
 macro_rules! not_provided {
     ($($name:ident ( $($arg:ident : $t:ty),* ) => $allowed:expr, $why:expr;)*) => {$(
-        #[no_mangle]
+        #[cfg_attr(feature = "fmi3", no_mangle)]
         pub unsafe extern "C" fn $name(instance: fmi3Instance, $($arg: $t),*) -> fmi3Status {
             $(let _ = $arg;)*
             not_provided(instance, stringify!($name), $allowed, $why)

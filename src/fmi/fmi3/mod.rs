@@ -3,5 +3,6 @@
 //! modelDescription.xml 3.0 (`model_description`).
 
 pub mod exports;
+pub mod model_description;
 pub mod state_table;
 pub mod types;

@@ -1,0 +1,184 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="3.0" modelName="EhaPlant" instantiationToken="{f935b5ff-b45a-847b-9f1f-c7a31065b1f7}" description="Electrohydraulic actuator: linear, nonlinear reduced or physical model with noise, encoder quantisation and pump saturation" generationTool="eha_fmu 0.1.0" variableNamingConvention="flat">
+  <CoSimulation modelIdentifier="EhaPlant" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="false" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false" providesEvaluateDiscreteStates="false"/>
+  <UnitDefinitions>
+    <Unit name="1/m">
+      <BaseUnit m="-1"/>
+    </Unit>
+    <Unit name="1/m2">
+      <BaseUnit m="-2"/>
+    </Unit>
+    <Unit name="1/s">
+      <BaseUnit s="-1"/>
+    </Unit>
+    <Unit name="1/s2">
+      <BaseUnit s="-2"/>
+    </Unit>
+    <Unit name="N">
+      <BaseUnit kg="1" m="1" s="-2"/>
+    </Unit>
+    <Unit name="N.s/m">
+      <BaseUnit kg="1" s="-1"/>
+    </Unit>
+    <Unit name="N.s2/m2">
+      <BaseUnit kg="1" m="-1"/>
+    </Unit>
+    <Unit name="Pa">
+      <BaseUnit kg="1" m="-1" s="-2"/>
+    </Unit>
+    <Unit name="kg">
+      <BaseUnit kg="1"/>
+    </Unit>
+    <Unit name="m">
+      <BaseUnit m="1"/>
+      <DisplayUnit name="mm" factor="1000.0"/>
+    </Unit>
+    <Unit name="m/s">
+      <BaseUnit m="1" s="-1"/>
+      <DisplayUnit name="mm/s" factor="1000.0"/>
+    </Unit>
+    <Unit name="m/s2">
+      <BaseUnit m="1" s="-2"/>
+      <DisplayUnit name="mm/s2" factor="1000.0"/>
+    </Unit>
+    <Unit name="m/s3">
+      <BaseUnit m="1" s="-3"/>
+      <DisplayUnit name="mm/s3" factor="1000.0"/>
+    </Unit>
+    <Unit name="m2">
+      <BaseUnit m="2"/>
+    </Unit>
+    <Unit name="m3">
+      <BaseUnit m="3"/>
+    </Unit>
+    <Unit name="m3/(s.Pa)">
+      <BaseUnit kg="-1" m="4" s="1"/>
+    </Unit>
+    <Unit name="m3/rad">
+      <BaseUnit m="3" rad="-1"/>
+    </Unit>
+    <Unit name="rad/s">
+      <BaseUnit s="-1" rad="1"/>
+    </Unit>
+    <Unit name="s">
+      <BaseUnit s="1"/>
+    </Unit>
+    <Unit name="s/m">
+      <BaseUnit m="-1" s="1"/>
+    </Unit>
+  </UnitDefinitions>
+  <LogCategories>
+    <Category name="logEvents" description="Life cycle: instantiation, initialization, termination, reset, FMU state operations"/>
+    <Category name="logStatusWarning" description="Messages with status Warning (on by default)"/>
+    <Category name="logStatusDiscard" description="Messages with status Discard, e.g. why a step was discarded (on by default)"/>
+    <Category name="logStatusError" description="Messages with status Error (always reported)"/>
+    <Category name="logStatusFatal" description="Messages with status Fatal (always reported)"/>
+    <Category name="logAll" description="Trace of every FMI function call (verbose)"/>
+  </LogCategories>
+  <DefaultExperiment startTime="0.0" stopTime="8.0" stepSize="0.001"/>
+  <ModelVariables>
+    <Float64 name="time" valueReference="0" description="Simulation time" causality="independent" variability="continuous" unit="s"/>
+    <!-- index 1 -->
+    <Float64 name="u" valueReference="1" description="Pump-speed command" causality="input" variability="continuous" start="0.0" unit="rad/s"/>
+    <!-- index 2 -->
+    <Float64 name="x_pos" valueReference="10" description="True position" causality="output" variability="continuous" initial="calculated" unit="m" displayUnit="mm"/>
+    <!-- index 3 -->
+    <Float64 name="x_vel" valueReference="11" description="True velocity" causality="output" variability="continuous" initial="calculated" unit="m/s" displayUnit="mm/s"/>
+    <!-- index 4 -->
+    <Float64 name="x_acc" valueReference="12" description="True acceleration" causality="output" variability="continuous" initial="calculated" unit="m/s2" displayUnit="mm/s2"/>
+    <!-- index 5 -->
+    <Float64 name="z_pos" valueReference="13" description="Measured position (noise, encoder quantisation), held between samples" causality="output" variability="discrete" initial="calculated" unit="m" displayUnit="mm"/>
+    <!-- index 6 -->
+    <Float64 name="z_vel" valueReference="14" description="Measured velocity (noise), held between samples" causality="output" variability="discrete" initial="calculated" unit="m/s" displayUnit="mm/s"/>
+    <!-- index 7 -->
+    <Float64 name="Ts" valueReference="100" description="Sample period: process noise enters and sensors are read once per Ts" causality="parameter" variability="fixed" initial="exact" start="0.001" unit="s"/>
+    <!-- index 8 -->
+    <Int32 name="model" valueReference="101" description="Plant model: 1 linear (2.1), 2 nonlinear reduced (2.3), 3 physical (SPEC 2.3)" causality="parameter" variability="fixed" initial="exact" start="2"/>
+    <!-- index 9 -->
+    <Int32 name="integration" valueReference="102" description="1 faithful continuous time (exact ZOH / RK4 substeps), 2 the seed&apos;s forward-Euler map at Ts" causality="parameter" variability="fixed" initial="exact" start="1"/>
+    <!-- index 10 -->
+    <Int32 name="substeps" valueReference="103" description="RK4 substeps per Ts (faithful integration; 4 moves the default loop&apos;s position by &lt; 4e-8 m from 40, and keeps h = Ts/2 on the substep grid)" causality="parameter" variability="fixed" initial="exact" start="4"/>
+    <!-- index 11 -->
+    <Int32 name="seed" valueReference="104" description="Seed of the noise generator" causality="parameter" variability="fixed" initial="exact" start="1"/>
+    <!-- index 12 -->
+    <Float64 name="lin_omega_n2" valueReference="105" description="Linear model omega_n^2, A(47)" causality="parameter" variability="fixed" initial="exact" start="39165.0" unit="1/s2"/>
+    <!-- index 13 -->
+    <Float64 name="lin_two_zeta_omega_n" valueReference="106" description="Linear model 2 zeta omega_n, A(47)" causality="parameter" variability="fixed" initial="exact" start="39.53" unit="1/s"/>
+    <!-- index 14 -->
+    <Float64 name="lin_gain" valueReference="107" description="Linear model input gain, A(47)" causality="parameter" variability="fixed" initial="exact" start="13.1"/>
+    <!-- index 15 -->
+    <Int32 name="param_set" valueReference="108" description="Nonlinear coefficients: 0 custom (a3..b below), 1 thesis (2.3), 2 svsf-example (C), 3 ssmcf-voltage E(46), 4 ssmcf-perturbed (E, +20 %)" causality="parameter" variability="fixed" initial="exact" start="1"/>
+    <!-- index 16 -->
+    <Float64 name="a3" valueReference="109" description="Nonlinear a3 (param_set = 0)" causality="parameter" variability="fixed" initial="exact" start="-71.0" unit="1/s"/>
+    <!-- index 17 -->
+    <Float64 name="a2" valueReference="110" description="Nonlinear a2 (param_set = 0)" causality="parameter" variability="fixed" initial="exact" start="39000.0" unit="1/s2"/>
+    <!-- index 18 -->
+    <Float64 name="a11" valueReference="111" description="Nonlinear a11 (param_set = 0)" causality="parameter" variability="fixed" initial="exact" start="2100.0" unit="1/m"/>
+    <!-- index 19 -->
+    <Float64 name="a12" valueReference="112" description="Nonlinear a12 (param_set = 0)" causality="parameter" variability="fixed" initial="exact" start="1610.0" unit="1/m2"/>
+    <!-- index 20 -->
+    <Float64 name="a13" valueReference="113" description="Nonlinear a13 (param_set = 0)" causality="parameter" variability="fixed" initial="exact" start="3.5" unit="m/s3" displayUnit="mm/s3"/>
+    <!-- index 21 -->
+    <Float64 name="b" valueReference="114" description="Nonlinear input gain b (param_set = 0)" causality="parameter" variability="fixed" initial="exact" start="13.1"/>
+    <!-- index 22 -->
+    <Int32 name="friction" valueReference="115" description="Coulomb term of the reduced model: 0 sign (plant truth), 1 tanh(lambda x2)" causality="parameter" variability="fixed" initial="exact" start="0"/>
+    <!-- index 23 -->
+    <Float64 name="tanh_lambda" valueReference="116" description="lambda of tanh(lambda x2), C(35)" causality="parameter" variability="fixed" initial="exact" start="100.0" unit="s/m"/>
+    <!-- index 24 -->
+    <Float64 name="mass" valueReference="117" description="Physical model: load mass M" causality="parameter" variability="fixed" initial="exact" start="20.0" unit="kg"/>
+    <!-- index 25 -->
+    <Float64 name="area" valueReference="118" description="Physical model: piston area A" causality="parameter" variability="fixed" initial="exact" start="0.0005051" unit="m2"/>
+    <!-- index 26 -->
+    <Float64 name="displacement" valueReference="119" description="Physical model: pump displacement Dp" causality="parameter" variability="fixed" initial="exact" start="1.6925e-7" unit="m3/rad"/>
+    <!-- index 27 -->
+    <Float64 name="volume" valueReference="120" description="Physical model: chamber volume V0" causality="parameter" variability="fixed" initial="exact" start="6.85e-5" unit="m3"/>
+    <!-- index 28 -->
+    <Float64 name="bulk_modulus" valueReference="121" description="Physical model: effective bulk modulus beta_e" causality="parameter" variability="fixed" initial="exact" start="210000000.0" unit="Pa"/>
+    <!-- index 29 -->
+    <Float64 name="leakage" valueReference="122" description="Physical model: leakage coefficient xi + L/2" causality="parameter" variability="fixed" initial="exact" start="5e-13" unit="m3/(s.Pa)"/>
+    <!-- index 30 -->
+    <Float64 name="a1f" valueReference="123" description="Physical model: friction fit a1f" causality="parameter" variability="fixed" initial="exact" start="21000.0" unit="N.s2/m2"/>
+    <!-- index 31 -->
+    <Float64 name="a2f" valueReference="124" description="Physical model: friction fit a2f (negative: Stribeck slope)" causality="parameter" variability="fixed" initial="exact" start="-1450.0" unit="N.s/m"/>
+    <!-- index 32 -->
+    <Float64 name="a3f" valueReference="125" description="Physical model: Coulomb friction a3f (also the breakaway force)" causality="parameter" variability="fixed" initial="exact" start="46.0" unit="N"/>
+    <!-- index 33 -->
+    <Boolean name="stiction" valueReference="126" description="Physical model: stick while |v| &lt; 1e-6 m/s and |A dP| &lt;= a3f" causality="parameter" variability="fixed" initial="exact" start="false"/>
+    <!-- index 34 -->
+    <Int32 name="process_noise" valueReference="127" description="Process noise: 0 none, 1 uniform, 2 Gaussian (sigma = bound/3, clipped)" causality="parameter" variability="fixed" initial="exact" start="1"/>
+    <!-- index 35 -->
+    <Float64 name="w_pos" valueReference="128" description="Process-noise bound on position per sample" causality="parameter" variability="fixed" initial="exact" start="1e-8" unit="m" displayUnit="mm"/>
+    <!-- index 36 -->
+    <Float64 name="w_vel" valueReference="129" description="Process-noise bound on velocity per sample" causality="parameter" variability="fixed" initial="exact" start="1e-6" unit="m/s" displayUnit="mm/s"/>
+    <!-- index 37 -->
+    <Float64 name="w_acc" valueReference="130" description="Process-noise bound on acceleration per sample" causality="parameter" variability="fixed" initial="exact" start="0.001" unit="m/s2" displayUnit="mm/s2"/>
+    <!-- index 38 -->
+    <Int32 name="measurement_noise" valueReference="131" description="Sensor noise: 0 none, 1 uniform, 2 Gaussian (sigma = bound/3, clipped)" causality="parameter" variability="fixed" initial="exact" start="1"/>
+    <!-- index 39 -->
+    <Float64 name="v_pos" valueReference="132" description="Position-sensor noise bound" causality="parameter" variability="fixed" initial="exact" start="1e-7" unit="m" displayUnit="mm"/>
+    <!-- index 40 -->
+    <Float64 name="v_vel" valueReference="133" description="Velocity-sensor noise bound" causality="parameter" variability="fixed" initial="exact" start="0.0001" unit="m/s" displayUnit="mm/s"/>
+    <!-- index 41 -->
+    <Float64 name="quantum" valueReference="134" description="Encoder resolution (0: none; the seed&apos;s rig: 50 nm)" causality="parameter" variability="fixed" initial="exact" start="5e-8" unit="m" displayUnit="mm"/>
+    <!-- index 42 -->
+    <Float64 name="u_max" valueReference="135" description="Pump-speed saturation |u| &lt;= u_max" causality="parameter" variability="tunable" initial="exact" start="10000.0" unit="rad/s"/>
+    <!-- index 43 -->
+    <Float64 name="x0_pos" valueReference="136" description="Initial position" causality="parameter" variability="fixed" initial="exact" start="0.0" unit="m" displayUnit="mm"/>
+    <!-- index 44 -->
+    <Float64 name="x0_vel" valueReference="137" description="Initial velocity" causality="parameter" variability="fixed" initial="exact" start="0.0" unit="m/s" displayUnit="mm/s"/>
+    <!-- index 45 -->
+    <Float64 name="x0_acc" valueReference="138" description="Initial acceleration" causality="parameter" variability="fixed" initial="exact" start="0.0" unit="m/s2" displayUnit="mm/s2"/>
+  </ModelVariables>
+  <ModelStructure>
+    <Output valueReference="10" dependencies="" dependenciesKind=""/>
+    <Output valueReference="11" dependencies="" dependenciesKind=""/>
+    <Output valueReference="12" dependencies="" dependenciesKind=""/>
+    <Output valueReference="13" dependencies="" dependenciesKind=""/>
+    <Output valueReference="14" dependencies="" dependenciesKind=""/>
+    <InitialUnknown valueReference="10" dependencies="" dependenciesKind=""/>
+    <InitialUnknown valueReference="11" dependencies="" dependenciesKind=""/>
+    <InitialUnknown valueReference="12" dependencies="" dependenciesKind=""/>
+    <InitialUnknown valueReference="13" dependencies="" dependenciesKind=""/>
+    <InitialUnknown valueReference="14" dependencies="" dependenciesKind=""/>
+  </ModelStructure>
+</fmiModelDescription>
