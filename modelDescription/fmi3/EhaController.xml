@@ -61,6 +61,26 @@
       <BaseUnit m="-1" s="1"/>
     </Unit>
   </UnitDefinitions>
+  <TypeDefinitions>
+    <Float64Type name="1/m" unit="1/m"/>
+    <Float64Type name="1/m2" unit="1/m2"/>
+    <Float64Type name="1/s" unit="1/s"/>
+    <Float64Type name="1/s2" unit="1/s2"/>
+    <Float64Type name="Hz" unit="Hz"/>
+    <Float64Type name="m" unit="m" displayUnit="mm"/>
+    <Float64Type name="m/s" unit="m/s" displayUnit="mm/s"/>
+    <Float64Type name="m/s2" unit="m/s2" displayUnit="mm/s2"/>
+    <Float64Type name="m/s3" unit="m/s3" displayUnit="mm/s3"/>
+    <Float64Type name="m2" unit="m2"/>
+    <Float64Type name="m2/s2" unit="m2/s2"/>
+    <Float64Type name="m2/s4" unit="m2/s4"/>
+    <Float64Type name="rad/(s.m)" unit="rad/(s.m)"/>
+    <Float64Type name="rad/(s2.m)" unit="rad/(s2.m)"/>
+    <Float64Type name="rad/m" unit="rad/m"/>
+    <Float64Type name="rad/s" unit="rad/s"/>
+    <Float64Type name="s" unit="s"/>
+    <Float64Type name="s/m" unit="s/m"/>
+  </TypeDefinitions>
   <LogCategories>
     <Category name="logEvents" description="Life cycle: instantiation, initialization, termination, reset, FMU state operations"/>
     <Category name="logStatusWarning" description="Messages with status Warning (on by default)"/>
@@ -71,75 +91,75 @@
   </LogCategories>
   <DefaultExperiment startTime="0.0" stopTime="8.0" stepSize="0.001"/>
   <ModelVariables>
-    <Float64 name="time" valueReference="0" description="Simulation time" causality="independent" variability="continuous" unit="s"/>
+    <Float64 name="time" valueReference="0" description="Simulation time" causality="independent" variability="continuous" declaredType="s"/>
     <!-- index 1 -->
-    <Float64 name="z_pos" valueReference="1" description="Measured position" causality="input" variability="continuous" start="0.0" unit="m" displayUnit="mm"/>
+    <Float64 name="z_pos" valueReference="1" declaredType="m" description="Measured position" causality="input" variability="continuous" start="0.0"/>
     <!-- index 2 -->
-    <Float64 name="z_vel" valueReference="2" description="Measured velocity (used when velocity_source = 1)" causality="input" variability="continuous" start="0.0" unit="m/s" displayUnit="mm/s"/>
+    <Float64 name="z_vel" valueReference="2" declaredType="m/s" description="Measured velocity (used when velocity_source = 1)" causality="input" variability="continuous" start="0.0"/>
     <!-- index 3 -->
-    <Float64 name="xd_pos" valueReference="3" description="External reference position (reference = 0)" causality="input" variability="continuous" start="0.0" unit="m" displayUnit="mm"/>
+    <Float64 name="xd_pos" valueReference="3" declaredType="m" description="External reference position (reference = 0)" causality="input" variability="continuous" start="0.0"/>
     <!-- index 4 -->
-    <Float64 name="xd_vel" valueReference="4" description="External reference velocity (reference = 0)" causality="input" variability="continuous" start="0.0" unit="m/s" displayUnit="mm/s"/>
+    <Float64 name="xd_vel" valueReference="4" declaredType="m/s" description="External reference velocity (reference = 0)" causality="input" variability="continuous" start="0.0"/>
     <!-- index 5 -->
-    <Float64 name="xd_acc" valueReference="5" description="External reference acceleration (reference = 0)" causality="input" variability="continuous" start="0.0" unit="m/s2" displayUnit="mm/s2"/>
+    <Float64 name="xd_acc" valueReference="5" declaredType="m/s2" description="External reference acceleration (reference = 0)" causality="input" variability="continuous" start="0.0"/>
     <!-- index 6 -->
-    <Float64 name="z_acc" valueReference="6" description="Acceleration feedback (used by algorithm 7, full-state DSMC)" causality="input" variability="continuous" start="0.0" unit="m/s2" displayUnit="mm/s2"/>
+    <Float64 name="z_acc" valueReference="6" declaredType="m/s2" description="Acceleration feedback (used by algorithm 7, full-state DSMC)" causality="input" variability="continuous" start="0.0"/>
     <!-- index 7 -->
-    <Float64 name="u_ext" valueReference="7" description="Externally applied input (used when input_mode = 2)" causality="input" variability="continuous" start="0.0" unit="rad/s"/>
+    <Float64 name="u_ext" valueReference="7" declaredType="rad/s" description="Externally applied input (used when input_mode = 2)" causality="input" variability="continuous" start="0.0"/>
     <!-- index 8 -->
-    <Float64 name="u" valueReference="10" description="Pump-speed command u_k" causality="output" variability="discrete" initial="calculated" unit="rad/s"/>
+    <Float64 name="u" valueReference="10" declaredType="rad/s" description="Pump-speed command u_k" causality="output" variability="discrete" initial="calculated"/>
     <!-- index 9 -->
-    <Float64 name="xhat_pos" valueReference="11" description="Estimated position x^_{k|k}" causality="output" variability="discrete" initial="calculated" unit="m" displayUnit="mm"/>
+    <Float64 name="xhat_pos" valueReference="11" declaredType="m" description="Estimated position x^_{k|k}" causality="output" variability="discrete" initial="calculated"/>
     <!-- index 10 -->
-    <Float64 name="xhat_vel" valueReference="12" description="Estimated velocity x^_{k|k}" causality="output" variability="discrete" initial="calculated" unit="m/s" displayUnit="mm/s"/>
+    <Float64 name="xhat_vel" valueReference="12" declaredType="m/s" description="Estimated velocity x^_{k|k}" causality="output" variability="discrete" initial="calculated"/>
     <!-- index 11 -->
-    <Float64 name="xhat_acc" valueReference="13" description="Estimated acceleration x^_{k|k}" causality="output" variability="discrete" initial="calculated" unit="m/s2" displayUnit="mm/s2"/>
+    <Float64 name="xhat_acc" valueReference="13" declaredType="m/s2" description="Estimated acceleration x^_{k|k}" causality="output" variability="discrete" initial="calculated"/>
     <!-- index 12 -->
-    <Float64 name="ref_pos" valueReference="14" description="Reference position in use x_{d,k}" causality="output" variability="discrete" initial="calculated" unit="m" displayUnit="mm"/>
+    <Float64 name="ref_pos" valueReference="14" declaredType="m" description="Reference position in use x_{d,k}" causality="output" variability="discrete" initial="calculated"/>
     <!-- index 13 -->
-    <Float64 name="ref_vel" valueReference="15" description="Reference velocity in use" causality="output" variability="discrete" initial="calculated" unit="m/s" displayUnit="mm/s"/>
+    <Float64 name="ref_vel" valueReference="15" declaredType="m/s" description="Reference velocity in use" causality="output" variability="discrete" initial="calculated"/>
     <!-- index 14 -->
-    <Float64 name="ref_acc" valueReference="16" description="Reference acceleration in use" causality="output" variability="discrete" initial="calculated" unit="m/s2" displayUnit="mm/s2"/>
+    <Float64 name="ref_acc" valueReference="16" declaredType="m/s2" description="Reference acceleration in use" causality="output" variability="discrete" initial="calculated"/>
     <!-- index 15 -->
     <Float64 name="s" valueReference="17" description="Switching function S_k = C (x_d - x^)" causality="output" variability="discrete" initial="calculated"/>
     <!-- index 16 -->
-    <Float64 name="k_pos" valueReference="18" description="Filter correction K_k, position" causality="output" variability="discrete" initial="calculated" unit="m" displayUnit="mm"/>
+    <Float64 name="k_pos" valueReference="18" declaredType="m" description="Filter correction K_k, position" causality="output" variability="discrete" initial="calculated"/>
     <!-- index 17 -->
-    <Float64 name="k_vel" valueReference="19" description="Filter correction K_k, velocity" causality="output" variability="discrete" initial="calculated" unit="m/s" displayUnit="mm/s"/>
+    <Float64 name="k_vel" valueReference="19" declaredType="m/s" description="Filter correction K_k, velocity" causality="output" variability="discrete" initial="calculated"/>
     <!-- index 18 -->
-    <Float64 name="k_acc" valueReference="20" description="Filter correction K_k, acceleration" causality="output" variability="discrete" initial="calculated" unit="m/s2" displayUnit="mm/s2"/>
+    <Float64 name="k_acc" valueReference="20" declaredType="m/s2" description="Filter correction K_k, acceleration" causality="output" variability="discrete" initial="calculated"/>
     <!-- index 19 -->
-    <Float64 name="Ts" valueReference="100" description="Controller sample period" causality="parameter" variability="fixed" initial="exact" start="0.001" unit="s"/>
+    <Float64 name="Ts" valueReference="100" declaredType="s" description="Controller sample period" causality="parameter" variability="fixed" initial="exact" start="0.001"/>
     <!-- index 20 -->
     <Int32 name="algorithm" valueReference="101" description="1 SMCF (SMC + VSF, A), 2 SSMCF (Misawa DSMC + SVSF, E), 3 SMC + Kalman filter, 4 DSMC + EKF (B/D), 5 PID, 6 SPC (B Fig. 3), 7 DSMC on the measured full state z_pos, z_vel, z_acc (B&apos;s simulations)" causality="parameter" variability="fixed" initial="exact" start="2"/>
     <!-- index 21 -->
-    <Float64 name="lin_omega_n2" valueReference="102" description="Internal linear model omega_n^2 (algorithms 1, 3), A(47)" causality="parameter" variability="fixed" initial="exact" start="39165.0" unit="1/s2"/>
+    <Float64 name="lin_omega_n2" valueReference="102" declaredType="1/s2" description="Internal linear model omega_n^2 (algorithms 1, 3), A(47)" causality="parameter" variability="fixed" initial="exact" start="39165.0"/>
     <!-- index 22 -->
-    <Float64 name="lin_two_zeta_omega_n" valueReference="103" description="Internal linear model 2 zeta omega_n, A(47)" causality="parameter" variability="fixed" initial="exact" start="39.53" unit="1/s"/>
+    <Float64 name="lin_two_zeta_omega_n" valueReference="103" declaredType="1/s" description="Internal linear model 2 zeta omega_n, A(47)" causality="parameter" variability="fixed" initial="exact" start="39.53"/>
     <!-- index 23 -->
     <Float64 name="lin_gain" valueReference="104" description="Internal linear model input gain, A(47)" causality="parameter" variability="fixed" initial="exact" start="13.1"/>
     <!-- index 24 -->
     <Int32 name="param_set" valueReference="105" description="Internal nonlinear model (algorithms 2, 4): 0 custom (a3..b), 1 thesis, 2 svsf-example, 3 ssmcf-voltage, 4 ssmcf-perturbed" causality="parameter" variability="fixed" initial="exact" start="1"/>
     <!-- index 25 -->
-    <Float64 name="a3" valueReference="106" description="Internal nonlinear a3 (param_set = 0)" causality="parameter" variability="fixed" initial="exact" start="-71.0" unit="1/s"/>
+    <Float64 name="a3" valueReference="106" declaredType="1/s" description="Internal nonlinear a3 (param_set = 0)" causality="parameter" variability="fixed" initial="exact" start="-71.0"/>
     <!-- index 26 -->
-    <Float64 name="a2" valueReference="107" description="Internal nonlinear a2 (param_set = 0)" causality="parameter" variability="fixed" initial="exact" start="39000.0" unit="1/s2"/>
+    <Float64 name="a2" valueReference="107" declaredType="1/s2" description="Internal nonlinear a2 (param_set = 0)" causality="parameter" variability="fixed" initial="exact" start="39000.0"/>
     <!-- index 27 -->
-    <Float64 name="a11" valueReference="108" description="Internal nonlinear a11 (param_set = 0)" causality="parameter" variability="fixed" initial="exact" start="2100.0" unit="1/m"/>
+    <Float64 name="a11" valueReference="108" declaredType="1/m" description="Internal nonlinear a11 (param_set = 0)" causality="parameter" variability="fixed" initial="exact" start="2100.0"/>
     <!-- index 28 -->
-    <Float64 name="a12" valueReference="109" description="Internal nonlinear a12 (param_set = 0)" causality="parameter" variability="fixed" initial="exact" start="1610.0" unit="1/m2"/>
+    <Float64 name="a12" valueReference="109" declaredType="1/m2" description="Internal nonlinear a12 (param_set = 0)" causality="parameter" variability="fixed" initial="exact" start="1610.0"/>
     <!-- index 29 -->
-    <Float64 name="a13" valueReference="110" description="Internal nonlinear a13 (param_set = 0)" causality="parameter" variability="fixed" initial="exact" start="3.5" unit="m/s3" displayUnit="mm/s3"/>
+    <Float64 name="a13" valueReference="110" declaredType="m/s3" description="Internal nonlinear a13 (param_set = 0)" causality="parameter" variability="fixed" initial="exact" start="3.5"/>
     <!-- index 30 -->
     <Float64 name="b" valueReference="111" description="Internal nonlinear input gain b (param_set = 0)" causality="parameter" variability="fixed" initial="exact" start="13.1"/>
     <!-- index 31 -->
-    <Float64 name="tanh_lambda" valueReference="112" description="Smoothing tanh(lambda x2) of the internal model, C(35)" causality="parameter" variability="fixed" initial="exact" start="100.0" unit="s/m"/>
+    <Float64 name="tanh_lambda" valueReference="112" declaredType="s/m" description="Smoothing tanh(lambda x2) of the internal model, C(35)" causality="parameter" variability="fixed" initial="exact" start="100.0"/>
     <!-- index 32 -->
     <Int32 name="surface" valueReference="113" description="Sliding surface: 0 C as given (c_pos, c_vel, c_acc), 1 LQ design from q_pos, q_vel, q_acc by the DARE, B(20)-(35)" causality="parameter" variability="fixed" initial="exact" start="1"/>
     <!-- index 33 -->
-    <Float64 name="c_pos" valueReference="114" description="Switching-function coefficient C1 (surface = 0)" causality="parameter" variability="tunable" initial="exact" start="35.0" unit="1/s2"/>
+    <Float64 name="c_pos" valueReference="114" declaredType="1/s2" description="Switching-function coefficient C1 (surface = 0)" causality="parameter" variability="tunable" initial="exact" start="35.0"/>
     <!-- index 34 -->
-    <Float64 name="c_vel" valueReference="115" description="Switching-function coefficient C2 (surface = 0)" causality="parameter" variability="tunable" initial="exact" start="370.0" unit="1/s"/>
+    <Float64 name="c_vel" valueReference="115" declaredType="1/s" description="Switching-function coefficient C2 (surface = 0)" causality="parameter" variability="tunable" initial="exact" start="370.0"/>
     <!-- index 35 -->
     <Float64 name="c_acc" valueReference="116" description="Switching-function coefficient C3 (surface = 0)" causality="parameter" variability="tunable" initial="exact" start="1.0"/>
     <!-- index 36 -->
@@ -157,25 +177,25 @@
     <!-- index 42 -->
     <Float64 name="mu" valueReference="123" description="DSMC boundary-layer adjusting gain 0 &lt; mu &lt; 1, E(27)" causality="parameter" variability="tunable" initial="exact" start="0.5"/>
     <!-- index 43 -->
-    <Float64 name="dsmc_kc" valueReference="124" description="DSMC sliding gain Kc &gt;= Sigma + 2 eps, E(26)" causality="parameter" variability="tunable" initial="exact" start="20.0" unit="1/s"/>
+    <Float64 name="dsmc_kc" valueReference="124" declaredType="1/s" description="DSMC sliding gain Kc &gt;= Sigma + 2 eps, E(26)" causality="parameter" variability="tunable" initial="exact" start="20.0"/>
     <!-- index 44 -->
-    <Float64 name="phi_sigma" valueReference="125" description="DSMC uncertainty bound Sigma of E(26)-(27)" causality="parameter" variability="tunable" initial="exact" start="16.0" unit="1/s"/>
+    <Float64 name="phi_sigma" valueReference="125" declaredType="1/s" description="DSMC uncertainty bound Sigma of E(26)-(27)" causality="parameter" variability="tunable" initial="exact" start="16.0"/>
     <!-- index 45 -->
-    <Float64 name="phi_eps" valueReference="126" description="DSMC margin epsilon &gt; 0 of E(26)-(27)" causality="parameter" variability="tunable" initial="exact" start="2.0" unit="1/s"/>
+    <Float64 name="phi_eps" valueReference="126" declaredType="1/s" description="DSMC margin epsilon &gt; 0 of E(26)-(27)" causality="parameter" variability="tunable" initial="exact" start="2.0"/>
     <!-- index 46 -->
     <Int32 name="gain_feedforward" valueReference="127" description="K_{k+1} in E(25): 0 none, 1 the latest filter gain K_k" causality="parameter" variability="fixed" initial="exact" start="0"/>
     <!-- index 47 -->
     <Float64 name="vsf_y" valueReference="128" description="VSF Y = y I, y &gt;= 1, A(31)" causality="parameter" variability="fixed" initial="exact" start="1.9"/>
     <!-- index 48 -->
-    <Float64 name="vsf_w_pos" valueReference="129" description="VSF design bound W_max on position, A(31)" causality="parameter" variability="fixed" initial="exact" start="0.001" unit="m" displayUnit="mm"/>
+    <Float64 name="vsf_w_pos" valueReference="129" declaredType="m" description="VSF design bound W_max on position, A(31)" causality="parameter" variability="fixed" initial="exact" start="0.001"/>
     <!-- index 49 -->
-    <Float64 name="vsf_w_vel" valueReference="130" description="VSF design bound W_max on velocity" causality="parameter" variability="fixed" initial="exact" start="0.001" unit="m/s" displayUnit="mm/s"/>
+    <Float64 name="vsf_w_vel" valueReference="130" declaredType="m/s" description="VSF design bound W_max on velocity" causality="parameter" variability="fixed" initial="exact" start="0.001"/>
     <!-- index 50 -->
-    <Float64 name="vsf_w_acc" valueReference="131" description="VSF design bound W_max on acceleration" causality="parameter" variability="fixed" initial="exact" start="0.001" unit="m/s2" displayUnit="mm/s2"/>
+    <Float64 name="vsf_w_acc" valueReference="131" declaredType="m/s2" description="VSF design bound W_max on acceleration" causality="parameter" variability="fixed" initial="exact" start="0.001"/>
     <!-- index 51 -->
-    <Float64 name="vsf_v" valueReference="132" description="VSF design bound V_max on the position measurement" causality="parameter" variability="fixed" initial="exact" start="0.001" unit="m" displayUnit="mm"/>
+    <Float64 name="vsf_v" valueReference="132" declaredType="m" description="VSF design bound V_max on the position measurement" causality="parameter" variability="fixed" initial="exact" start="0.001"/>
     <!-- index 52 -->
-    <Float64 name="vsf_psi" valueReference="133" description="VSF output boundary layer psi_f (0: the e-independent part of |H Phi| F_k)" causality="parameter" variability="fixed" initial="exact" start="0.0" unit="m" displayUnit="mm"/>
+    <Float64 name="vsf_psi" valueReference="133" declaredType="m" description="VSF output boundary layer psi_f (0: the e-independent part of |H Phi| F_k)" causality="parameter" variability="fixed" initial="exact" start="0.0"/>
     <!-- index 53 -->
     <Float64 name="svsf_gamma_pos" valueReference="134" description="SVSF gamma for position, 0 &lt;= gamma &lt; 1, C(17)" causality="parameter" variability="fixed" initial="exact" start="0.1"/>
     <!-- index 54 -->
@@ -183,11 +203,11 @@
     <!-- index 55 -->
     <Float64 name="svsf_gamma_acc" valueReference="136" description="SVSF gamma for acceleration (revised gain), C(29)" causality="parameter" variability="fixed" initial="exact" start="0.1"/>
     <!-- index 56 -->
-    <Float64 name="svsf_psi_pos" valueReference="137" description="SVSF boundary layer psi_z for position, C(32)" causality="parameter" variability="fixed" initial="exact" start="2e-7" unit="m" displayUnit="mm"/>
+    <Float64 name="svsf_psi_pos" valueReference="137" declaredType="m" description="SVSF boundary layer psi_z for position, C(32)" causality="parameter" variability="fixed" initial="exact" start="2e-7"/>
     <!-- index 57 -->
-    <Float64 name="svsf_psi_vel" valueReference="138" description="SVSF boundary layer psi_z for velocity" causality="parameter" variability="fixed" initial="exact" start="0.0002" unit="m/s" displayUnit="mm/s"/>
+    <Float64 name="svsf_psi_vel" valueReference="138" declaredType="m/s" description="SVSF boundary layer psi_z for velocity" causality="parameter" variability="fixed" initial="exact" start="0.0002"/>
     <!-- index 58 -->
-    <Float64 name="svsf_psi_acc" valueReference="139" description="SVSF boundary layer psi_y for acceleration" causality="parameter" variability="fixed" initial="exact" start="0.1" unit="m/s2" displayUnit="mm/s2"/>
+    <Float64 name="svsf_psi_acc" valueReference="139" declaredType="m/s2" description="SVSF boundary layer psi_y for acceleration" causality="parameter" variability="fixed" initial="exact" start="0.1"/>
     <!-- index 59 -->
     <Boolean name="svsf_revised" valueReference="140" description="Use the revised SVSF gain for acceleration, C(18)-(33)" causality="parameter" variability="fixed" initial="exact" start="true"/>
     <!-- index 60 -->
@@ -195,49 +215,49 @@
     <!-- index 61 -->
     <Float64 name="ekf_p0" valueReference="142" description="EKF initial covariance P0 = p0 I, D section 4" causality="parameter" variability="fixed" initial="exact" start="1.0"/>
     <!-- index 62 -->
-    <Float64 name="ekf_q_pos" valueReference="143" description="EKF process covariance Q on position" causality="parameter" variability="fixed" initial="exact" start="0.0001" unit="m2"/>
+    <Float64 name="ekf_q_pos" valueReference="143" declaredType="m2" description="EKF process covariance Q on position" causality="parameter" variability="fixed" initial="exact" start="0.0001"/>
     <!-- index 63 -->
-    <Float64 name="ekf_q_vel" valueReference="144" description="EKF process covariance Q on velocity" causality="parameter" variability="fixed" initial="exact" start="1e-7" unit="m2/s2"/>
+    <Float64 name="ekf_q_vel" valueReference="144" declaredType="m2/s2" description="EKF process covariance Q on velocity" causality="parameter" variability="fixed" initial="exact" start="1e-7"/>
     <!-- index 64 -->
-    <Float64 name="ekf_q_acc" valueReference="145" description="EKF process covariance Q on acceleration" causality="parameter" variability="fixed" initial="exact" start="0.01" unit="m2/s4"/>
+    <Float64 name="ekf_q_acc" valueReference="145" declaredType="m2/s4" description="EKF process covariance Q on acceleration" causality="parameter" variability="fixed" initial="exact" start="0.01"/>
     <!-- index 65 -->
-    <Float64 name="ekf_r_pos" valueReference="146" description="EKF measurement covariance R on position" causality="parameter" variability="fixed" initial="exact" start="1e-9" unit="m2"/>
+    <Float64 name="ekf_r_pos" valueReference="146" declaredType="m2" description="EKF measurement covariance R on position" causality="parameter" variability="fixed" initial="exact" start="1e-9"/>
     <!-- index 66 -->
-    <Float64 name="ekf_r_vel" valueReference="147" description="EKF measurement covariance R on velocity (algorithm 4)" causality="parameter" variability="fixed" initial="exact" start="1e-9" unit="m2/s2"/>
+    <Float64 name="ekf_r_vel" valueReference="147" declaredType="m2/s2" description="EKF measurement covariance R on velocity (algorithm 4)" causality="parameter" variability="fixed" initial="exact" start="1e-9"/>
     <!-- index 67 -->
-    <Float64 name="pid_kp" valueReference="148" description="PID proportional gain" causality="parameter" variability="tunable" initial="exact" start="20000.0" unit="rad/(s.m)"/>
+    <Float64 name="pid_kp" valueReference="148" declaredType="rad/(s.m)" description="PID proportional gain" causality="parameter" variability="tunable" initial="exact" start="20000.0"/>
     <!-- index 68 -->
-    <Float64 name="pid_ki" valueReference="149" description="PID integral gain" causality="parameter" variability="tunable" initial="exact" start="0.0" unit="rad/(s2.m)"/>
+    <Float64 name="pid_ki" valueReference="149" declaredType="rad/(s2.m)" description="PID integral gain" causality="parameter" variability="tunable" initial="exact" start="0.0"/>
     <!-- index 69 -->
-    <Float64 name="pid_kd" valueReference="150" description="PID derivative gain" causality="parameter" variability="tunable" initial="exact" start="0.0" unit="rad/m"/>
+    <Float64 name="pid_kd" valueReference="150" declaredType="rad/m" description="PID derivative gain" causality="parameter" variability="tunable" initial="exact" start="0.0"/>
     <!-- index 70 -->
-    <Float64 name="pid_filter_hz" valueReference="151" description="PID second-order derivative-filter cut-off (A: 2.25 Hz)" causality="parameter" variability="tunable" initial="exact" start="2.25" unit="Hz"/>
+    <Float64 name="pid_filter_hz" valueReference="151" declaredType="Hz" description="PID second-order derivative-filter cut-off (A: 2.25 Hz)" causality="parameter" variability="tunable" initial="exact" start="2.25"/>
     <!-- index 71 -->
-    <Float64 name="spc_p_far" valueReference="152" description="SPC gain when |e| &gt; threshold (B case I: 6980)" causality="parameter" variability="tunable" initial="exact" start="6980.0" unit="rad/(s.m)"/>
+    <Float64 name="spc_p_far" valueReference="152" declaredType="rad/(s.m)" description="SPC gain when |e| &gt; threshold (B case I: 6980)" causality="parameter" variability="tunable" initial="exact" start="6980.0"/>
     <!-- index 72 -->
-    <Float64 name="spc_p_near" valueReference="153" description="SPC gain when |e| &lt;= threshold (B case I: 42800)" causality="parameter" variability="tunable" initial="exact" start="42800.0" unit="rad/(s.m)"/>
+    <Float64 name="spc_p_near" valueReference="153" declaredType="rad/(s.m)" description="SPC gain when |e| &lt;= threshold (B case I: 42800)" causality="parameter" variability="tunable" initial="exact" start="42800.0"/>
     <!-- index 73 -->
-    <Float64 name="spc_threshold" valueReference="154" description="SPC switching threshold (B: 5e-4 m)" causality="parameter" variability="tunable" initial="exact" start="0.0005" unit="m" displayUnit="mm"/>
+    <Float64 name="spc_threshold" valueReference="154" declaredType="m" description="SPC switching threshold (B: 5e-4 m)" causality="parameter" variability="tunable" initial="exact" start="0.0005"/>
     <!-- index 74 -->
     <Int32 name="velocity_source" valueReference="155" description="Velocity fed to SSMCF / EKF: 0 none (position difference), 1 measured (z_vel), 2 model reference (E Fig. 1)" causality="parameter" variability="fixed" initial="exact" start="1"/>
     <!-- index 75 -->
     <Int32 name="reference" valueReference="156" description="Reference: 0 external (xd_* inputs), 1 periodic, 2 sine, 3 quasi-step, 4 constant" causality="parameter" variability="fixed" initial="exact" start="1"/>
     <!-- index 76 -->
-    <Float64 name="ref_amplitude" valueReference="157" description="Reference peak position (constant: its value)" causality="parameter" variability="fixed" initial="exact" start="0.01" unit="m" displayUnit="mm"/>
+    <Float64 name="ref_amplitude" valueReference="157" declaredType="m" description="Reference peak position (constant: its value)" causality="parameter" variability="fixed" initial="exact" start="0.01"/>
     <!-- index 77 -->
-    <Float64 name="ref_period" valueReference="158" description="Reference period (periodic, sine) or rise time (quasi-step)" causality="parameter" variability="fixed" initial="exact" start="4.0" unit="s"/>
+    <Float64 name="ref_period" valueReference="158" declaredType="s" description="Reference period (periodic, sine) or rise time (quasi-step)" causality="parameter" variability="fixed" initial="exact" start="4.0"/>
     <!-- index 78 -->
-    <Float64 name="xhat0_pos" valueReference="159" description="Initial estimate of position" causality="parameter" variability="fixed" initial="exact" start="0.0" unit="m" displayUnit="mm"/>
+    <Float64 name="xhat0_pos" valueReference="159" declaredType="m" description="Initial estimate of position" causality="parameter" variability="fixed" initial="exact" start="0.0"/>
     <!-- index 79 -->
-    <Float64 name="xhat0_vel" valueReference="160" description="Initial estimate of velocity" causality="parameter" variability="fixed" initial="exact" start="0.0" unit="m/s" displayUnit="mm/s"/>
+    <Float64 name="xhat0_vel" valueReference="160" declaredType="m/s" description="Initial estimate of velocity" causality="parameter" variability="fixed" initial="exact" start="0.0"/>
     <!-- index 80 -->
-    <Float64 name="xhat0_acc" valueReference="161" description="Initial estimate of acceleration" causality="parameter" variability="fixed" initial="exact" start="0.0" unit="m/s2" displayUnit="mm/s2"/>
+    <Float64 name="xhat0_acc" valueReference="161" declaredType="m/s2" description="Initial estimate of acceleration" causality="parameter" variability="fixed" initial="exact" start="0.0"/>
     <!-- index 81 -->
     <Int32 name="input_mode" valueReference="162" description="Source of u: 0 the control law, 1 random (uniform +-input_amplitude, C and D&apos;s estimation runs), 2 the input u_ext; the filter always runs on the applied u" causality="parameter" variability="fixed" initial="exact" start="0"/>
     <!-- index 82 -->
-    <Float64 name="input_amplitude" valueReference="163" description="Random input amplitude (input_mode = 1)" causality="parameter" variability="fixed" initial="exact" start="100.0" unit="rad/s"/>
+    <Float64 name="input_amplitude" valueReference="163" declaredType="rad/s" description="Random input amplitude (input_mode = 1)" causality="parameter" variability="fixed" initial="exact" start="100.0"/>
     <!-- index 83 -->
-    <Float64 name="input_hold" valueReference="164" description="Random input: a new value every input_hold seconds (input_mode = 1)" causality="parameter" variability="fixed" initial="exact" start="0.001" unit="s"/>
+    <Float64 name="input_hold" valueReference="164" declaredType="s" description="Random input: a new value every input_hold seconds (input_mode = 1)" causality="parameter" variability="fixed" initial="exact" start="0.001"/>
     <!-- index 84 -->
     <Int32 name="input_seed" valueReference="165" description="Seed of the random input (input_mode = 1)" causality="parameter" variability="fixed" initial="exact" start="7"/>
   </ModelVariables>

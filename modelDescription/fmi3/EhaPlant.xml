@@ -67,6 +67,28 @@
       <BaseUnit m="-1" s="1"/>
     </Unit>
   </UnitDefinitions>
+  <TypeDefinitions>
+    <Float64Type name="1/m" unit="1/m"/>
+    <Float64Type name="1/m2" unit="1/m2"/>
+    <Float64Type name="1/s" unit="1/s"/>
+    <Float64Type name="1/s2" unit="1/s2"/>
+    <Float64Type name="N" unit="N"/>
+    <Float64Type name="N.s/m" unit="N.s/m"/>
+    <Float64Type name="N.s2/m2" unit="N.s2/m2"/>
+    <Float64Type name="Pa" unit="Pa"/>
+    <Float64Type name="kg" unit="kg"/>
+    <Float64Type name="m" unit="m" displayUnit="mm"/>
+    <Float64Type name="m/s" unit="m/s" displayUnit="mm/s"/>
+    <Float64Type name="m/s2" unit="m/s2" displayUnit="mm/s2"/>
+    <Float64Type name="m/s3" unit="m/s3" displayUnit="mm/s3"/>
+    <Float64Type name="m2" unit="m2"/>
+    <Float64Type name="m3" unit="m3"/>
+    <Float64Type name="m3/(s.Pa)" unit="m3/(s.Pa)"/>
+    <Float64Type name="m3/rad" unit="m3/rad"/>
+    <Float64Type name="rad/s" unit="rad/s"/>
+    <Float64Type name="s" unit="s"/>
+    <Float64Type name="s/m" unit="s/m"/>
+  </TypeDefinitions>
   <LogCategories>
     <Category name="logEvents" description="Life cycle: instantiation, initialization, termination, reset, FMU state operations"/>
     <Category name="logStatusWarning" description="Messages with status Warning (on by default)"/>
@@ -77,21 +99,21 @@
   </LogCategories>
   <DefaultExperiment startTime="0.0" stopTime="8.0" stepSize="0.001"/>
   <ModelVariables>
-    <Float64 name="time" valueReference="0" description="Simulation time" causality="independent" variability="continuous" unit="s"/>
+    <Float64 name="time" valueReference="0" description="Simulation time" causality="independent" variability="continuous" declaredType="s"/>
     <!-- index 1 -->
-    <Float64 name="u" valueReference="1" description="Pump-speed command" causality="input" variability="continuous" start="0.0" unit="rad/s"/>
+    <Float64 name="u" valueReference="1" declaredType="rad/s" description="Pump-speed command" causality="input" variability="continuous" start="0.0"/>
     <!-- index 2 -->
-    <Float64 name="x_pos" valueReference="10" description="True position" causality="output" variability="continuous" initial="calculated" unit="m" displayUnit="mm"/>
+    <Float64 name="x_pos" valueReference="10" declaredType="m" description="True position" causality="output" variability="continuous" initial="calculated"/>
     <!-- index 3 -->
-    <Float64 name="x_vel" valueReference="11" description="True velocity" causality="output" variability="continuous" initial="calculated" unit="m/s" displayUnit="mm/s"/>
+    <Float64 name="x_vel" valueReference="11" declaredType="m/s" description="True velocity" causality="output" variability="continuous" initial="calculated"/>
     <!-- index 4 -->
-    <Float64 name="x_acc" valueReference="12" description="True acceleration" causality="output" variability="continuous" initial="calculated" unit="m/s2" displayUnit="mm/s2"/>
+    <Float64 name="x_acc" valueReference="12" declaredType="m/s2" description="True acceleration" causality="output" variability="continuous" initial="calculated"/>
     <!-- index 5 -->
-    <Float64 name="z_pos" valueReference="13" description="Measured position (noise, encoder quantisation), held between samples" causality="output" variability="discrete" initial="calculated" unit="m" displayUnit="mm"/>
+    <Float64 name="z_pos" valueReference="13" declaredType="m" description="Measured position (noise, encoder quantisation), held between samples" causality="output" variability="discrete" initial="calculated"/>
     <!-- index 6 -->
-    <Float64 name="z_vel" valueReference="14" description="Measured velocity (noise), held between samples" causality="output" variability="discrete" initial="calculated" unit="m/s" displayUnit="mm/s"/>
+    <Float64 name="z_vel" valueReference="14" declaredType="m/s" description="Measured velocity (noise), held between samples" causality="output" variability="discrete" initial="calculated"/>
     <!-- index 7 -->
-    <Float64 name="Ts" valueReference="100" description="Sample period: process noise enters and sensors are read once per Ts" causality="parameter" variability="fixed" initial="exact" start="0.001" unit="s"/>
+    <Float64 name="Ts" valueReference="100" declaredType="s" description="Sample period: process noise enters and sensors are read once per Ts" causality="parameter" variability="fixed" initial="exact" start="0.001"/>
     <!-- index 8 -->
     <Int32 name="model" valueReference="101" description="Plant model: 1 linear (2.1), 2 nonlinear reduced (2.3), 3 physical (SPEC 2.3)" causality="parameter" variability="fixed" initial="exact" start="2"/>
     <!-- index 9 -->
@@ -101,73 +123,73 @@
     <!-- index 11 -->
     <Int32 name="seed" valueReference="104" description="Seed of the noise generator" causality="parameter" variability="fixed" initial="exact" start="1"/>
     <!-- index 12 -->
-    <Float64 name="lin_omega_n2" valueReference="105" description="Linear model omega_n^2, A(47)" causality="parameter" variability="fixed" initial="exact" start="39165.0" unit="1/s2"/>
+    <Float64 name="lin_omega_n2" valueReference="105" declaredType="1/s2" description="Linear model omega_n^2, A(47)" causality="parameter" variability="fixed" initial="exact" start="39165.0"/>
     <!-- index 13 -->
-    <Float64 name="lin_two_zeta_omega_n" valueReference="106" description="Linear model 2 zeta omega_n, A(47)" causality="parameter" variability="fixed" initial="exact" start="39.53" unit="1/s"/>
+    <Float64 name="lin_two_zeta_omega_n" valueReference="106" declaredType="1/s" description="Linear model 2 zeta omega_n, A(47)" causality="parameter" variability="fixed" initial="exact" start="39.53"/>
     <!-- index 14 -->
     <Float64 name="lin_gain" valueReference="107" description="Linear model input gain, A(47)" causality="parameter" variability="fixed" initial="exact" start="13.1"/>
     <!-- index 15 -->
     <Int32 name="param_set" valueReference="108" description="Nonlinear coefficients: 0 custom (a3..b below), 1 thesis (2.3), 2 svsf-example (C), 3 ssmcf-voltage E(46), 4 ssmcf-perturbed (E, +20 %)" causality="parameter" variability="fixed" initial="exact" start="1"/>
     <!-- index 16 -->
-    <Float64 name="a3" valueReference="109" description="Nonlinear a3 (param_set = 0)" causality="parameter" variability="fixed" initial="exact" start="-71.0" unit="1/s"/>
+    <Float64 name="a3" valueReference="109" declaredType="1/s" description="Nonlinear a3 (param_set = 0)" causality="parameter" variability="fixed" initial="exact" start="-71.0"/>
     <!-- index 17 -->
-    <Float64 name="a2" valueReference="110" description="Nonlinear a2 (param_set = 0)" causality="parameter" variability="fixed" initial="exact" start="39000.0" unit="1/s2"/>
+    <Float64 name="a2" valueReference="110" declaredType="1/s2" description="Nonlinear a2 (param_set = 0)" causality="parameter" variability="fixed" initial="exact" start="39000.0"/>
     <!-- index 18 -->
-    <Float64 name="a11" valueReference="111" description="Nonlinear a11 (param_set = 0)" causality="parameter" variability="fixed" initial="exact" start="2100.0" unit="1/m"/>
+    <Float64 name="a11" valueReference="111" declaredType="1/m" description="Nonlinear a11 (param_set = 0)" causality="parameter" variability="fixed" initial="exact" start="2100.0"/>
     <!-- index 19 -->
-    <Float64 name="a12" valueReference="112" description="Nonlinear a12 (param_set = 0)" causality="parameter" variability="fixed" initial="exact" start="1610.0" unit="1/m2"/>
+    <Float64 name="a12" valueReference="112" declaredType="1/m2" description="Nonlinear a12 (param_set = 0)" causality="parameter" variability="fixed" initial="exact" start="1610.0"/>
     <!-- index 20 -->
-    <Float64 name="a13" valueReference="113" description="Nonlinear a13 (param_set = 0)" causality="parameter" variability="fixed" initial="exact" start="3.5" unit="m/s3" displayUnit="mm/s3"/>
+    <Float64 name="a13" valueReference="113" declaredType="m/s3" description="Nonlinear a13 (param_set = 0)" causality="parameter" variability="fixed" initial="exact" start="3.5"/>
     <!-- index 21 -->
     <Float64 name="b" valueReference="114" description="Nonlinear input gain b (param_set = 0)" causality="parameter" variability="fixed" initial="exact" start="13.1"/>
     <!-- index 22 -->
     <Int32 name="friction" valueReference="115" description="Coulomb term of the reduced model: 0 sign (plant truth), 1 tanh(lambda x2)" causality="parameter" variability="fixed" initial="exact" start="0"/>
     <!-- index 23 -->
-    <Float64 name="tanh_lambda" valueReference="116" description="lambda of tanh(lambda x2), C(35)" causality="parameter" variability="fixed" initial="exact" start="100.0" unit="s/m"/>
+    <Float64 name="tanh_lambda" valueReference="116" declaredType="s/m" description="lambda of tanh(lambda x2), C(35)" causality="parameter" variability="fixed" initial="exact" start="100.0"/>
     <!-- index 24 -->
-    <Float64 name="mass" valueReference="117" description="Physical model: load mass M" causality="parameter" variability="fixed" initial="exact" start="20.0" unit="kg"/>
+    <Float64 name="mass" valueReference="117" declaredType="kg" description="Physical model: load mass M" causality="parameter" variability="fixed" initial="exact" start="20.0"/>
     <!-- index 25 -->
-    <Float64 name="area" valueReference="118" description="Physical model: piston area A" causality="parameter" variability="fixed" initial="exact" start="0.0005051" unit="m2"/>
+    <Float64 name="area" valueReference="118" declaredType="m2" description="Physical model: piston area A" causality="parameter" variability="fixed" initial="exact" start="0.0005051"/>
     <!-- index 26 -->
-    <Float64 name="displacement" valueReference="119" description="Physical model: pump displacement Dp" causality="parameter" variability="fixed" initial="exact" start="1.6925e-7" unit="m3/rad"/>
+    <Float64 name="displacement" valueReference="119" declaredType="m3/rad" description="Physical model: pump displacement Dp" causality="parameter" variability="fixed" initial="exact" start="1.6925e-7"/>
     <!-- index 27 -->
-    <Float64 name="volume" valueReference="120" description="Physical model: chamber volume V0" causality="parameter" variability="fixed" initial="exact" start="6.85e-5" unit="m3"/>
+    <Float64 name="volume" valueReference="120" declaredType="m3" description="Physical model: chamber volume V0" causality="parameter" variability="fixed" initial="exact" start="6.85e-5"/>
     <!-- index 28 -->
-    <Float64 name="bulk_modulus" valueReference="121" description="Physical model: effective bulk modulus beta_e" causality="parameter" variability="fixed" initial="exact" start="210000000.0" unit="Pa"/>
+    <Float64 name="bulk_modulus" valueReference="121" declaredType="Pa" description="Physical model: effective bulk modulus beta_e" causality="parameter" variability="fixed" initial="exact" start="210000000.0"/>
     <!-- index 29 -->
-    <Float64 name="leakage" valueReference="122" description="Physical model: leakage coefficient xi + L/2" causality="parameter" variability="fixed" initial="exact" start="5e-13" unit="m3/(s.Pa)"/>
+    <Float64 name="leakage" valueReference="122" declaredType="m3/(s.Pa)" description="Physical model: leakage coefficient xi + L/2" causality="parameter" variability="fixed" initial="exact" start="5e-13"/>
     <!-- index 30 -->
-    <Float64 name="a1f" valueReference="123" description="Physical model: friction fit a1f" causality="parameter" variability="fixed" initial="exact" start="21000.0" unit="N.s2/m2"/>
+    <Float64 name="a1f" valueReference="123" declaredType="N.s2/m2" description="Physical model: friction fit a1f" causality="parameter" variability="fixed" initial="exact" start="21000.0"/>
     <!-- index 31 -->
-    <Float64 name="a2f" valueReference="124" description="Physical model: friction fit a2f (negative: Stribeck slope)" causality="parameter" variability="fixed" initial="exact" start="-1450.0" unit="N.s/m"/>
+    <Float64 name="a2f" valueReference="124" declaredType="N.s/m" description="Physical model: friction fit a2f (negative: Stribeck slope)" causality="parameter" variability="fixed" initial="exact" start="-1450.0"/>
     <!-- index 32 -->
-    <Float64 name="a3f" valueReference="125" description="Physical model: Coulomb friction a3f (also the breakaway force)" causality="parameter" variability="fixed" initial="exact" start="46.0" unit="N"/>
+    <Float64 name="a3f" valueReference="125" declaredType="N" description="Physical model: Coulomb friction a3f (also the breakaway force)" causality="parameter" variability="fixed" initial="exact" start="46.0"/>
     <!-- index 33 -->
     <Boolean name="stiction" valueReference="126" description="Physical model: stick while |v| &lt; 1e-6 m/s and |A dP| &lt;= a3f" causality="parameter" variability="fixed" initial="exact" start="false"/>
     <!-- index 34 -->
     <Int32 name="process_noise" valueReference="127" description="Process noise: 0 none, 1 uniform, 2 Gaussian (sigma = bound/3, clipped)" causality="parameter" variability="fixed" initial="exact" start="1"/>
     <!-- index 35 -->
-    <Float64 name="w_pos" valueReference="128" description="Process-noise bound on position per sample" causality="parameter" variability="fixed" initial="exact" start="1e-8" unit="m" displayUnit="mm"/>
+    <Float64 name="w_pos" valueReference="128" declaredType="m" description="Process-noise bound on position per sample" causality="parameter" variability="fixed" initial="exact" start="1e-8"/>
     <!-- index 36 -->
-    <Float64 name="w_vel" valueReference="129" description="Process-noise bound on velocity per sample" causality="parameter" variability="fixed" initial="exact" start="1e-6" unit="m/s" displayUnit="mm/s"/>
+    <Float64 name="w_vel" valueReference="129" declaredType="m/s" description="Process-noise bound on velocity per sample" causality="parameter" variability="fixed" initial="exact" start="1e-6"/>
     <!-- index 37 -->
-    <Float64 name="w_acc" valueReference="130" description="Process-noise bound on acceleration per sample" causality="parameter" variability="fixed" initial="exact" start="0.001" unit="m/s2" displayUnit="mm/s2"/>
+    <Float64 name="w_acc" valueReference="130" declaredType="m/s2" description="Process-noise bound on acceleration per sample" causality="parameter" variability="fixed" initial="exact" start="0.001"/>
     <!-- index 38 -->
     <Int32 name="measurement_noise" valueReference="131" description="Sensor noise: 0 none, 1 uniform, 2 Gaussian (sigma = bound/3, clipped)" causality="parameter" variability="fixed" initial="exact" start="1"/>
     <!-- index 39 -->
-    <Float64 name="v_pos" valueReference="132" description="Position-sensor noise bound" causality="parameter" variability="fixed" initial="exact" start="1e-7" unit="m" displayUnit="mm"/>
+    <Float64 name="v_pos" valueReference="132" declaredType="m" description="Position-sensor noise bound" causality="parameter" variability="fixed" initial="exact" start="1e-7"/>
     <!-- index 40 -->
-    <Float64 name="v_vel" valueReference="133" description="Velocity-sensor noise bound" causality="parameter" variability="fixed" initial="exact" start="0.0001" unit="m/s" displayUnit="mm/s"/>
+    <Float64 name="v_vel" valueReference="133" declaredType="m/s" description="Velocity-sensor noise bound" causality="parameter" variability="fixed" initial="exact" start="0.0001"/>
     <!-- index 41 -->
-    <Float64 name="quantum" valueReference="134" description="Encoder resolution (0: none; the seed&apos;s rig: 50 nm)" causality="parameter" variability="fixed" initial="exact" start="5e-8" unit="m" displayUnit="mm"/>
+    <Float64 name="quantum" valueReference="134" declaredType="m" description="Encoder resolution (0: none; the seed&apos;s rig: 50 nm)" causality="parameter" variability="fixed" initial="exact" start="5e-8"/>
     <!-- index 42 -->
-    <Float64 name="u_max" valueReference="135" description="Pump-speed saturation |u| &lt;= u_max" causality="parameter" variability="tunable" initial="exact" start="10000.0" unit="rad/s"/>
+    <Float64 name="u_max" valueReference="135" declaredType="rad/s" description="Pump-speed saturation |u| &lt;= u_max" causality="parameter" variability="tunable" initial="exact" start="10000.0"/>
     <!-- index 43 -->
-    <Float64 name="x0_pos" valueReference="136" description="Initial position" causality="parameter" variability="fixed" initial="exact" start="0.0" unit="m" displayUnit="mm"/>
+    <Float64 name="x0_pos" valueReference="136" declaredType="m" description="Initial position" causality="parameter" variability="fixed" initial="exact" start="0.0"/>
     <!-- index 44 -->
-    <Float64 name="x0_vel" valueReference="137" description="Initial velocity" causality="parameter" variability="fixed" initial="exact" start="0.0" unit="m/s" displayUnit="mm/s"/>
+    <Float64 name="x0_vel" valueReference="137" declaredType="m/s" description="Initial velocity" causality="parameter" variability="fixed" initial="exact" start="0.0"/>
     <!-- index 45 -->
-    <Float64 name="x0_acc" valueReference="138" description="Initial acceleration" causality="parameter" variability="fixed" initial="exact" start="0.0" unit="m/s2" displayUnit="mm/s2"/>
+    <Float64 name="x0_acc" valueReference="138" declaredType="m/s2" description="Initial acceleration" causality="parameter" variability="fixed" initial="exact" start="0.0"/>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="10" dependencies="" dependenciesKind=""/>

@@ -116,7 +116,8 @@ def test_fmi3_description_has_the_fmi2_variables(name):
         assert (a.valueReference, a.causality, a.variability) == (b.valueReference, b.causality, b.variability), n
         assert kind[a.type] == b.type, n
         assert a.start == b.start, n
-        assert a.unit == b.unit if a.unit else True, n
+        if a.unit:
+            assert b.declaredType.unit == a.unit, n
     assert md3.guid == read_model_description(os.path.join(ROOT, "fmu", f"{name}.fmu")).guid
 
 

@@ -7,7 +7,7 @@
 //! * typed variable elements (`Float64`, `Int32`, `Boolean`);
 //! * display units: lengths, speeds and accelerations in millimetres for
 //!   plotting (`DisplayUnit name="mm" factor="1000"`), the SI unit stays the
-//!   unit of the value;
+//!   unit of the value; each unit is a `Float64Type` the variables declare;
 //! * the model structure by value reference.
 //!
 //! The instantiation token is the GUID of the FMI 2.0 description (the same
@@ -142,6 +142,20 @@ pub fn model_description_xml(info: &ModelInfo) -> Result<String, String> {
             })?;
         }
 
+        // One Float64Type per unit, named by the unit: variables refer to
+        // it with declaredType, which every FMI 3.0 reader we test resolves
+        // (the fmi crate 0.8 rejects a unit attribute on the variable itself).
+        nested(w, "TypeDefinitions", &vec![], |w| {
+            for &unit in &units {
+                let mut attrs: Attrs = vec![("name", unit.into()), ("unit", unit.into())];
+                if let Some((name, _)) = display_unit(unit) {
+                    attrs.push(("displayUnit", name.into()));
+                }
+                empty(w, "Float64Type", &attrs)?;
+            }
+            Ok(())
+        })?;
+
         nested(w, "LogCategories", &vec![], |w| {
             for c in &CATEGORIES {
                 empty(
@@ -175,7 +189,7 @@ pub fn model_description_xml(info: &ModelInfo) -> Result<String, String> {
                     ("description", "Simulation time".into()),
                     ("causality", "independent".into()),
                     ("variability", "continuous".into()),
-                    ("unit", "s".into()),
+                    ("declaredType", "s".into()),
                 ],
             )?;
             for (i, (v, start)) in vars.iter().zip(&starts).enumerate() {
@@ -202,10 +216,7 @@ pub fn model_description_xml(info: &ModelInfo) -> Result<String, String> {
                     None => {}
                 }
                 if v.ty == VarType::Real && !v.unit.is_empty() {
-                    attrs.push(("unit", v.unit.into()));
-                    if let Some((name, _)) = display_unit(v.unit) {
-                        attrs.push(("displayUnit", name.into()));
-                    }
+                    attrs.insert(2, ("declaredType", v.unit.into()));
                 }
                 empty(w, type_name(v.ty), &attrs)?;
             }
