@@ -1,12 +1,15 @@
 //! The FMI 3.0 FMUs through a third-party importer, the `fmi` crate's FMI
-//! 3.0 support (dev-dependency feature `fmi3`): load fmu/fmi3/*.fmu (built
-//! by scripts/build_fmus.sh), set every parameter of a scenario by name from
+//! 3.0 support (dev-dependency feature `fmi3`): both FMUs packaged by this
+//! test binary as FMI 3.0 (`fmu_package package-fmi 3`, binaries under
+//! x86_64-linux) from the cdylib Cargo built for these tests, so `cargo
+//! test` alone needs nothing built before; set every parameter of a scenario by name from
 //! the imported modelDescription.xml, run the closed loop as a Gauss-Seidel
 //! master, controller first, with h = Ts, and compare every output with the
 //! library's native loop (and hence the FMI 2.0 loop of tests/fmi_crate.rs)
 //! bit for bit.
 
 use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
 
 use eha_fmu::params::{ParamTable, ParamValue};
 use eha_fmu::simulation::closed_loop::{run, COLUMNS};
@@ -26,13 +29,43 @@ fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
 
+/// Package both FMUs as FMI 3.0 from the library of this build, once per
+/// test binary (the cdylib in target/<profile>/deps/, as tests/fmi_crate.rs).
+fn fmu_dir() -> &'static Path {
+    static DIR: OnceLock<PathBuf> = OnceLock::new();
+    DIR.get_or_init(|| {
+        let packager = PathBuf::from(env!("CARGO_BIN_EXE_fmu_package"));
+        let profile_dir = packager.parent().expect("target/<profile>");
+        let lib = profile_dir.join("deps").join(format!(
+            "{}eha_fmu{}",
+            std::env::consts::DLL_PREFIX,
+            std::env::consts::DLL_SUFFIX
+        ));
+        assert!(
+            lib.exists(),
+            "{} missing: Cargo builds the cdylib with the tests",
+            lib.display()
+        );
+        let dir = profile_dir.join("test-fmus3");
+        let out = std::process::Command::new(&packager)
+            .arg("package-fmi")
+            .arg("3")
+            .arg(&dir)
+            .arg(format!("x86_64-linux={}", lib.display()))
+            .output()
+            .unwrap_or_else(|e| panic!("{}: {e}", packager.display()));
+        assert!(
+            out.status.success(),
+            "fmu_package package-fmi 3 failed: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        dir
+    })
+}
+
 fn import(name: &str) -> Fmi3Import {
-    let path = root().join("fmu/fmi3").join(format!("{name}.fmu"));
-    assert!(
-        path.exists(),
-        "{} missing: run scripts/build_fmus.sh before cargo test",
-        path.display()
-    );
+    let path = fmu_dir().join(format!("{name}.fmu"));
+    assert!(path.exists(), "{} was not packaged", path.display());
     fmi::import::from_path::<Fmi3Import>(&path)
         .unwrap_or_else(|e| panic!("fmi crate cannot import {}: {e}", path.display()))
 }
@@ -88,6 +121,29 @@ fn step(inst: &mut InstanceCS, t: f64, h: f64) {
     assert_eq!(last, t + h);
 }
 
+/// Append this check's outcome to target/compat/fmi3_crate.jsonl (the
+/// compatibility records docs/compatibility.md is generated from).
+fn record(check: &str, f: impl FnOnce()) {
+    let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(f));
+    let dir = root().join("target/compat");
+    let _ = std::fs::create_dir_all(&dir);
+    if let Ok(mut file) = std::fs::OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(dir.join("fmi3_crate.jsonl"))
+    {
+        use std::io::Write;
+        let _ = writeln!(
+            file,
+            "{{\"importer\": \"fmi crate\", \"importer_version\": \"0.8\", \"fmu\": \"both\", \"fmi_version\": \"3.0\", \"platform\": \"x86_64-linux\", \"check\": \"{check}\", \"outcome\": \"{}\", \"detail\": \"\"}}",
+            if r.is_ok() { "pass" } else { "fail" }
+        );
+    }
+    if let Err(e) = r {
+        std::panic::resume_unwind(e)
+    }
+}
+
 fn check_scenario(path: &Path) {
     let s = Scenario::load(path).expect("scenario");
     let native = run(&s, |_| {}).expect("native run");
@@ -134,28 +190,20 @@ fn check_scenario(path: &Path) {
     }
     ctrl.terminate().expect("controller terminate");
     plant.terminate().expect("plant terminate");
-    let dir = root().join("target/compat");
-    let _ = std::fs::create_dir_all(&dir);
-    let line = format!(
-        "{{\"importer\": \"fmi crate\", \"importer_version\": \"0.8\", \"fmu\": \"both\", \"fmi_version\": \"3.0\", \"platform\": \"x86_64-linux\", \"check\": \"closed loop equals native loop bit for bit ({})\", \"outcome\": \"pass\", \"detail\": \"{n} steps\"}}\n",
-        s.name
-    );
-    use std::io::Write;
-    if let Ok(mut f) = std::fs::OpenOptions::new()
-        .create(true)
-        .append(true)
-        .open(dir.join("fmi3_crate.jsonl"))
-    {
-        let _ = f.write_all(line.as_bytes());
-    }
 }
 
 #[test]
 fn default_scenario_through_the_fmi_crates_fmi3_importer_equals_the_native_loop() {
-    check_scenario(&root().join("scenarios/default.toml"));
+    record(
+        "closed loop equals native loop bit for bit (default)",
+        || check_scenario(&root().join("scenarios/default.toml")),
+    );
 }
 
 #[test]
 fn smcf_linear_through_the_fmi_crates_fmi3_importer_equals_the_native_loop() {
-    check_scenario(&root().join("scenarios/smcf_linear.toml"));
+    record(
+        "closed loop equals native loop bit for bit (smcf_linear)",
+        || check_scenario(&root().join("scenarios/smcf_linear.toml")),
+    );
 }
