@@ -179,9 +179,21 @@ impl Instance {
         Status::Error
     }
 
-    /// Refuse a call that is not legal in the current state.
+    /// Refuse a call that is not legal in the current state. Inlined: one
+    /// load and a bit test on the legal path; the messages are out of line.
+    #[inline]
     pub fn check(&self, func: &str, allowed: States) -> Result<(), Status> {
         let state = self.fields.state;
+        if state != FmiState::Fatal && allowed.contains(state) {
+            Ok(())
+        } else {
+            Err(self.refuse(func, state))
+        }
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn refuse(&self, func: &str, state: FmiState) -> Status {
         if state == FmiState::Fatal {
             self.log.log(
                 Status::Fatal,
@@ -190,25 +202,33 @@ impl Instance {
                     self.face.free_instance
                 ),
             );
-            return Err(Status::Fatal);
+            return Status::Fatal;
         }
-        if allowed.contains(state) {
-            Ok(())
-        } else {
-            Err(self.error(
-                func,
-                &format!(
-                    "illegal call sequence in state {}",
-                    (self.face.state_name)(state)
-                ),
-            ))
-        }
+        self.error(
+            func,
+            &format!(
+                "illegal call sequence in state {}",
+                (self.face.state_name)(state)
+            ),
+        )
     }
 
+    /// The row of `vr` if it is a variable of type `ty`. The fast path is
+    /// inlined into every Get/Set loop (it is the layer's largest per-call
+    /// item); the message is built out of line, only on failure.
+    #[inline]
     fn lookup(&self, func: &str, vr: u32, ty: VarType) -> Result<&'static Variable, Status> {
         match self.index.get(vr) {
             Some(v) if v.ty == ty => Ok(v),
-            Some(v) => Err(self.error(
+            other => Err(self.lookup_error(func, vr, ty, other)),
+        }
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn lookup_error(&self, func: &str, vr: u32, ty: VarType, found: Option<&Variable>) -> Status {
+        match found {
+            Some(v) => self.error(
                 func,
                 &format!(
                     "variable \"{}\" (vr={vr}) is {}, not {}",
@@ -216,8 +236,8 @@ impl Instance {
                     (self.face.type_name)(v.ty),
                     (self.face.type_name)(ty)
                 ),
-            )),
-            None => Err(self.error(func, &format!("unknown value reference {vr}"))),
+            ),
+            None => self.error(func, &format!("unknown value reference {vr}")),
         }
     }
 

@@ -214,6 +214,7 @@ impl Logger {
     }
 
     /// Whether a message of this category reaches the logger.
+    #[inline]
     pub fn is_enabled(&self, category: Category) -> bool {
         matches!(category, Category::StatusError | Category::StatusFatal)
             || self.enabled[category as usize]
@@ -232,6 +233,7 @@ impl Logger {
     }
 
     /// A life-cycle message, formatted only when logEvents is on.
+    #[inline]
     pub fn event(&self, make: impl FnOnce() -> String) {
         if self.is_enabled(Category::Events) {
             self.log_in(Status::OK, Category::Events, &make());
@@ -239,6 +241,7 @@ impl Logger {
     }
 
     /// A call trace, formatted only when logAll is on.
+    #[inline]
     pub fn trace(&self, make: impl FnOnce() -> String) {
         if self.is_enabled(Category::All) {
             self.log_in(Status::OK, Category::All, &make());

@@ -77,6 +77,7 @@ impl States {
         States(bits)
     }
 
+    #[inline]
     pub fn contains(self, s: FmiState) -> bool {
         self.0 & s.bit() != 0
     }
