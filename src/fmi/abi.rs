@@ -25,7 +25,7 @@ use super::state_machine::{FmiState, States, Table};
 use super::status::Status;
 use super::variables::VrIndex;
 
-// ----- helpers --------------------------------------------------------------
+// ----- the boundary ----------------------------------------------------------
 
 /// The instance behind a component pointer, if it looks like one of this
 /// face's.

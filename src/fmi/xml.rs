@@ -1,6 +1,6 @@
 //! What both modelDescription.xml writers (FMI 2.0, FMI 3.0) share: number
 //! formatting, the `initial` attribute of our causalities, and element
-//! helpers over quick-xml.
+//! functions over quick-xml.
 
 use std::io;
 
