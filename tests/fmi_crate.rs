@@ -18,6 +18,20 @@ use fmi::fmi2::import::Fmi2Import;
 use fmi::fmi2::instance::{CoSimulation, Common, InstanceCS};
 use fmi::traits::FmiImport;
 
+mod compat;
+
+/// A cell of docs/compatibility.md: the `fmi` crate importing `fmu`.
+fn cell<'a>(fmu: &'a str, check: &'a str, version: &'a str) -> compat::Cell<'a> {
+    compat::Cell {
+        importer: "fmi crate",
+        importer_version: version,
+        fmu,
+        fmi_version: "2.0",
+        platform: compat::fmi2_platform(),
+        check,
+    }
+}
+
 const PLANT_OUT: [&str; 5] = ["x_pos", "x_vel", "x_acc", "z_pos", "z_vel"];
 const CTRL_OUT: [&str; 11] = [
     "u", "xhat_pos", "xhat_vel", "xhat_acc", "ref_pos", "ref_vel", "ref_acc", "s", "k_pos",
@@ -185,49 +199,49 @@ fn check_scenario(path: &Path) {
     );
 }
 
-/// Append this check's outcome to target/compat/fmi_crate.jsonl (the
-/// compatibility records docs/compatibility.md is generated from).
-fn record(check: &str, detail: &str, f: impl FnOnce()) {
-    let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(f));
-    let dir = root().join("target/compat");
-    let _ = std::fs::create_dir_all(&dir);
-    if let Ok(mut file) = std::fs::OpenOptions::new()
-        .create(true)
-        .append(true)
-        .open(dir.join("fmi_crate.jsonl"))
-    {
-        use std::io::Write;
-        let _ = writeln!(
-            file,
-            "{{\"importer\": \"fmi crate\", \"importer_version\": \"0.8\", \"fmu\": \"both\", \"fmi_version\": \"2.0\", \"platform\": \"linux64\", \"check\": \"{check}\", \"outcome\": \"{}\", \"detail\": \"{detail}\"}}",
-            if r.is_ok() { "pass" } else { "fail" }
-        );
-    }
-    if let Err(e) = r {
-        std::panic::resume_unwind(e)
-    }
-}
-
 #[test]
 fn default_scenario_through_the_fmi_crate_equals_the_native_loop() {
-    record(
-        "closed loop equals native loop bit for bit",
-        "scenarios/default.toml, h = Ts, 8000 steps",
+    let v = compat::locked_version("fmi");
+    compat::record(
+        "fmi_crate-default_scenario",
+        &cell(
+            "both",
+            "closed loop (scenarios/default.toml, h = Ts, 8000 steps) equals the native loop bit for bit",
+            &v,
+        ),
         || check_scenario(&root().join("scenarios/default.toml")),
     );
 }
 
 #[test]
 fn smcf_linear_through_the_fmi_crate_equals_the_native_loop() {
-    record(
-        "closed loop equals native loop bit for bit",
-        "scenarios/smcf_linear.toml, h = Ts, 8000 steps",
+    let v = compat::locked_version("fmi");
+    compat::record(
+        "fmi_crate-smcf_linear",
+        &cell(
+            "both",
+            "closed loop (scenarios/smcf_linear.toml, h = Ts, 8000 steps) equals the native loop bit for bit",
+            &v,
+        ),
         || check_scenario(&root().join("scenarios/smcf_linear.toml")),
     );
 }
 
 #[test]
 fn the_imported_descriptions_name_our_models() {
+    let v = compat::locked_version("fmi");
+    compat::record(
+        "fmi_crate-descriptions",
+        &cell(
+            "both",
+            "modelDescription.xml parsed: names, GUIDs, every value reference; fmi2GetVersion",
+            &v,
+        ),
+        imported_descriptions_name_our_models,
+    );
+}
+
+fn imported_descriptions_name_our_models() {
     let c = import("EhaController");
     let p = import("EhaPlant");
     let cm = c.model_description();

@@ -7,6 +7,7 @@
 //!   fmu_package package-fmi VERSION OUTDIR FOLDER=LIB [FOLDER=LIB ...]
 //!                                     build OUTDIR/<id>.fmu for FMI VERSION (2 or 3) with
 //!                                     each LIB as binaries/FOLDER/<id>.<LIB's extension>
+//!   fmu_package ssp FMUDIR SCENARIODIR OUT.ssp  the closed loop as an SSP package (src/ssp.rs)
 //!
 //! One shared library serves both models (instantiation selects by GUID /
 //! instantiation token); each archive carries it under the model's name.
@@ -173,8 +174,18 @@ fn main() -> ExitCode {
             }
             ExitCode::SUCCESS
         }
+        ["ssp", fmus, scenarios, out] => {
+            match eha_fmu::ssp::write_package(Path::new(fmus), Path::new(scenarios), Path::new(out))
+            {
+                Ok(()) => {
+                    println!("{out}");
+                    ExitCode::SUCCESS
+                }
+                Err(e) => fail(e),
+            }
+        }
         _ => {
-            eprintln!("usage: fmu_package write DIR | check DIR | package LIB.so OUTDIR | package-fmi VERSION OUTDIR FOLDER=LIB...");
+            eprintln!("usage: fmu_package write DIR | check DIR | package LIB.so OUTDIR | package-fmi VERSION OUTDIR FOLDER=LIB... | ssp FMUDIR SCENARIODIR OUT.ssp");
             ExitCode::from(2)
         }
     }
