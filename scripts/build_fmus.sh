@@ -1,29 +1,42 @@
 #!/usr/bin/env bash
-# Build the FMU library for every platform this machine can build, and
-# package fmu/EhaController.fmu and fmu/EhaPlant.fmu carrying all of them:
+# Build the FMU libraries for every platform this machine can build, and
+# package
+#   fmu/EhaController.fmu, fmu/EhaPlant.fmu            FMI 2.0
+#   fmu/fmi3/EhaController.fmu, fmu/fmi3/EhaPlant.fmu  FMI 3.0
+# each carrying every platform built:
 #
-#   binaries/linux64/        x86_64 Linux, glibc 2.17 or later (cargo-zigbuild + zig)
-#   binaries/win64/          x86_64 Windows (rustup target x86_64-pc-windows-gnu + MinGW)
-#   binaries/aarch64-linux/  arm64 Linux, glibc 2.17 or later (zig, or gcc-aarch64-linux-gnu);
-#                            FMI 2.0 names no arm64 folder: this is FMI 3.0's name
-#   binaries/darwin64/       x86_64 macOS   } cargo-zigbuild; built and checked
-#   binaries/aarch64-darwin/ arm64 macOS    } statically only, never run here
+#   FMI 2.0 folder   FMI 3.0 folder   platform
+#   linux64          x86_64-linux     x86_64 Linux, glibc 2.17 or later (cargo-zigbuild + zig)
+#   win64            x86_64-windows   x86_64 Windows (rustup target x86_64-pc-windows-gnu + MinGW)
+#   aarch64-linux    aarch64-linux    arm64 Linux, glibc 2.17 or later (zig, or gcc-aarch64-linux-gnu);
+#                                     FMI 2.0 names no arm64 folder: FMI 3.0's name is used
+#   darwin64         -                x86_64 macOS } cargo-zigbuild, FMI 2.0 only; built and
+#   aarch64-darwin   -                arm64 macOS  } checked statically only, never run here
+#
+# Each FMU's library exports only its own FMI version's functions (cargo
+# features fmi2 / fmi3, profile `fmu`: release without debug info);
+# target/release/libeha_fmu.so exports both and is what the Rust tests load.
 #
 # A platform whose tool is missing is skipped with a message saying what to
 # install (scripts/system_deps.sh --tests installs them all on Debian); with
-# CI=true a skipped linux64, win64 or aarch64-linux is an error.
+# CI=true a skipped linux64, win64 or aarch64-linux is an error. The macOS
+# builds are skipped with EHA_SKIP_MACOS=1, the default when CI=true (they
+# can only be checked statically here).
 # fmu/platforms.txt lists what was built and how; tests/platform.rs reads it.
 #
-# Then the closed loop of both as fmu/EhaLoop.ssp (one parameter set per scenario).
+# Then the closed loop of the FMI 2.0 pair as fmu/EhaLoop.ssp (one parameter
+# set per scenario).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 # cargo-zigbuild and zig (ziglang) come from scripts/requirements.txt
 [ -d venv/bin ] && export PATH="$PWD/venv/bin:$PATH"
+if [ "${CI:-}" = true ]; then : "${EHA_SKIP_MACOS:=1}"; fi
 
 cargo build --release --locked --lib --bins
 ./target/release/fmu_package check modelDescription
 
-specs=()   # FOLDER=LIB for fmu_package
+specs2=()  # FOLDER=LIB for the FMI 2.0 FMUs
+specs3=()  # FOLDER=LIB for the FMI 3.0 FMUs
 notes=()   # lines of fmu/platforms.txt
 skipped=()
 claimed=(linux64 win64 aarch64-linux)
@@ -32,29 +45,36 @@ have() { command -v "$1" >/dev/null 2>&1; }
 have_target() { rustup target list --installed 2>/dev/null | grep -qx "$1"; }
 zig_ok() { have cargo-zigbuild && { have zig || python3 -c "import ziglang" 2>/dev/null; }; }
 skip() { skipped+=("$1: $2"); echo "build_fmus: SKIP $1: $2" >&2; }
-# build FOLDER TRIPLE NOTE CARGO-ARGS...: one release build of the library
+# build FOLDER2 FOLDER3 TRIPLE NOTE CARGO-ARGS...: the library of each FMI
+# version for one platform (FOLDER3 "-": FMI 2.0 only). Every build of a
+# triple writes the same file, so each version's library is copied out.
 build() {
-  local folder=$1 triple=$2 note=$3 file
-  shift 3
+  local f2=$1 f3=$2 triple=$3 note=$4 file v folder
+  shift 4
   local t0=$SECONDS
-  echo "build_fmus: $folder ($note)" >&2
-  "$@" --release --locked --lib --target "$triple"
-  case $folder in
+  case $f2 in
     win64) file=eha_fmu.dll ;;
     darwin64 | aarch64-darwin) file=libeha_fmu.dylib ;;
     *) file=libeha_fmu.so ;;
   esac
-  specs+=("$folder=target/${triple%.2.17}/release/$file")
-  notes+=("$folder $note ($((SECONDS - t0)) s)")
+  for v in 2 3; do
+    if [ $v = 2 ]; then folder=$f2; else folder=$f3; fi
+    [ "$folder" = - ] && continue
+    echo "build_fmus: FMI $v.0 $folder ($note)" >&2
+    "$@" --profile fmu --locked --lib --target "$triple" --no-default-features --features "fmi$v"
+    mkdir -p "target/fmu-libs/fmi$v/$folder"
+    cp "target/${triple%.2.17}/fmu/$file" "target/fmu-libs/fmi$v/$folder/$file"
+    if [ $v = 2 ]; then specs2+=("$folder=target/fmu-libs/fmi2/$folder/$file"); else specs3+=("$folder=target/fmu-libs/fmi3/$folder/$file"); fi
+  done
+  notes+=("$f2 $note ($((SECONDS - t0)) s)")
 }
 
 # linux64 against glibc 2.17 (what RHEL 7 and every later distribution have)
 if zig_ok; then
-  build linux64 x86_64-unknown-linux-gnu.2.17 "glibc2.17 cargo-zigbuild" cargo zigbuild
+  build linux64 x86_64-linux x86_64-unknown-linux-gnu.2.17 "glibc2.17 cargo-zigbuild" cargo zigbuild
 else
-  skip "linux64 against glibc 2.17" "no cargo-zigbuild/zig (pip install -r scripts/requirements.txt); packaging the native build, which needs this machine's glibc $(ldd --version | head -1 | awk '{print $NF}')"
-  specs+=("linux64=target/release/libeha_fmu.so")
-  notes+=("linux64 native-glibc")
+  skip "linux64 against glibc 2.17" "no cargo-zigbuild/zig (pip install -r scripts/requirements.txt); packaging native builds, which need this machine's glibc $(ldd --version | head -1 | awk '{print $NF}')"
+  build linux64 x86_64-linux x86_64-unknown-linux-gnu "native-glibc" cargo build
 fi
 
 if ! have_target x86_64-pc-windows-gnu; then
@@ -62,16 +82,16 @@ if ! have_target x86_64-pc-windows-gnu; then
 elif ! have x86_64-w64-mingw32-gcc; then
   skip win64 "no MinGW linker (Debian: apt-get install gcc-mingw-w64-x86-64)"
 else
-  build win64 x86_64-pc-windows-gnu "mingw" cargo build
+  build win64 x86_64-windows x86_64-pc-windows-gnu "mingw" cargo build
 fi
 
 if ! have_target aarch64-unknown-linux-gnu; then
   skip aarch64-linux "no Rust target (rustup target add aarch64-unknown-linux-gnu)"
 elif zig_ok; then
-  build aarch64-linux aarch64-unknown-linux-gnu.2.17 "glibc2.17 cargo-zigbuild" cargo zigbuild
+  build aarch64-linux aarch64-linux aarch64-unknown-linux-gnu.2.17 "glibc2.17 cargo-zigbuild" cargo zigbuild
 elif have aarch64-linux-gnu-gcc; then
   CARGO_TARGET_AARCH64_UNKNOWN_LINUX_GNU_LINKER=aarch64-linux-gnu-gcc \
-    build aarch64-linux aarch64-unknown-linux-gnu "gcc-aarch64-linux-gnu" cargo build
+    build aarch64-linux aarch64-linux aarch64-unknown-linux-gnu "gcc-aarch64-linux-gnu" cargo build
 else
   skip aarch64-linux "no linker (pip install -r scripts/requirements.txt for zig, or apt-get install gcc-aarch64-linux-gnu)"
 fi
@@ -85,12 +105,13 @@ for mac in "darwin64 x86_64-apple-darwin" "aarch64-darwin aarch64-apple-darwin";
   elif ! zig_ok; then
     skip "$1" "no cargo-zigbuild/zig (pip install -r scripts/requirements.txt)"
   else
-    build "$1" "$2" "cargo-zigbuild, static checks only" cargo zigbuild
+    build "$1" - "$2" "cargo-zigbuild, static checks only" cargo zigbuild
   fi
 done
 
-mkdir -p fmu
-./target/release/fmu_package package fmu "${specs[@]}"
+mkdir -p fmu/fmi3
+./target/release/fmu_package package-fmi 2 fmu "${specs2[@]}"
+./target/release/fmu_package package-fmi 3 fmu/fmi3 "${specs3[@]}"
 ./target/release/fmu_package ssp fmu scenarios fmu/EhaLoop.ssp
 printf '%s\n' "${notes[@]}" >fmu/platforms.txt
 echo "build_fmus: platforms: ${notes[*]}" >&2

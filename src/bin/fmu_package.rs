@@ -1,22 +1,26 @@
-//! Generates each model's modelDescription.xml from its variable table and
-//! packages the FMUs.
+//! Generates each model's modelDescription.xml (FMI 2.0 and FMI 3.0) from
+//! its variable table and packages the FMUs.
 //!
-//!   fmu_package write DIR             write DIR/<modelIdentifier>.xml
+//!   fmu_package write DIR             write DIR/<id>.xml (2.0) and DIR/fmi3/<id>.xml (3.0)
 //!   fmu_package check DIR             exit 1 if DIR differs from what the tables generate
-//!   fmu_package package OUTDIR FOLDER=LIB...
-//!                                     build OUTDIR/<modelIdentifier>.fmu carrying each
-//!                                     LIB as binaries/FOLDER/<modelIdentifier>.<so|dll|dylib>
+//!   fmu_package package-fmi VERSION OUTDIR FOLDER=LIB...
+//!                                     build OUTDIR/<id>.fmu for FMI VERSION (2 or 3) carrying
+//!                                     each LIB as binaries/FOLDER/<id>.<so|dll|dylib>
+//!   fmu_package package OUTDIR FOLDER=LIB...   the same for FMI 2.0
 //!   fmu_package package LIB.so OUTDIR the same with linux64=LIB.so
 //!   fmu_package ssp FMUDIR SCENARIODIR OUT.ssp  the closed loop as an SSP package (src/ssp.rs)
 //!
-//! One shared library per platform serves both models (fmi2Instantiate
-//! selects by GUID); each archive carries it once per platform folder.
-//! FOLDER is a platform folder of FMI 2.0 (linux64, win64, darwin64) or,
-//! for a platform FMI 2.0 has no name for, of FMI 3.0 (aarch64-linux,
-//! aarch64-darwin, ...); the file extension follows from it.
+//! One shared library per platform serves both models (instantiation selects
+//! by GUID / instantiation token); each archive carries it once per platform
+//! folder. FMI 2.0 names folders linux64, win64, darwin64; for a platform
+//! FMI 2.0 has no name for, the FMI 3.0 tuple is used (aarch64-linux,
+//! aarch64-darwin). FMI 3.0 names every folder by tuple (x86_64-linux,
+//! x86_64-windows, aarch64-linux, ...). The file extension follows from it.
 
 use eha_fmu::exported_models;
 use eha_fmu::fmi::fmi2::model_description_xml;
+use eha_fmu::fmi::fmi3::model_description::model_description_xml as model_description_xml_3;
+use eha_fmu::fmi::ModelInfo;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -26,19 +30,35 @@ fn fail(msg: String) -> ExitCode {
     ExitCode::from(1)
 }
 
+/// The modelDescription.xml of `info` for FMI `version` ("2" or "3").
+fn description(version: &str, info: &ModelInfo) -> Result<String, String> {
+    match version {
+        "2" | "2.0" => model_description_xml(info),
+        "3" | "3.0" => model_description_xml_3(info),
+        v => Err(format!("unknown FMI version \"{v}\" (expected 2 or 3)")),
+    }
+}
+
 /// One platform's binary: its folder under binaries/ and the library's bytes.
 struct Binary {
     folder: String,
     bytes: Vec<u8>,
 }
 
-/// Platform folders this packager knows (FMI 2.0 section 2.3, FMI 3.0 section 2.5.1.1).
-const FOLDERS: [&str; 12] = [
+/// Platform folders of FMI 2.0 (section 2.3), with FMI 3.0's names for the
+/// platforms FMI 2.0 has none for.
+const FOLDERS_2: [&str; 7] = [
     "linux64",
     "linux32",
     "win64",
     "win32",
     "darwin64",
+    "aarch64-linux",
+    "aarch64-darwin",
+];
+
+/// Platform folders of FMI 3.0 (section 2.5.1.1).
+const FOLDERS_3: [&str; 7] = [
     "x86_64-linux",
     "aarch64-linux",
     "x86-linux",
@@ -60,16 +80,17 @@ fn extension(folder: &str) -> &'static str {
 }
 
 /// FOLDER=LIB arguments, read; a folder named twice or unknown is refused.
-fn read_binaries(specs: &[&str]) -> Result<Vec<Binary>, String> {
+fn read_binaries(version: &str, specs: &[&str]) -> Result<Vec<Binary>, String> {
+    let folders: &[&str] = if version.starts_with('3') { &FOLDERS_3 } else { &FOLDERS_2 };
     let mut out: Vec<Binary> = Vec::new();
     for spec in specs {
         let Some((folder, lib)) = spec.split_once('=') else {
             return Err(format!("{spec}: expected FOLDER=LIB, e.g. linux64=target/release/libeha_fmu.so"));
         };
-        if !FOLDERS.contains(&folder) {
+        if !folders.contains(&folder) {
             return Err(format!(
-                "{spec}: unknown platform folder {folder:?} (one of {})",
-                FOLDERS.join(", ")
+                "{spec}: {folder:?} is not an FMI {version} platform folder (one of {})",
+                folders.join(", ")
             ));
         }
         if out.iter().any(|b| b.folder == folder) {
@@ -108,6 +129,29 @@ fn write_zip(path: &Path, xml: &str, binaries: &[Binary], id: &str) -> Result<()
     Ok(())
 }
 
+/// Package both models for FMI `version` into OUTDIR.
+fn package(version: &str, out: &str, specs: &[&str]) -> ExitCode {
+    let binaries = match read_binaries(version, specs) {
+        Ok(b) => b,
+        Err(e) => return fail(e),
+    };
+    if let Err(e) = std::fs::create_dir_all(out) {
+        return fail(format!("{out}: {e}"));
+    }
+    for info in exported_models() {
+        let xml = match description(version, info) {
+            Ok(x) => x,
+            Err(e) => return fail(e),
+        };
+        let path = PathBuf::from(out).join(format!("{}.fmu", info.model_identifier));
+        if let Err(e) = write_zip(&path, &xml, &binaries, info.model_identifier) {
+            return fail(e);
+        }
+        println!("{}", path.display());
+    }
+    ExitCode::SUCCESS
+}
+
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let models = exported_models();
@@ -120,18 +164,23 @@ fn main() -> ExitCode {
         ["write", dir] | ["check", dir] => {
             let check = args[0] == "check";
             let mut stale = Vec::new();
-            for info in models {
-                let xml = match model_description_xml(info) {
+            for (version, info) in models.iter().flat_map(|m| [("2", *m), ("3", *m)]) {
+                let xml = match description(version, info) {
                     Ok(x) => x,
                     Err(e) => return fail(e),
                 };
-                let path = PathBuf::from(dir).join(format!("{}.xml", info.model_identifier));
+                let dir = if version == "3" {
+                    PathBuf::from(dir).join("fmi3")
+                } else {
+                    PathBuf::from(dir)
+                };
+                let path = dir.join(format!("{}.xml", info.model_identifier));
                 if check {
                     if std::fs::read_to_string(&path).ok().as_deref() != Some(xml.as_str()) {
                         stale.push(path.display().to_string());
                     }
                 } else if let Err(e) =
-                    std::fs::create_dir_all(dir).and_then(|_| std::fs::write(&path, xml))
+                    std::fs::create_dir_all(&dir).and_then(|_| std::fs::write(&path, xml))
                 {
                     return fail(format!("{}: {e}", path.display()));
                 }
@@ -144,39 +193,12 @@ fn main() -> ExitCode {
             }
             ExitCode::SUCCESS
         }
-        ["package", first, second, rest @ ..] => {
-            // `package LIB.so OUTDIR` (linux64 only) or `package OUTDIR FOLDER=LIB...`
-            let (out, specs): (&str, Vec<String>) = if rest.is_empty() && !second.contains('=') {
-                (second, vec![format!("linux64={first}")])
-            } else {
-                (
-                    first,
-                    std::iter::once(*second)
-                        .chain(rest.iter().copied())
-                        .map(String::from)
-                        .collect(),
-                )
-            };
-            let specs: Vec<&str> = specs.iter().map(String::as_str).collect();
-            let binaries = match read_binaries(&specs) {
-                Ok(b) => b,
-                Err(e) => return fail(e),
-            };
-            if let Err(e) = std::fs::create_dir_all(out) {
-                return fail(format!("{out}: {e}"));
-            }
-            for info in models {
-                let xml = match model_description_xml(info) {
-                    Ok(x) => x,
-                    Err(e) => return fail(e),
-                };
-                let path = PathBuf::from(out).join(format!("{}.fmu", info.model_identifier));
-                if let Err(e) = write_zip(&path, &xml, &binaries, info.model_identifier) {
-                    return fail(e);
-                }
-                println!("{}", path.display());
-            }
-            ExitCode::SUCCESS
+        ["package", lib, out] if !out.contains('=') => {
+            package("2", out, &[format!("linux64={lib}").as_str()])
+        }
+        ["package", out, specs @ ..] if !specs.is_empty() => package("2", out, specs),
+        ["package-fmi", version, out, specs @ ..] if !specs.is_empty() => {
+            package(version, out, specs)
         }
         ["ssp", fmus, scenarios, out] => {
             match eha_fmu::ssp::write_package(Path::new(fmus), Path::new(scenarios), Path::new(out))
@@ -189,10 +211,7 @@ fn main() -> ExitCode {
             }
         }
         _ => {
-            eprintln!(
-                "usage: fmu_package write DIR | check DIR | package OUTDIR FOLDER=LIB... \
-                 | package LIB.so OUTDIR | ssp FMUDIR SCENARIODIR OUT.ssp"
-            );
+            eprintln!("usage: fmu_package write DIR | check DIR | package-fmi VERSION OUTDIR FOLDER=LIB... | package OUTDIR FOLDER=LIB... | package LIB.so OUTDIR | ssp FMUDIR SCENARIODIR OUT.ssp");
             ExitCode::from(2)
         }
     }
