@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="EhaController" instantiationToken="{65b2c4fa-0b99-8280-88e7-58bfdeaf1a78}" description="Sliding-mode controller-filters for an electrohydraulic actuator: SMCF, SSMCF and baselines (EKF, PID, SPC)" generationTool="eha_fmu 0.1.0" variableNamingConvention="flat">
+<fmiModelDescription fmiVersion="3.0" modelName="EhaController" instantiationToken="{a33e0845-7e33-8f84-a420-b22b847ebce6}" description="Sliding-mode controller-filters for an electrohydraulic actuator: SMCF, SSMCF and baselines (EKF, PID, SPC)" generationTool="eha_fmu 0.1.0" variableNamingConvention="flat">
   <CoSimulation modelIdentifier="EhaController" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="false" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false" providesEvaluateDiscreteStates="false"/>
   <UnitDefinitions>
     <Unit name="1/m">
@@ -163,23 +163,23 @@
     <!-- index 35 -->
     <Float64 name="c_acc" valueReference="116" description="Switching-function coefficient C3 (surface = 0)" causality="parameter" variability="tunable" initial="exact" start="1.0"/>
     <!-- index 36 -->
-    <Float64 name="q_pos" valueReference="117" description="LQ weight on position error (surface = 1)" causality="parameter" variability="fixed" initial="exact" start="100000000.0"/>
+    <Float64 name="q_pos" valueReference="117" description="LQ weight on position error (surface = 1)" causality="parameter" variability="fixed" initial="exact" start="20000000.0"/>
     <!-- index 37 -->
     <Float64 name="q_vel" valueReference="118" description="LQ weight on velocity error (surface = 1)" causality="parameter" variability="fixed" initial="exact" start="1.0"/>
     <!-- index 38 -->
     <Float64 name="q_acc" valueReference="119" description="LQ weight on acceleration error (surface = 1)" causality="parameter" variability="fixed" initial="exact" start="1.0"/>
     <!-- index 39 -->
-    <Float64 name="smc_kc" valueReference="120" description="Linear SMC sliding gain Kc, A(23)" causality="parameter" variability="tunable" initial="exact" start="10.0"/>
+    <Float64 name="smc_kc" valueReference="120" description="Linear SMC sliding gain Kc, A(23)" causality="parameter" variability="tunable" initial="exact" start="2.7"/>
     <!-- index 40 -->
     <Float64 name="smc_psi_c" valueReference="121" description="Linear SMC boundary layer psi_c, A(23); 1 - Kc/psi_c must lie in (-1, 1)" causality="parameter" variability="tunable" initial="exact" start="10.0"/>
     <!-- index 41 -->
-    <Float64 name="beta" valueReference="122" description="DSMC input-gain uncertainty bound beta &gt;= 1, E(3)" causality="parameter" variability="tunable" initial="exact" start="1.0"/>
+    <Float64 name="beta" valueReference="122" description="DSMC input-gain uncertainty bound beta &gt;= 1, E(3)" causality="parameter" variability="tunable" initial="exact" start="1.06"/>
     <!-- index 42 -->
     <Float64 name="mu" valueReference="123" description="DSMC boundary-layer adjusting gain 0 &lt; mu &lt; 1, E(27)" causality="parameter" variability="tunable" initial="exact" start="0.5"/>
     <!-- index 43 -->
-    <Float64 name="dsmc_kc" valueReference="124" declaredType="1/s" description="DSMC sliding gain Kc &gt;= Sigma + 2 eps, E(26)" causality="parameter" variability="tunable" initial="exact" start="20.0"/>
+    <Float64 name="dsmc_kc" valueReference="124" declaredType="1/s" description="DSMC sliding gain Kc &gt;= Sigma + 2 eps, E(26)" causality="parameter" variability="tunable" initial="exact" start="125.0"/>
     <!-- index 44 -->
-    <Float64 name="phi_sigma" valueReference="125" declaredType="1/s" description="DSMC uncertainty bound Sigma of E(26)-(27)" causality="parameter" variability="tunable" initial="exact" start="16.0"/>
+    <Float64 name="phi_sigma" valueReference="125" declaredType="1/s" description="DSMC uncertainty bound Sigma of E(26)-(27)" causality="parameter" variability="tunable" initial="exact" start="121.0"/>
     <!-- index 45 -->
     <Float64 name="phi_eps" valueReference="126" declaredType="1/s" description="DSMC margin epsilon &gt; 0 of E(26)-(27)" causality="parameter" variability="tunable" initial="exact" start="2.0"/>
     <!-- index 46 -->
@@ -225,17 +225,17 @@
     <!-- index 66 -->
     <Float64 name="ekf_r_vel" valueReference="147" declaredType="m2/s2" description="EKF measurement covariance R on velocity (algorithm 4)" causality="parameter" variability="fixed" initial="exact" start="1e-9"/>
     <!-- index 67 -->
-    <Float64 name="pid_kp" valueReference="148" declaredType="rad/(s.m)" description="PID proportional gain" causality="parameter" variability="tunable" initial="exact" start="20000.0"/>
+    <Float64 name="pid_kp" valueReference="148" declaredType="rad/(s.m)" description="PID proportional gain" causality="parameter" variability="tunable" initial="exact" start="48000.0"/>
     <!-- index 68 -->
-    <Float64 name="pid_ki" valueReference="149" declaredType="rad/(s2.m)" description="PID integral gain" causality="parameter" variability="tunable" initial="exact" start="0.0"/>
+    <Float64 name="pid_ki" valueReference="149" declaredType="rad/(s2.m)" description="PID integral gain" causality="parameter" variability="tunable" initial="exact" start="200000.0"/>
     <!-- index 69 -->
-    <Float64 name="pid_kd" valueReference="150" declaredType="rad/m" description="PID derivative gain" causality="parameter" variability="tunable" initial="exact" start="0.0"/>
+    <Float64 name="pid_kd" valueReference="150" declaredType="rad/m" description="PID derivative gain" causality="parameter" variability="tunable" initial="exact" start="12.0"/>
     <!-- index 70 -->
     <Float64 name="pid_filter_hz" valueReference="151" declaredType="Hz" description="PID second-order derivative-filter cut-off (A: 2.25 Hz)" causality="parameter" variability="tunable" initial="exact" start="2.25"/>
     <!-- index 71 -->
-    <Float64 name="spc_p_far" valueReference="152" declaredType="rad/(s.m)" description="SPC gain when |e| &gt; threshold (B case I: 6980)" causality="parameter" variability="tunable" initial="exact" start="6980.0"/>
+    <Float64 name="spc_p_far" valueReference="152" declaredType="rad/(s.m)" description="SPC gain when |e| &gt; threshold (B case I: 6980)" causality="parameter" variability="tunable" initial="exact" start="9900.0"/>
     <!-- index 72 -->
-    <Float64 name="spc_p_near" valueReference="153" declaredType="rad/(s.m)" description="SPC gain when |e| &lt;= threshold (B case I: 42800)" causality="parameter" variability="tunable" initial="exact" start="42800.0"/>
+    <Float64 name="spc_p_near" valueReference="153" declaredType="rad/(s.m)" description="SPC gain when |e| &lt;= threshold (B case I: 42800)" causality="parameter" variability="tunable" initial="exact" start="120000.0"/>
     <!-- index 73 -->
     <Float64 name="spc_threshold" valueReference="154" declaredType="m" description="SPC switching threshold (B: 5e-4 m)" causality="parameter" variability="tunable" initial="exact" start="0.0005"/>
     <!-- index 74 -->
@@ -260,6 +260,12 @@
     <Float64 name="input_hold" valueReference="164" declaredType="s" description="Random input: a new value every input_hold seconds (input_mode = 1)" causality="parameter" variability="fixed" initial="exact" start="0.001"/>
     <!-- index 84 -->
     <Int32 name="input_seed" valueReference="165" description="Seed of the random input (input_mode = 1)" causality="parameter" variability="fixed" initial="exact" start="7"/>
+    <!-- index 85 -->
+    <Float64 name="dob_gain" valueReference="166" description="Integral input-disturbance estimate d^ += g C K / (Ts C b^), u = u_law - d^ (model-based algorithms 1-4, 7; 0: off, the seed), 0 &lt;= g &lt;= 1" causality="parameter" variability="tunable" initial="exact" start="0.65"/>
+    <!-- index 86 -->
+    <Float64 name="friction_comp" valueReference="167" declaredType="m/s2" description="Coulomb-friction feedforward a3f / M at the reference&apos;s velocity reversals (model-based algorithms 1-4, 7; 0: off, the seed; thesis EHA: 46 N / 20 kg = 2.3)" causality="parameter" variability="tunable" initial="exact" start="0.82"/>
+    <!-- index 87 -->
+    <Int32 name="friction_comp_samples" valueReference="168" description="Samples the reversal impulse is spread over (&gt;= 1), so that the pump-speed limit can follow it" causality="parameter" variability="fixed" initial="exact" start="2"/>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="10" dependencies="" dependenciesKind=""/>

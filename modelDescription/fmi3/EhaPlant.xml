@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="EhaPlant" instantiationToken="{f935b5ff-b45a-847b-9f1f-c7a31065b1f7}" description="Electrohydraulic actuator: linear, nonlinear reduced or physical model with noise, encoder quantisation and pump saturation" generationTool="eha_fmu 0.1.0" variableNamingConvention="flat">
+<fmiModelDescription fmiVersion="3.0" modelName="EhaPlant" instantiationToken="{bdcfc5af-87ea-8028-844a-3bf41139bb10}" description="Electrohydraulic actuator: linear, nonlinear reduced or physical model with noise, encoder quantisation and pump saturation" generationTool="eha_fmu 0.1.0" variableNamingConvention="flat">
   <CoSimulation modelIdentifier="EhaPlant" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="false" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false" providesEvaluateDiscreteStates="false"/>
   <UnitDefinitions>
     <Unit name="1/m">
@@ -115,7 +115,7 @@
     <!-- index 7 -->
     <Float64 name="Ts" valueReference="100" declaredType="s" description="Sample period: process noise enters and sensors are read once per Ts" causality="parameter" variability="fixed" initial="exact" start="0.001"/>
     <!-- index 8 -->
-    <Int32 name="model" valueReference="101" description="Plant model: 1 linear (2.1), 2 nonlinear reduced (2.3), 3 physical (SPEC 2.3)" causality="parameter" variability="fixed" initial="exact" start="2"/>
+    <Int32 name="model" valueReference="101" description="Plant model: 1 linear (2.1), 2 nonlinear reduced (2.3), 3 physical (SPEC 2.3)" causality="parameter" variability="fixed" initial="exact" start="3"/>
     <!-- index 9 -->
     <Int32 name="integration" valueReference="102" description="1 faithful continuous time (exact ZOH / RK4 substeps), 2 the seed&apos;s forward-Euler map at Ts" causality="parameter" variability="fixed" initial="exact" start="1"/>
     <!-- index 10 -->
@@ -165,7 +165,7 @@
     <!-- index 32 -->
     <Float64 name="a3f" valueReference="125" declaredType="N" description="Physical model: Coulomb friction a3f (also the breakaway force)" causality="parameter" variability="fixed" initial="exact" start="46.0"/>
     <!-- index 33 -->
-    <Boolean name="stiction" valueReference="126" description="Physical model: stick while |v| &lt; 1e-6 m/s and |A dP| &lt;= a3f" causality="parameter" variability="fixed" initial="exact" start="false"/>
+    <Boolean name="stiction" valueReference="126" description="Physical model: stick while |v| &lt; 1e-6 m/s and |A dP| &lt;= a3f" causality="parameter" variability="fixed" initial="exact" start="true"/>
     <!-- index 34 -->
     <Int32 name="process_noise" valueReference="127" description="Process noise: 0 none, 1 uniform, 2 Gaussian (sigma = bound/3, clipped)" causality="parameter" variability="fixed" initial="exact" start="1"/>
     <!-- index 35 -->
@@ -183,7 +183,7 @@
     <!-- index 41 -->
     <Float64 name="quantum" valueReference="134" declaredType="m" description="Encoder resolution (0: none; the seed&apos;s rig: 50 nm)" causality="parameter" variability="fixed" initial="exact" start="5e-8"/>
     <!-- index 42 -->
-    <Float64 name="u_max" valueReference="135" declaredType="rad/s" description="Pump-speed saturation |u| &lt;= u_max" causality="parameter" variability="tunable" initial="exact" start="10000.0"/>
+    <Float64 name="u_max" valueReference="135" declaredType="rad/s" description="Pump-speed saturation |u| &lt;= u_max (default 3000 rpm = 314.16 rad/s)" causality="parameter" variability="tunable" initial="exact" start="314.1592653589793"/>
     <!-- index 43 -->
     <Float64 name="x0_pos" valueReference="136" declaredType="m" description="Initial position" causality="parameter" variability="fixed" initial="exact" start="0.0"/>
     <!-- index 44 -->
