@@ -4,7 +4,7 @@ of SPEC 5.2, from campaigns run here on the native engine (dask LocalCluster,
 or --scheduler).
 
     venv/bin/python scripts/robustness_report.py [--scheduler tcp://HOST:PORT] [--workers N]
-        [--before controller.dsmc_kc=20] [--after controller.dsmc_kc=60]
+        [--before controller.dsmc_kc=20 ...] [--after ...]
 
 Campaigns (scenarios/campaigns/): reduced_box, physical_box (the two boxes of
 SPEC 5.2), heat_b_a2, heat_b_a3f (grids), physical_sensitivity (a Saltelli
@@ -35,10 +35,12 @@ FIG = os.path.join(ROOT, "docs", "figures")
 MET = os.path.join(ROOT, "docs", "metrics")
 NAMES = {v: k for k, v in ALGORITHMS.items()}
 LABEL = {"ssmcf": "SSMCF (default)", "dsmc_ekf": "DSMC + EKF", "smcf": "SMCF", "pid": "PID", "spc": "SPC"}
-# The reversal transient's "before" and "after" (scenario overrides); the
-# defaults compare the DSMC sliding gain of the defaults with a stronger one.
-BEFORE = ["controller.dsmc_kc=20"]
-AFTER = ["controller.dsmc_kc=60"]
+# The reversal transient's "before" and "after" (scenario overrides): the
+# seed's SSMCF (E's gains, Q = diag(1e8, 1, 1), beta = 1, neither the
+# disturbance estimate nor the friction feedforward) against the defaults.
+BEFORE = ["controller.q_pos=1e8", "controller.beta=1", "controller.dsmc_kc=20",
+          "controller.phi_sigma=16", "controller.dob_gain=0", "controller.friction_comp=0"]
+AFTER = []
 # Part 3's goals for the default SSMCF loop (periodic reference, low noise).
 GOAL_NOMINAL_PHYSICAL = 1e-5
 GOAL_WORST = 1e-4
@@ -233,15 +235,15 @@ def main():
         out = t[["alg", *[c for c in t.columns if c.startswith("plant.")], "status", "tracking_max_pos"]]
         out.to_csv(os.path.join(MET, f"robustness_{name}.csv"), index=False)
     # 3. the reversal transient
-    rows, t_rev = transient([before, after], [" ".join(before) or "defaults", " ".join(after) or "defaults"],
+    rows, t_rev = transient([before, after], ["before", "after"],
                             os.path.join(FIG, "robustness_reversal.png"), tmp)
     lines += ["## The reversal transient on the physical plant", "",
               "The default SSMCF loop on the physical plant with stiction, before and after the change "
-              f"(`--before {' '.join(before)}`, `--after {' '.join(after)}`: scenario overrides, set on the "
+              f"(`--before {' '.join(before)}`, `--after {' '.join(after) or '(none: the defaults)'}`: scenario overrides, set on the "
               "command line of this script). At a velocity reversal the Coulomb force flips by 2 a3f (SPEC 5.2).", "",
               "![reversal](figures/robustness_reversal.png)", "",
               "| configuration | max abs e_pos over 8 s, m | max abs e_pos around the reversal, m |", "|---|---|---|"]
-    lines += [f"| `{lab}` | {e:.2e} | {ew:.2e} |" for lab, e, ew in rows]
+    lines += [f"| {lab} | {e:.2e} | {ew:.2e} |" for lab, e, ew in rows]
     # 4. sensitivity
     from SALib.analyze import sobol
     # on log10 of the error: it spans decades between stable and unstable

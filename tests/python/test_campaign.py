@@ -199,7 +199,7 @@ BAD = [
     ("empty range", '"plant.b" = { relative = [1.0, 1.0] }', "plant.b"),
     ("two kinds of range", '"plant.b" = { relative = [0.8, 1.2], range = [1.0, 2.0] }', "plant.b"),
     ("unknown range key", '"plant.b" = { relativ = [0.8, 1.2] }', "relativ"),
-    ("not read by the plant model", '"plant.mass" = { relative = [0.8, 1.2] }', "plant.mass"),
+    ("not read by the plant model", '"plant.a2" = { relative = [0.8, 1.2] }', "plant.a2"),
     ("not read by the algorithm", '"controller.pid_kp" = { relative = [0.8, 1.2] }', "controller.pid_kp"),
     ("an output, not a parameter", '"plant.x_pos" = { range = [0.0, 1.0] }', "x_pos"),
 ]
@@ -230,7 +230,7 @@ BAD_TOP = [
     ("empty cross", '[cross]\n"controller.dsmc_kc" = []\n[design]\nplan = "nominal"', "controller.dsmc_kc"),
     ("fixed value refused", '[fixed]\ncontroller = { Ts = -1.0 }\n[design]\nplan = "nominal"', "Ts"),
     ("fixed unknown", '[fixed]\nplant = { spring = 1.0 }\n[design]\nplan = "nominal"', "fixed.plant.spring"),
-    ("fixed not read", '[fixed]\nplant = { mass = 25.0 }\n[design]\nplan = "nominal"', "fixed.plant.mass"),
+    ("fixed not read", '[fixed]\nplant = { a2 = 40000.0 }\n[design]\nplan = "nominal"', "fixed.plant.a2"),
     ("noise", 'noise = "loud"\n[design]\nplan = "nominal"', "noise"),
     ("sobol size", '[uncertain]\n"plant.b" = { relative = [0.8, 1.2] }\n[design]\nplan = "sobol"\nn = 10', "design.n"),
 ]
@@ -252,7 +252,7 @@ def test_committed_campaigns_validate():
 
 
 def test_designs(tmp_path):
-    base = 'base = "BASE"\n[uncertain]\n"plant.b" = { relative = [0.8, 1.2] }\n"plant.a2" = { range = [30000.0, 40000.0] }\n'
+    base = 'base = "BASE"\n[fixed]\nplant = { model = 2 }\n[uncertain]\n"plant.b" = { relative = [0.8, 1.2] }\n"plant.a2" = { range = [30000.0, 40000.0] }\n'
     lhs = Campaign(write(tmp_path, base + '[design]\nplan = "lhs"\nn = 20\nseed = 5\ninclude_nominal = true\n'))
     pts = np.array(lhs.points())
     assert pts.shape == (21, 2) and tuple(pts[0]) == (13.1, 39000.0)

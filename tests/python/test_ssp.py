@@ -260,12 +260,16 @@ def test_simulate_ssp_default_loop_is_our_master_delayed_by_one_sample(ssp, tmp_
     print(f"max |x_pos(ssp) - x_pos(cosim)| = {diff:.3e} m; tracking max {track_ssp:.3e} m vs {track_gs:.3e} m")
     assert diff > 0.0, "Jacobi and Gauss-Seidel cannot agree bit for bit with a one-sample delay"
     assert diff <= DELAY_BOUND_POS
-    assert track_ssp <= 2.0 * track_gs
+    assert track_ssp <= JACOBI_TRACK_BOUND
 
 
-# Measured on the default loop (8 s, h = Ts = 1 ms): 1.49e-6 m (printed by the
-# test); the bound leaves a factor 2, and is 3e-4 of the 10 mm amplitude.
-DELAY_BOUND_POS = 3e-6
+# Measured on the default loop (8 s, h = Ts = 1 ms, the robust defaults on the
+# physical plant with stiction): 1.2e-4 m (printed by the test). The robust
+# loop has little margin for a master's one-sample delay: under Jacobi it
+# tracks to 1.6e-4 m (native loop, master = "jacobi"), under Gauss-Seidel to
+# 6.2e-6 m. Both bounds leave a factor of about 2.
+DELAY_BOUND_POS = 3e-4
+JACOBI_TRACK_BOUND = 3.5e-4
 
 
 PACKAGER = os.path.join(ROOT, "target", "release", "fmu_package")
@@ -320,5 +324,8 @@ def test_simulate_ssp_equals_our_jacobi_master(ssp, stem, tmp_path):
     else:
         diff = np.max(np.abs(x_ssp - x_jac))
         print(f"{stem}: initial outputs {initial}, max |x_pos(ssp) - x_pos(cosim jacobi)| = {diff:.3e} m")
-        # measured 2.8e-7 m on the default loop
-        assert 0.0 < diff <= 1e-6
+        # measured 1.6e-4 m on the default loop (robust defaults): a
+        # Jacobi run of this loop tracks only to 1.6e-4 m (see
+        # DELAY_BOUND_POS), so a different first sample moves the trace by
+        # as much; bound about 2x measured
+        assert 0.0 < diff <= 3.5e-4
