@@ -69,6 +69,9 @@ def read_records(directory):
                 # detail starting "[case] ": keep the cases apart
                 m = re.match(r"\[([^\]]*)\] ?(.*)$", rec["detail"], re.S)
                 rec["case"], rec["detail"] = (m.group(1), m.group(2)) if m else ("", rec["detail"])
+                # paths inside the checkout the tests ran in, relative to it
+                # (the table describes the project, not the machine it ran on)
+                rec["detail"] = re.sub(r"(?<![\w.])/\S*?/(?=(target|fmu|tests|scenarios)/)", "", rec["detail"])
                 key = tuple(rec[k] for k in ("importer", "fmu", "fmi_version", "platform", "check", "case"))
                 latest[key] = rec
     return list(latest.values()), problems
