@@ -29,6 +29,8 @@ CAMPAIGN = """
 name = "bench_{engine}_{n}"
 description = "throughput benchmark"
 base = "{base}"
+[fixed]
+plant = {{ model = 2 }}
 [uncertain]
 "plant.a2" = {{ relative = [0.8, 1.2] }}
 "plant.a3" = {{ relative = [0.8, 1.2] }}
