@@ -114,6 +114,26 @@ pub unsafe fn slice_in<'a, T>(
     Ok(std::slice::from_raw_parts(p, n))
 }
 
+/// The category names of fmi2SetDebugLogging / fmi3SetDebugLogging (an
+/// array of C strings, none when n = 0); a NULL entry stays `None` for
+/// `Instance::set_debug_logging` to refuse by name.
+pub unsafe fn category_names<'a>(
+    inst: &Instance,
+    func: &str,
+    p: *const *const std::os::raw::c_char,
+    n: usize,
+) -> Result<Vec<Option<&'a std::ffi::CStr>>, Status> {
+    let names: &[*const std::os::raw::c_char] = if n == 0 {
+        &[]
+    } else {
+        slice_in(inst, func, "categories", p, n)?
+    };
+    Ok(names
+        .iter()
+        .map(|&c| (!c.is_null()).then(|| std::ffi::CStr::from_ptr(c)))
+        .collect())
+}
+
 /// A C array the FMU writes into, as a slice.
 pub unsafe fn slice_out<'a, T>(
     inst: &Instance,

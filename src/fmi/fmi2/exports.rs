@@ -26,8 +26,8 @@ use std::ptr;
 use super::state_table::{self as sm, state_name, TABLE};
 use super::types::*;
 use crate::fmi::abi::{
-    create_instance, find_model, get_values, instance_ptr, opt_mut, panic_message, set_values,
-    slice_in, slice_out, string_values, with_instance as with_face_instance,
+    category_names, create_instance, find_model, get_values, instance_ptr, opt_mut, panic_message,
+    set_values, slice_in, slice_out, string_values, with_instance as with_face_instance,
 };
 use crate::fmi::instance::{Face, Instance};
 use crate::fmi::logging::{Logger, Sink};
@@ -81,24 +81,10 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
 ) -> fmi2Status {
     const F: &str = "fmi2SetDebugLogging";
     with_instance(c, F, |inst| {
-        let names: &[fmi2String] = if nCategories == 0 {
-            &[]
-        } else {
-            match slice_in(inst, F, "categories", categories, nCategories) {
-                Ok(v) => v,
-                Err(s) => return s,
-            }
+        let names = match category_names(inst, F, categories, nCategories) {
+            Ok(v) => v,
+            Err(s) => return s,
         };
-        let names: Vec<Option<&CStr>> = names
-            .iter()
-            .map(|&p| {
-                if p.is_null() {
-                    None
-                } else {
-                    Some(CStr::from_ptr(p))
-                }
-            })
-            .collect();
         inst.set_debug_logging(F, loggingOn != fmi2False, &names)
     })
 }
