@@ -25,9 +25,9 @@ use std::path::Path;
 use quick_xml::events::{BytesDecl, Event};
 use quick_xml::Writer;
 
-use crate::fmi::xml::{format_real, GENERATION_TOOL};
 use crate::fmi::fmi2::model_description_xml;
 use crate::fmi::units::{base_unit, BASE_NAMES};
+use crate::fmi::xml::{format_real, GENERATION_TOOL};
 use crate::fmi::{Causality, ModelInfo, VarType, Variable};
 use crate::simulation::scenario::Scenario;
 

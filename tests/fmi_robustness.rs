@@ -1464,7 +1464,12 @@ fn a_diverging_closed_loop_is_reported_with_discard_and_terminated() {
     let mut p = Fmu::new(api, Which::Plant);
     c.init();
     // An open-loop unstable reduced plant (a3 < 0) that the pump cannot hold.
-    p.init_with(&[("model", 2.0), ("param_set", 0.0), ("a3", -3000.0), ("u_max", 10.0)]);
+    p.init_with(&[
+        ("model", 2.0),
+        ("param_set", 0.0),
+        ("a3", -3000.0),
+        ("u_max", 10.0),
+    ]);
     let (zp, zv) = (p.vr("z_pos"), p.vr("z_vel"));
     let mut discarded = None;
     for k in 0..5000 {

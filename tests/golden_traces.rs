@@ -18,7 +18,11 @@ fn native_loop_reproduces_the_golden_traces() {
         .collect();
     if std::env::var_os("GOLDEN_WRITE").is_some() {
         std::fs::write(golden_file(), write(&traces)).unwrap();
-        eprintln!("wrote {} ({} traces)", golden_file().display(), traces.len());
+        eprintln!(
+            "wrote {} ({} traces)",
+            golden_file().display(),
+            traces.len()
+        );
         return;
     }
     let expected = read();

@@ -85,10 +85,22 @@ fn work() -> PathBuf {
 }
 
 /// Append one compatibility record (importer x FMU x FMI version x platform).
-fn record(test: &str, importer: &str, version: &str, platform: &str, check: &str, outcome: &str, detail: &str) {
+fn record(
+    test: &str,
+    importer: &str,
+    version: &str,
+    platform: &str,
+    check: &str,
+    outcome: &str,
+    detail: &str,
+) {
     let dir = root().join("target/compat");
     std::fs::create_dir_all(&dir).unwrap();
-    let esc = |s: &str| s.replace('\\', "\\\\").replace('"', "\\\"").replace('\n', "\\n");
+    let esc = |s: &str| {
+        s.replace('\\', "\\\\")
+            .replace('"', "\\\"")
+            .replace('\n', "\\n")
+    };
     let line = format!(
         "{{\"importer\": \"{}\", \"importer_version\": \"{}\", \"fmu\": \"both\", \"fmi_version\": \"2.0\", \
          \"platform\": \"{}\", \"check\": \"{}\", \"outcome\": \"{}\", \"detail\": \"{}\"}}\n",
@@ -143,7 +155,8 @@ fn unzipped() -> Option<&'static Path> {
         for m in MODELS {
             let fmu = fmu_dir().join(format!("{m}.fmu"));
             let file = std::fs::File::open(&fmu).ok()?;
-            let mut zip = zip::ZipArchive::new(file).unwrap_or_else(|e| panic!("{}: {e}", fmu.display()));
+            let mut zip =
+                zip::ZipArchive::new(file).unwrap_or_else(|e| panic!("{}: {e}", fmu.display()));
             zip.extract(dest.join(m))
                 .unwrap_or_else(|e| panic!("{}: {e}", fmu.display()));
         }
@@ -173,13 +186,23 @@ fn binary(model: &str, folder: &str) -> Option<PathBuf> {
 /// The binaries of a platform for both models, or a skip.
 fn binaries(test: &str, folder: &str, check: &str) -> Option<[PathBuf; 2]> {
     if unzipped().is_none() {
-        skip(test, folder, check, "no fmu/*.fmu: run scripts/build_fmus.sh first");
+        skip(
+            test,
+            folder,
+            check,
+            "no fmu/*.fmu: run scripts/build_fmus.sh first",
+        );
         return None;
     }
     match (binary(MODELS[0], folder), binary(MODELS[1], folder)) {
         (Some(c), Some(p)) => Some([c, p]),
         _ => {
-            skip(test, folder, check, &format!("the FMUs carry no binaries/{folder}/ (see fmu/platforms.txt)"));
+            skip(
+                test,
+                folder,
+                check,
+                &format!("the FMUs carry no binaries/{folder}/ (see fmu/platforms.txt)"),
+            );
             None
         }
     }
@@ -213,21 +236,40 @@ fn glibc_versions(so: &Path) -> Vec<(u32, u32)> {
 #[test]
 fn linux64_needs_glibc_2_17_at_most() {
     let check = "max GLIBC_ symbol version <= 2.17";
-    let Some(libs) = binaries("glibc", "linux64", check) else { return };
+    let Some(libs) = binaries("glibc", "linux64", check) else {
+        return;
+    };
     if !build_note("linux64").contains("glibc2.17") {
         skip(
             "glibc",
             "linux64",
             check,
-            &format!("linux64 was not built against glibc 2.17 ({:?})", build_note("linux64")),
+            &format!(
+                "linux64 was not built against glibc 2.17 ({:?})",
+                build_note("linux64")
+            ),
         );
         return;
     }
     for so in &libs {
         let v = glibc_versions(so);
         let max = *v.last().expect("a Linux .so needs some GLIBC_ symbol");
-        record("glibc", "objdump", "-", "linux64", check, if max <= (2, 17) { "pass" } else { "fail" }, &format!("{}: GLIBC_{}.{}", so.display(), max.0, max.1));
-        assert!(max <= (2, 17), "{}: needs GLIBC_{}.{}: {v:?}", so.display(), max.0, max.1);
+        record(
+            "glibc",
+            "objdump",
+            "-",
+            "linux64",
+            check,
+            if max <= (2, 17) { "pass" } else { "fail" },
+            &format!("{}: GLIBC_{}.{}", so.display(), max.0, max.1),
+        );
+        assert!(
+            max <= (2, 17),
+            "{}: needs GLIBC_{}.{}: {v:?}",
+            so.display(),
+            max.0,
+            max.1
+        );
     }
 }
 
@@ -251,16 +293,30 @@ fn fmi2_set() -> BTreeSet<String> {
 fn elf_binaries_export_exactly_the_fmi2_functions() {
     for folder in ["linux64", "aarch64-linux"] {
         let check = "exports exactly the 34 fmi2 functions";
-        let Some(libs) = binaries("elf_exports", folder, check) else { continue };
+        let Some(libs) = binaries("elf_exports", folder, check) else {
+            continue;
+        };
         for so in &libs {
             let got = elf_exports(so);
-            record("elf_exports", "nm", "-", folder, check, if got == fmi2_set() { "pass" } else { "fail" }, &so.display().to_string());
+            record(
+                "elf_exports",
+                "nm",
+                "-",
+                folder,
+                check,
+                if got == fmi2_set() { "pass" } else { "fail" },
+                &so.display().to_string(),
+            );
             assert_eq!(got, fmi2_set(), "{}", so.display());
         }
         if folder == "aarch64-linux" {
             for so in &libs {
                 let h = run(Command::new("readelf").arg("-h").arg(so)).unwrap();
-                assert!(h.contains("AArch64"), "{}: not an AArch64 ELF:\n{h}", so.display());
+                assert!(
+                    h.contains("AArch64"),
+                    "{}: not an AArch64 ELF:\n{h}",
+                    so.display()
+                );
             }
         }
     }
@@ -301,7 +357,9 @@ fn pe_tables(dll: &Path) -> (BTreeSet<String>, BTreeSet<String>) {
 #[test]
 fn win64_dll_imports_system_dlls_only_and_exports_exactly_fmi2() {
     let check = "imports system DLLs only, exports exactly the 34 fmi2 functions";
-    let Some(libs) = binaries("pe_tables", "win64", check) else { return };
+    let Some(libs) = binaries("pe_tables", "win64", check) else {
+        return;
+    };
     // DLLs of every Windows installation (and the API sets that map to them).
     let system = |d: &str| {
         d.starts_with("api-ms-win-")
@@ -325,8 +383,20 @@ fn win64_dll_imports_system_dlls_only_and_exports_exactly_fmi2() {
         let (imports, exports) = pe_tables(dll);
         let foreign: Vec<&String> = imports.iter().filter(|d| !system(d)).collect();
         let ok = foreign.is_empty() && exports == fmi2_set();
-        record("pe_tables", "objdump", "-", "win64", check, if ok { "pass" } else { "fail" }, &format!("imports {imports:?}"));
-        assert!(foreign.is_empty(), "{}: imports non-system DLLs {foreign:?} (all: {imports:?})", dll.display());
+        record(
+            "pe_tables",
+            "objdump",
+            "-",
+            "win64",
+            check,
+            if ok { "pass" } else { "fail" },
+            &format!("imports {imports:?}"),
+        );
+        assert!(
+            foreign.is_empty(),
+            "{}: imports non-system DLLs {foreign:?} (all: {imports:?})",
+            dll.display()
+        );
         assert_eq!(exports, fmi2_set(), "{}: exports", dll.display());
         // The unload hook is a TLS callback (no DllMain export needed).
         let text = run(Command::new("objdump").arg("-p").arg(dll)).unwrap();
@@ -357,7 +427,10 @@ fn variables(md: &Path) -> std::collections::HashMap<String, (u32, char)> {
                 };
                 match tag.as_str() {
                     "ScalarVariable" => {
-                        current = Some((attr("name").unwrap(), attr("valueReference").unwrap().parse().unwrap()))
+                        current = Some((
+                            attr("name").unwrap(),
+                            attr("valueReference").unwrap().parse().unwrap(),
+                        ))
                     }
                     "Real" | "Integer" | "Boolean" | "String" | "Enumeration" => {
                         if let Some((name, vr)) = current.take() {
@@ -381,7 +454,10 @@ fn variables(md: &Path) -> std::collections::HashMap<String, (u32, char)> {
 
 fn guid(md: &Path) -> String {
     let text = std::fs::read_to_string(md).unwrap();
-    let i = text.find("guid=\"").expect("modelDescription.xml without guid") + 6;
+    let i = text
+        .find("guid=\"")
+        .expect("modelDescription.xml without guid")
+        + 6;
     text[i..i + text[i..].find('"').unwrap()].to_string()
 }
 
@@ -389,12 +465,21 @@ fn guid(md: &Path) -> String {
 /// by name through each modelDescription.xml, outputs to `out_dir`.
 fn job(libs: &[String; 2], out_dir: &str, cycles: bool) -> (String, Vec<(Golden, String)>) {
     let un = unzipped().unwrap();
-    let md: Vec<PathBuf> = MODELS.iter().map(|m| un.join(m).join("modelDescription.xml")).collect();
+    let md: Vec<PathBuf> = MODELS
+        .iter()
+        .map(|m| un.join(m).join("modelDescription.xml"))
+        .collect();
     let vars: Vec<_> = md.iter().map(|p| variables(p)).collect();
     let vrs = |which: usize, names: &[&str]| {
         let v: Vec<String> = names
             .iter()
-            .map(|n| vars[which].get(*n).unwrap_or_else(|| panic!("{}: no variable {n}", md[which].display())).0.to_string())
+            .map(|n| {
+                vars[which]
+                    .get(*n)
+                    .unwrap_or_else(|| panic!("{}: no variable {n}", md[which].display()))
+                    .0
+                    .to_string()
+            })
             .collect();
         format!("{} {}", v.len(), v.join(" "))
     };
@@ -408,10 +493,19 @@ fn job(libs: &[String; 2], out_dir: &str, cycles: bool) -> (String, Vec<(Golden,
     s += &format!("vrs c_in {}\n", vrs(0, &["z_pos", "z_vel", "z_acc"]));
     s += &format!(
         "vrs c_out {}\n",
-        vrs(0, &["u", "xhat_pos", "xhat_vel", "xhat_acc", "ref_pos", "ref_vel", "ref_acc", "s", "k_pos", "k_vel", "k_acc"])
+        vrs(
+            0,
+            &[
+                "u", "xhat_pos", "xhat_vel", "xhat_acc", "ref_pos", "ref_vel", "ref_acc", "s",
+                "k_pos", "k_vel", "k_acc"
+            ]
+        )
     );
     s += &format!("vrs p_in {}\n", vrs(1, &["u"]));
-    s += &format!("vrs p_out {}\n", vrs(1, &["x_pos", "x_vel", "x_acc", "z_pos", "z_vel"]));
+    s += &format!(
+        "vrs p_out {}\n",
+        vrs(1, &["x_pos", "x_vel", "x_acc", "z_pos", "z_vel"])
+    );
     let goldens = read();
     let mut outputs = Vec::new();
     for (i, g) in goldens.iter().enumerate() {
@@ -426,17 +520,25 @@ fn job(libs: &[String; 2], out_dir: &str, cycles: bool) -> (String, Vec<(Golden,
             sc.controller.ts.to_bits()
         );
         for (which, section) in [(0, "controller"), (1, "plant")] {
-            let Some(toml::Value::Table(t)) = table.get(section) else { continue };
+            let Some(toml::Value::Table(t)) = table.get(section) else {
+                continue;
+            };
             for (name, v) in t {
-                let (vr, ty) = *vars[which]
-                    .get(name)
-                    .unwrap_or_else(|| panic!("{}: [{section}] {name} is no variable of {}", g.scenario, MODELS[which]));
+                let (vr, ty) = *vars[which].get(name).unwrap_or_else(|| {
+                    panic!(
+                        "{}: [{section}] {name} is no variable of {}",
+                        g.scenario, MODELS[which]
+                    )
+                });
                 let value = match (ty, v) {
                     ('r', toml::Value::Float(x)) => format!("{:016x}", x.to_bits()),
                     ('r', toml::Value::Integer(x)) => format!("{:016x}", (*x as f64).to_bits()),
                     ('i', toml::Value::Integer(x)) => x.to_string(),
                     ('b', toml::Value::Boolean(x)) => (*x as i32).to_string(),
-                    _ => panic!("{}: [{section}] {name} = {v}: not a value of type {ty}", g.scenario),
+                    _ => panic!(
+                        "{}: [{section}] {name} = {v}: not a value of type {ty}",
+                        g.scenario
+                    ),
                 };
                 s += &format!("set {} {ty} {vr} {value}\n", ["c", "p"][which]);
             }
@@ -451,7 +553,17 @@ fn job(libs: &[String; 2], out_dir: &str, cycles: bool) -> (String, Vec<(Golden,
 }
 
 /// Run the master on every golden scenario; compare each trace with its golden.
-fn closed_loop(test: &str, folder: &str, importer: &str, version: &str, mut master: Command, libs: [String; 2], out_dir: &Path, host_out: &str, cycles: bool) -> String {
+fn closed_loop(
+    test: &str,
+    folder: &str,
+    importer: &str,
+    version: &str,
+    mut master: Command,
+    libs: [String; 2],
+    out_dir: &Path,
+    host_out: &str,
+    cycles: bool,
+) -> String {
     std::fs::create_dir_all(out_dir).unwrap();
     let (text, outputs) = job(&libs, host_out, cycles);
     let job_path = out_dir.join("job.txt");
@@ -471,8 +583,24 @@ fn closed_loop(test: &str, folder: &str, importer: &str, version: &str, mut mast
             failures.push(m);
         }
     }
-    let detail = format!("{} scenarios, {}", outputs.len(), if failures.is_empty() { "all equal".into() } else { failures.join("; ") });
-    record(test, importer, version, folder, check, if failures.is_empty() { "pass" } else { "fail" }, &detail);
+    let detail = format!(
+        "{} scenarios, {}",
+        outputs.len(),
+        if failures.is_empty() {
+            "all equal".into()
+        } else {
+            failures.join("; ")
+        }
+    );
+    record(
+        test,
+        importer,
+        version,
+        folder,
+        check,
+        if failures.is_empty() { "pass" } else { "fail" },
+        &detail,
+    );
     assert!(failures.is_empty(), "{folder}: {}", failures.join("\n"));
     stdout
 }
@@ -487,38 +615,72 @@ fn job_path_arg(p: &Path, importer: &str) -> String {
 
 fn compile(cc: &str, out: &Path, extra: &[&str]) -> Result<(), String> {
     let src = root().join("tests/platform/master.c");
-    run(Command::new(cc).args(["-std=c99", "-O2", "-Wall", "-o"]).arg(out).arg(src).args(extra)).map(|_| ())
+    run(Command::new(cc)
+        .args(["-std=c99", "-O2", "-Wall", "-o"])
+        .arg(out)
+        .arg(src)
+        .args(extra))
+    .map(|_| ())
 }
 
 #[test]
 fn linux64_closed_loop_under_the_c_master() {
     let check = "closed loop reproduces the golden traces";
-    let Some(libs) = binaries("linux64", "linux64", check) else { return };
+    let Some(libs) = binaries("linux64", "linux64", check) else {
+        return;
+    };
     let dir = work().join("linux64");
     std::fs::create_dir_all(&dir).unwrap();
     let exe = dir.join("master");
     compile("cc", &exe, &["-ldl"]).unwrap();
     let libs = libs.map(|p| p.display().to_string());
-    closed_loop("linux64", "linux64", "c-master", "native", Command::new(&exe), libs, &dir, &dir.display().to_string(), false);
+    closed_loop(
+        "linux64",
+        "linux64",
+        "c-master",
+        "native",
+        Command::new(&exe),
+        libs,
+        &dir,
+        &dir.display().to_string(),
+        false,
+    );
 }
 
 fn wine() -> Option<PathBuf> {
     ["wine64", "/usr/lib/wine/wine64", "wine"]
         .iter()
         .map(PathBuf::from)
-        .find(|w| Command::new(w).arg("--version").output().is_ok_and(|o| o.status.success()))
+        .find(|w| {
+            Command::new(w)
+                .arg("--version")
+                .output()
+                .is_ok_and(|o| o.status.success())
+        })
 }
 
 #[test]
 fn win64_closed_loop_under_wine() {
     let check = "closed loop reproduces the golden traces; 300 unloads free the tables";
-    let Some(libs) = binaries("win64", "win64", check) else { return };
+    let Some(libs) = binaries("win64", "win64", check) else {
+        return;
+    };
     let cc = "x86_64-w64-mingw32-gcc";
     let Some(wine) = wine() else {
-        return skip("win64", "win64", check, "no wine64 (Debian: apt-get install wine64)");
+        return skip(
+            "win64",
+            "win64",
+            check,
+            "no wine64 (Debian: apt-get install wine64)",
+        );
     };
     if !have(cc) {
-        return skip("win64", "win64", check, "no x86_64-w64-mingw32-gcc (Debian: gcc-mingw-w64-x86-64)");
+        return skip(
+            "win64",
+            "win64",
+            check,
+            "no x86_64-w64-mingw32-gcc (Debian: gcc-mingw-w64-x86-64)",
+        );
     }
     let dir = work().join("win64");
     std::fs::create_dir_all(&dir).unwrap();
@@ -534,14 +696,27 @@ fn win64_closed_loop_under_wine() {
         .arg(root().join("tests/platform/process_prng.def"))
         .arg("-ladvapi32"))
     .unwrap();
-    let version = run(Command::new(&wine).arg("--version")).unwrap().trim().to_string();
+    let version = run(Command::new(&wine).arg("--version"))
+        .unwrap()
+        .trim()
+        .to_string();
     let win = |p: &Path| format!("Z:{}", p.display()).replace('/', "\\");
     let mut cmd = Command::new(&wine);
     cmd.arg(&exe)
         .env("WINEPREFIX", work().join("wine-prefix"))
         .env("WINEDEBUG", "-all")
         .env("WINEDLLOVERRIDES", "bcryptprimitives=n,b;mscoree,mshtml=");
-    let stdout = closed_loop("win64", "win64", &format!("wine-c-master"), &version, cmd, libs.map(|p| win(&p)), &dir, &win(&dir), true);
+    let stdout = closed_loop(
+        "win64",
+        "win64",
+        &format!("wine-c-master"),
+        &version,
+        cmd,
+        libs.map(|p| win(&p)),
+        &dir,
+        &win(&dir),
+        true,
+    );
     // "cycles: 300, memory growth after the first tenth: N kB"
     let growth: i64 = stdout
         .lines()
@@ -557,13 +732,25 @@ fn win64_closed_loop_under_wine() {
 #[test]
 fn aarch64_closed_loop_under_qemu() {
     let check = "closed loop reproduces the golden traces";
-    let Some(libs) = binaries("aarch64", "aarch64-linux", check) else { return };
+    let Some(libs) = binaries("aarch64", "aarch64-linux", check) else {
+        return;
+    };
     let cc = "aarch64-linux-gnu-gcc";
     if !have("qemu-aarch64") {
-        return skip("aarch64", "aarch64-linux", check, "no qemu-aarch64 (Debian: apt-get install qemu-user)");
+        return skip(
+            "aarch64",
+            "aarch64-linux",
+            check,
+            "no qemu-aarch64 (Debian: apt-get install qemu-user)",
+        );
     }
     if !have(cc) {
-        return skip("aarch64", "aarch64-linux", check, "no aarch64-linux-gnu-gcc (Debian: gcc-aarch64-linux-gnu)");
+        return skip(
+            "aarch64",
+            "aarch64-linux",
+            check,
+            "no aarch64-linux-gnu-gcc (Debian: gcc-aarch64-linux-gnu)",
+        );
     }
     let dir = work().join("aarch64-linux");
     std::fs::create_dir_all(&dir).unwrap();
@@ -574,21 +761,38 @@ fn aarch64_closed_loop_under_qemu() {
     let mut cmd = Command::new("qemu-aarch64");
     cmd.args(["-L", "/usr/aarch64-linux-gnu"]).arg(&exe);
     let libs = libs.map(|p| p.display().to_string());
-    closed_loop("aarch64", "aarch64-linux", "qemu-c-master", &version, cmd, libs, &dir, &dir.display().to_string(), false);
+    closed_loop(
+        "aarch64",
+        "aarch64-linux",
+        "qemu-c-master",
+        &version,
+        cmd,
+        libs,
+        &dir,
+        &dir.display().to_string(),
+        false,
+    );
 }
 
 /// macOS binaries are built but cannot run here: check that each is a
 /// 64-bit Mach-O dylib of the folder's CPU that names every fmi2 function.
 #[test]
 fn darwin_dylibs_are_macho_of_the_right_cpu() {
-    for (folder, cpu, arch) in [("darwin64", 0x0100_0007u32, "x86_64"), ("aarch64-darwin", 0x0100_000c, "arm64")] {
-        let check = "Mach-O dylib of the right CPU naming the 34 fmi2 functions (static only, never run)";
-        let Some(libs) = binaries("darwin", folder, check) else { continue };
+    for (folder, cpu, arch) in [
+        ("darwin64", 0x0100_0007u32, "x86_64"),
+        ("aarch64-darwin", 0x0100_000c, "arm64"),
+    ] {
+        let check =
+            "Mach-O dylib of the right CPU naming the 34 fmi2 functions (static only, never run)";
+        let Some(libs) = binaries("darwin", folder, check) else {
+            continue;
+        };
         for lib in &libs {
             let b = std::fs::read(lib).unwrap();
             let word = |i: usize| u32::from_le_bytes(b[i..i + 4].try_into().unwrap());
             // mach_header_64: magic, cputype, cpusubtype, filetype (MH_DYLIB = 6)
-            let ok_header = b.len() > 32 && word(0) == 0xfeed_facf && word(4) == cpu && word(12) == 6;
+            let ok_header =
+                b.len() > 32 && word(0) == 0xfeed_facf && word(4) == cpu && word(12) == 6;
             let missing: Vec<&str> = FMI2_FUNCTIONS
                 .iter()
                 .filter(|f| {
@@ -598,9 +802,25 @@ fn darwin_dylibs_are_macho_of_the_right_cpu() {
                 .copied()
                 .collect();
             let ok = ok_header && missing.is_empty();
-            record("darwin", "static", "-", folder, check, if ok { "pass" } else { "fail" }, &format!("{arch}: {}", lib.display()));
-            assert!(ok_header, "{}: not a 64-bit {arch} Mach-O dylib", lib.display());
-            assert!(missing.is_empty(), "{}: no symbols {missing:?}", lib.display());
+            record(
+                "darwin",
+                "static",
+                "-",
+                folder,
+                check,
+                if ok { "pass" } else { "fail" },
+                &format!("{arch}: {}", lib.display()),
+            );
+            assert!(
+                ok_header,
+                "{}: not a 64-bit {arch} Mach-O dylib",
+                lib.display()
+            );
+            assert!(
+                missing.is_empty(),
+                "{}: no symbols {missing:?}",
+                lib.display()
+            );
         }
     }
 }

@@ -81,11 +81,17 @@ fn extension(folder: &str) -> &'static str {
 
 /// FOLDER=LIB arguments, read; a folder named twice or unknown is refused.
 fn read_binaries(version: &str, specs: &[&str]) -> Result<Vec<Binary>, String> {
-    let folders: &[&str] = if version.starts_with('3') { &FOLDERS_3 } else { &FOLDERS_2 };
+    let folders: &[&str] = if version.starts_with('3') {
+        &FOLDERS_3
+    } else {
+        &FOLDERS_2
+    };
     let mut out: Vec<Binary> = Vec::new();
     for spec in specs {
         let Some((folder, lib)) = spec.split_once('=') else {
-            return Err(format!("{spec}: expected FOLDER=LIB, e.g. linux64=target/release/libeha_fmu.so"));
+            return Err(format!(
+                "{spec}: expected FOLDER=LIB, e.g. linux64=target/release/libeha_fmu.so"
+            ));
         };
         if !folders.contains(&folder) {
             return Err(format!(

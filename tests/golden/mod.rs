@@ -204,18 +204,25 @@ pub fn read() -> Vec<Golden> {
                 .iter()
                 .map(|s| {
                     (
-                        s.get("row").and_then(|v| v.as_integer()).unwrap_or_else(|| bad("sample row")) as usize,
+                        s.get("row")
+                            .and_then(|v| v.as_integer())
+                            .unwrap_or_else(|| bad("sample row")) as usize,
                         s.get("column")
                             .and_then(|v| v.as_str())
                             .unwrap_or_else(|| bad("sample column"))
                             .to_string(),
-                        s.get("value").and_then(|v| v.as_float()).unwrap_or_else(|| bad("sample value")),
+                        s.get("value")
+                            .and_then(|v| v.as_float())
+                            .unwrap_or_else(|| bad("sample value")),
                     )
                 })
                 .collect();
             Golden {
                 scenario: str_of("scenario"),
-                rows: t.get("rows").and_then(|v| v.as_integer()).unwrap_or_else(|| bad("rows")) as usize,
+                rows: t
+                    .get("rows")
+                    .and_then(|v| v.as_integer())
+                    .unwrap_or_else(|| bad("rows")) as usize,
                 sha256: str_of("sha256"),
                 samples,
             }
