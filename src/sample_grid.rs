@@ -41,8 +41,23 @@ pub struct GridPoint {
 
 /// The tolerance of the rule above, for grid `period` and absolute time
 /// magnitude `scale`.
+///
+/// Plain comparisons rather than `f64::max`/`min` (a chain of dependent
+/// operations once per doStep): the same value for every period a model
+/// can have (positive, finite) and any scale, NaN included.
+#[inline]
 pub fn tolerance(period: f64, scale: f64) -> f64 {
-    (1e-9 * scale.abs()).max(1e-9 * period).min(0.25 * period)
+    let relative = 1e-9 * scale.abs();
+    let tol = if relative > 1e-9 * period {
+        relative
+    } else {
+        1e-9 * period
+    };
+    if tol < 0.25 * period {
+        tol
+    } else {
+        0.25 * period
+    }
 }
 
 /// The grid position of `tau` (time since the grid's origin; `scale` as in
@@ -58,7 +73,7 @@ pub fn locate(tau: f64, period: f64, scale: f64) -> GridPoint {
         };
     }
     let x = tau / period;
-    let nearest = x.round();
+    let nearest = round_nonneg(x);
     if (tau - nearest * period).abs() <= tol {
         return GridPoint {
             index: nearest as u64,
@@ -67,7 +82,7 @@ pub fn locate(tau: f64, period: f64, scale: f64) -> GridPoint {
     }
     // Off the grid by more than tol: the offset after floor is in
     // (tol, period - tol) up to rounding, which the guards repair.
-    let mut n = x.floor();
+    let mut n = floor_nonneg(x);
     let mut offset = tau - n * period;
     if offset < 0.0 {
         n -= 1.0;
@@ -79,6 +94,32 @@ pub fn locate(tau: f64, period: f64, scale: f64) -> GridPoint {
     GridPoint {
         index: n as u64,
         offset,
+    }
+}
+
+/// floor(x) for x >= 0 (NaN stays NaN), exactly, without the library call
+/// that x86-64's baseline instruction set (no SSE4.1 `roundsd`) makes for
+/// `f64::floor`: below 2^52 truncation through i64 is exact, at and above
+/// it every f64 is already an integer. Once per doStep.
+#[inline]
+fn floor_nonneg(x: f64) -> f64 {
+    const EXACT: f64 = 4_503_599_627_370_496.0; // 2^52
+    if x < EXACT {
+        (x as i64) as f64
+    } else {
+        x
+    }
+}
+
+/// round(x) (halves away from zero) for x >= 0, exactly, like `floor_nonneg`:
+/// x - floor(x) is exact, so the half is decided on the true fraction.
+#[inline]
+fn round_nonneg(x: f64) -> f64 {
+    let f = floor_nonneg(x);
+    if x - f >= 0.5 {
+        f + 1.0
+    } else {
+        f
     }
 }
 
@@ -98,6 +139,78 @@ mod tests {
     use super::*;
 
     const TS: f64 = 1e-3;
+
+    #[test]
+    fn floor_and_round_equal_the_library_ones() {
+        let mut cases = vec![
+            0.0,
+            0.25,
+            0.5,
+            0.49999999999999994,
+            1.5,
+            2.5,
+            7999.5,
+            7999.999999999999,
+            4503599627370495.5,
+            4503599627370496.0,
+            9007199254740993.0,
+            1e300,
+            f64::INFINITY,
+        ];
+        let mut s = 0x9E37_79B9_7F4A_7C15_u64;
+        for _ in 0..100_000 {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            // Positive finite doubles of every magnitude from 2^-64 to 2^64.
+            let e = 959 + (s >> 52) % 128;
+            cases.push(f64::from_bits((e << 52) | (s & ((1 << 52) - 1))));
+        }
+        for x in cases {
+            assert_eq!(
+                floor_nonneg(x).to_bits(),
+                x.floor().to_bits(),
+                "floor {x:e}"
+            );
+            assert_eq!(
+                round_nonneg(x).to_bits(),
+                x.round().to_bits(),
+                "round {x:e}"
+            );
+        }
+        assert!(floor_nonneg(f64::NAN).is_nan() && round_nonneg(f64::NAN).is_nan());
+    }
+
+    #[test]
+    fn tolerance_equals_the_nan_aware_form() {
+        let nan_aware =
+            |period: f64, scale: f64| (1e-9 * scale.abs()).max(1e-9 * period).min(0.25 * period);
+        let mut s = 0x9E37_79B9_7F4A_7C15_u64;
+        let mut next = move || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            s
+        };
+        for _ in 0..100_000 {
+            let period = f64::from_bits(next() >> 2).abs();
+            let scale = f64::from_bits(next());
+            if period.is_finite() && period > 0.0 {
+                assert_eq!(
+                    tolerance(period, scale).to_bits(),
+                    nan_aware(period, scale).to_bits()
+                );
+            }
+        }
+        for scale in [0.0, -0.0, 8.0, -1e300, f64::INFINITY, f64::NAN] {
+            for period in [1e-300, 1e-3, 1.0, 1e300] {
+                assert_eq!(
+                    tolerance(period, scale).to_bits(),
+                    nan_aware(period, scale).to_bits()
+                );
+            }
+        }
+    }
 
     #[test]
     fn tolerance_scales_with_time_and_period_and_is_capped() {

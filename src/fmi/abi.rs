@@ -94,7 +94,9 @@ pub unsafe fn with_instance(
     }
 }
 
-/// A C array the importer passes in, as a slice.
+/// A C array the importer passes in, as a slice. Inlined into every
+/// Get/Set: two tests on the legal path, the messages out of line.
+#[inline(always)]
 pub unsafe fn slice_in<'a, T>(
     inst: &Instance,
     func: &str,
@@ -102,16 +104,23 @@ pub unsafe fn slice_in<'a, T>(
     p: *const T,
     n: usize,
 ) -> Result<&'a [T], Status> {
-    if p.is_null() {
-        return Err(inst.error(func, &format!("{what} must not be NULL (length {n})")));
-    }
-    if !p.is_aligned() || n > isize::MAX as usize / std::mem::size_of::<T>().max(1) {
-        return Err(inst.error(
-            func,
-            &format!("{what} is not a valid array of {n} elements"),
-        ));
+    if p.is_null() || !p.is_aligned() || n > isize::MAX as usize / std::mem::size_of::<T>().max(1) {
+        return Err(bad_array(inst, func, what, p.is_null(), n));
     }
     Ok(std::slice::from_raw_parts(p, n))
+}
+
+#[cold]
+#[inline(never)]
+fn bad_array(inst: &Instance, func: &str, what: &str, null: bool, n: usize) -> Status {
+    if null {
+        inst.error(func, &format!("{what} must not be NULL (length {n})"))
+    } else {
+        inst.error(
+            func,
+            &format!("{what} is not a valid array of {n} elements"),
+        )
+    }
 }
 
 /// The category names of fmi2SetDebugLogging / fmi3SetDebugLogging (an
@@ -135,6 +144,7 @@ pub unsafe fn category_names<'a>(
 }
 
 /// A C array the FMU writes into, as a slice.
+#[inline(always)]
 pub unsafe fn slice_out<'a, T>(
     inst: &Instance,
     func: &str,

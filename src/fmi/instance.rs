@@ -11,6 +11,7 @@
 use std::ffi::CStr;
 use std::os::raw::c_int;
 
+use super::access::Access;
 use super::logging::Logger;
 use super::model::{Model, ModelInfo, StepError, VarType, Variability, Variable};
 use super::state_machine::{self as sm, FmiState, States, Table};
@@ -114,6 +115,8 @@ pub struct Instance {
     pub info: &'static ModelInfo,
     pub guid: &'static str,
     pub index: VrIndex,
+    /// The same table packed for the Get/Set fast path.
+    access: Access,
     pub log: Logger,
     /// fmuResourceLocation as given (copied: importers free it after the call).
     pub resource_location: Option<String>,
@@ -130,11 +133,20 @@ pub struct Instance {
 /// step much smaller than |t| cannot hide a skipped step, but never drops
 /// below 16 ulps of |t|. No absolute floor: at t = 0 only 0 matches, and
 /// tiny steps (h = 1e-12) stay checkable.
+///
+/// Plain comparisons rather than `f64::max`/`min`: with a NaN anywhere the
+/// final `<=` is false whatever `tol` is, so their NaN rules buy nothing
+/// here, and on the per-step path they are a chain of dependent operations.
+#[inline]
 pub fn times_match(a: f64, b: f64, h: f64) -> bool {
-    let scale = a.abs().max(b.abs());
-    let tol = (1e-9 * scale)
-        .min(1e-3 * h)
-        .max(16.0 * f64::EPSILON * scale);
+    let scale = if a.abs() > b.abs() { a.abs() } else { b.abs() };
+    let mut tol = 1e-9 * scale;
+    if tol > 1e-3 * h {
+        tol = 1e-3 * h;
+    }
+    if tol < 16.0 * f64::EPSILON * scale {
+        tol = 16.0 * f64::EPSILON * scale;
+    }
     (a - b).abs() <= tol
 }
 
@@ -150,12 +162,14 @@ impl Instance {
         resource_path: Option<String>,
         model: Box<dyn Model>,
     ) -> Instance {
+        let access = Access::build(index.variables(), face, model.signals().len());
         Instance {
             magic: face.magic,
             face,
             info,
             guid,
             index,
+            access,
             log,
             resource_location,
             resource_path,
@@ -357,10 +371,24 @@ impl Instance {
 
     // ----- values -----------------------------------------------------------
 
+    /// Inlined into the face's Get: the per-step path is the state test
+    /// and `Access::get_signals`; anything else is `get_real_checked`.
+    #[inline]
     pub fn get_real(&mut self, func: &str, vrs: &[u32], out: &mut [f64]) -> Status {
         if let Err(s) = self.check(func, self.face.table.get_values) {
             return s;
         }
+        if !self.access.get_signals(vrs, self.model.signals(), out) {
+            return self.get_real_checked(func, vrs, out);
+        }
+        self.log.trace(|| format!("{func}(vr={vrs:?}) -> {out:?}"));
+        Status::OK
+    }
+
+    /// A Get with a reference that is no input or output (a parameter, the
+    /// FMI 3.0 time, an unknown one): value by value, each checked.
+    #[inline(never)]
+    fn get_real_checked(&mut self, func: &str, vrs: &[u32], out: &mut [f64]) -> Status {
         for (&vr, slot) in vrs.iter().zip(out.iter_mut()) {
             if self.index.get(vr).is_none() && self.face.time_vr == Some(vr) {
                 *slot = self.fields.time;
@@ -448,8 +476,20 @@ impl Instance {
     /// First pass of every Set*: all references known, of the right type and
     /// settable now, so an invalid array changes nothing.
     /// Ok(true) when a tunable parameter is among `vrs` (see `after_set`).
+    #[inline]
     fn check_settable(&self, func: &str, vrs: &[u32], ty: VarType) -> Result<bool, Status> {
         self.check(func, self.face.table.set_values)?;
+        match self.access.all_settable(vrs, ty, self.fields.state) {
+            Some(tunable) => Ok(tunable),
+            None => self.refuse_set(func, vrs, ty),
+        }
+    }
+
+    /// The checked path of `check_settable`: finds the first reference the
+    /// fast path turned down and says why.
+    #[cold]
+    #[inline(never)]
+    fn refuse_set(&self, func: &str, vrs: &[u32], ty: VarType) -> Result<bool, Status> {
         let state = self.fields.state;
         let mut tunable = false;
         for &vr in vrs {
@@ -470,7 +510,13 @@ impl Instance {
     }
 
     fn model_result(&self, func: &str, r: Result<(), String>) -> Result<(), Status> {
-        r.map_err(|msg| self.error(func, &msg))
+        r.map_err(|msg| self.refused_value(func, &msg))
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn refused_value(&self, func: &str, msg: &str) -> Status {
+        self.error(func, msg)
     }
 
     /// Log the warnings the model has collected, each with Status::Warning in
@@ -491,6 +537,7 @@ impl Instance {
     /// parameter was among the variables set (a retune may have produced
     /// some); inputs and fixed parameters never do, so the per-step input
     /// path stays as it was.
+    #[inline]
     fn after_set(&mut self, func: &str, tunable: bool) -> Status {
         if tunable {
             self.log_model_warnings(func)
@@ -499,6 +546,8 @@ impl Instance {
         }
     }
 
+    /// Inlined into the face's Set, like `get_real`.
+    #[inline]
     pub fn set_real(&mut self, func: &str, vrs: &[u32], values: &[f64]) -> Status {
         let tunable = match self.check_settable(func, vrs, VarType::Real) {
             Ok(t) => t,
@@ -506,10 +555,29 @@ impl Instance {
         };
         self.log
             .trace(|| format!("{func}(vr={vrs:?}, value={values:?})"));
+        // Finite values of inputs straight into the model's signals; from
+        // the first other one on (a parameter, a value the model may
+        // refuse), through the model, which validates them.
+        let k = self
+            .access
+            .set_inputs(vrs, values, self.model.signals_mut());
+        if k < vrs.len() {
+            return self.set_real_checked(func, &vrs[k..], &values[k..], tunable);
+        }
+        self.after_set(func, tunable)
+    }
+
+    #[inline(never)]
+    fn set_real_checked(
+        &mut self,
+        func: &str,
+        vrs: &[u32],
+        values: &[f64],
+        tunable: bool,
+    ) -> Status {
         for (&vr, &x) in vrs.iter().zip(values) {
-            let r = self.model.set_real(vr, x);
-            if let Err(s) = self.model_result(func, r) {
-                return s;
+            if let Err(msg) = self.model.set_real(vr, x) {
+                return self.refused_value(func, &msg);
             }
         }
         self.after_set(func, tunable)
@@ -557,6 +625,7 @@ impl Instance {
     /// StepFailed, as the standard's state machine prescribes: from there the
     /// importer may read values and statuses, terminate, reset, restore an
     /// FMU state, or free; another fmi2DoStep is an illegal call (Status::Error).
+    #[inline]
     pub fn do_step(&mut self, func: &str, t: f64, h: f64) -> Status {
         if let Err(s) = self.check(func, self.face.table.do_step) {
             return s;
@@ -564,43 +633,20 @@ impl Instance {
         self.log.trace(|| {
             format!("{func}(currentCommunicationPoint={t:?}, communicationStepSize={h:?})")
         });
-        if !t.is_finite() {
-            return self.error(
-                func,
-                &format!("currentCommunicationPoint {t} is not finite"),
-            );
-        }
-        if !(h > 0.0 && h.is_finite()) {
-            return self.error(
-                func,
-                &format!("communicationStepSize must be > 0 and finite, got {h:?}"),
-            );
-        }
-        let now = self.fields.time;
-        if !times_match(t, now, h) {
-            return self.error(
-                func,
-                &format!(
-                    "currentCommunicationPoint {t:?} does not match the FMU's time {now:?} (difference {:e}); \
-                     a step must start where the previous one ended",
-                    t - now
-                ),
-            );
-        }
+        // Every argument check in one expression on the legal path; the
+        // first one that fails is named by `refuse_step`, out of line.
         let end = t + h;
-        if end == t {
-            return self.error(
-                func,
-                &format!("communicationStepSize {h:e} is too small to advance the time {t:?}"),
-            );
-        }
-        if let Some(stop) = self.fields.stop_time {
-            if end > stop && !times_match(end, stop, h) {
-                return self.error(
-                    func,
-                    &format!("a step from {t:?} by {h:?} would end after the stop time {stop:?} set in {}", self.face.setup_experiment),
-                );
-            }
+        let legal = t.is_finite()
+            && h > 0.0
+            && h.is_finite()
+            && times_match(t, self.fields.time, h)
+            && end != t
+            && self
+                .fields
+                .stop_time
+                .is_none_or(|stop| end <= stop || times_match(end, stop, h));
+        if !legal {
+            return self.refuse_step(func, t, h);
         }
         match self.model.do_step(t, h) {
             Ok(()) => {
@@ -608,7 +654,45 @@ impl Instance {
                 self.fields.last_successful_time = end;
                 Status::OK
             }
-            Err(StepError::Discard(msg)) => {
+            Err(e) => self.step_failed(func, t, e),
+        }
+    }
+
+    /// Why `do_step`'s arguments are illegal, in the order it checks them.
+    #[cold]
+    #[inline(never)]
+    fn refuse_step(&self, func: &str, t: f64, h: f64) -> Status {
+        let now = self.fields.time;
+        let end = t + h;
+        let msg = if !t.is_finite() {
+            format!("currentCommunicationPoint {t} is not finite")
+        } else if !(h > 0.0 && h.is_finite()) {
+            format!("communicationStepSize must be > 0 and finite, got {h:?}")
+        } else if !times_match(t, now, h) {
+            format!(
+                "currentCommunicationPoint {t:?} does not match the FMU's time {now:?} (difference {:e}); \
+                 a step must start where the previous one ended",
+                t - now
+            )
+        } else if end == t {
+            format!("communicationStepSize {h:e} is too small to advance the time {t:?}")
+        } else {
+            let stop = self.fields.stop_time.unwrap_or(f64::NAN);
+            format!(
+                "a step from {t:?} by {h:?} would end after the stop time {stop:?} set in {}",
+                self.face.setup_experiment
+            )
+        };
+        self.error(func, &msg)
+    }
+
+    /// A step the model could not complete: Discard (the FMU terminates,
+    /// LastSuccessfulTime stays at `t`) or Error.
+    #[cold]
+    #[inline(never)]
+    fn step_failed(&mut self, func: &str, t: f64, e: StepError) -> Status {
+        match e {
+            StepError::Discard(msg) => {
                 self.fields.time = t;
                 self.fields.last_successful_time = t;
                 self.fields.terminated = true;
@@ -622,7 +706,7 @@ impl Instance {
                 );
                 Status::Discard
             }
-            Err(StepError::Error(msg)) => self.error(func, &msg),
+            StepError::Error(msg) => self.error(func, &msg),
         }
     }
 
@@ -641,6 +725,65 @@ impl Instance {
 #[cfg(test)]
 mod tests {
     use super::times_match;
+
+    /// The form with f64::max/min this replaced, for the test below.
+    fn times_match_nan_aware(a: f64, b: f64, h: f64) -> bool {
+        let scale = a.abs().max(b.abs());
+        let tol = (1e-9 * scale)
+            .min(1e-3 * h)
+            .max(16.0 * f64::EPSILON * scale);
+        (a - b).abs() <= tol
+    }
+
+    #[test]
+    fn plain_comparisons_decide_like_the_nan_aware_form() {
+        let special = [
+            0.0,
+            -0.0,
+            1e-300,
+            1e-3,
+            8.0,
+            8.0 + 1e-12,
+            -3.5,
+            1e300,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+        ];
+        let mut s = 0x2545_F491_4F6C_DD1D_u64;
+        let mut next = || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            f64::from_bits(s)
+        };
+        for _ in 0..200_000 {
+            let a = next();
+            // Near a, exactly a, or anything.
+            let b = match a.to_bits() % 3 {
+                0 => a,
+                1 => a * (1.0 + 1e-10 * (next().to_bits() % 100) as f64),
+                _ => next(),
+            };
+            let h = next().abs();
+            assert_eq!(
+                times_match(a, b, h),
+                times_match_nan_aware(a, b, h),
+                "{a:e} {b:e} {h:e}"
+            );
+        }
+        for a in special {
+            for b in special {
+                for h in special {
+                    assert_eq!(
+                        times_match(a, b, h),
+                        times_match_nan_aware(a, b, h),
+                        "{a:e} {b:e} {h:e}"
+                    );
+                }
+            }
+        }
+    }
 
     #[test]
     fn communication_point_tolerance_is_relative() {

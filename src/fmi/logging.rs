@@ -240,12 +240,19 @@ impl Logger {
         }
     }
 
-    /// A call trace, formatted only when logAll is on.
+    /// A call trace, formatted only when logAll is on. The formatting is
+    /// out of line: every Get, Set and doStep carries one of these.
     #[inline]
     pub fn trace(&self, make: impl FnOnce() -> String) {
         if self.is_enabled(Category::All) {
-            self.log_in(Status::OK, Category::All, &make());
+            self.trace_now(make);
         }
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn trace_now(&self, make: impl FnOnce() -> String) {
+        self.log_in(Status::OK, Category::All, &make());
     }
 
     /// fmi2SetDebugLogging semantics (FMI 2.0 section 2.1.5):

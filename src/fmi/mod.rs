@@ -3,7 +3,8 @@
 //! describe themselves with a `model::ModelInfo`; this module keeps
 //! per-instance state (`instance`), saves and restores FMU states (`state`),
 //! logs (`logging`), indexes value references (`variables`), derives the
-//! GUID (`guid`) and the unit definitions (`units`). Nothing here knows what
+//! GUID (`guid`) and the unit definitions (`units`); `access` packs the
+//! variable table for the per-step Get/Set path. Nothing here knows what
 //! a model computes.
 //!
 //! The faces turn the C ABI of one FMI version into calls of that runtime:
@@ -18,6 +19,7 @@
 //! binary serves; instantiation picks one by GUID.
 
 pub mod abi;
+pub mod access;
 pub mod fmi2;
 pub mod fmi3;
 pub mod guid;

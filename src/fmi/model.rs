@@ -64,6 +64,21 @@ pub trait Model: Send {
     fn set_real(&mut self, vr: u32, value: f64) -> Result<(), String>;
     fn set_integer(&mut self, vr: u32, value: i32) -> Result<(), String>;
     fn set_boolean(&mut self, vr: u32, value: bool) -> Result<(), String>;
+    /// The current values of the model's input and output variables (all
+    /// Real), in the order of the variable table: what the per-step Get and
+    /// Set read and write directly (`fmi::access`), without a call per
+    /// value. A model that provides them keeps them current: the outputs
+    /// after every change of its state, the inputs as set. The default, no
+    /// signals, sends every Get and Set through the scalar methods.
+    fn signals(&self) -> &[f64] {
+        &[]
+    }
+    /// The same, writable. The layer writes only input positions and only
+    /// finite values (a Real input accepts any finite value); every other
+    /// value goes through `set_real`, which may refuse it.
+    fn signals_mut(&mut self) -> &mut [f64] {
+        &mut []
+    }
     /// Validate all parameters together, build the numerical objects and
     /// compute the outputs at `start_time`.
     fn exit_initialization(&mut self, start_time: f64) -> Result<(), String>;

@@ -201,33 +201,54 @@ pub static INFO: ModelInfo = ModelInfo {
     default_stop_time: 8.0,
 };
 
-#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+/// `io` holds the inputs (vr 1..=7), then the outputs (vr 10..=20): the
+/// order of SIGNALS, which is the variable table's.
+const N_INPUTS: usize = 7;
+const N_SIGNALS: usize = 18;
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct EhaController {
     cfg: ControllerConfig,
-    inputs: [f64; 7],
+    /// The inputs as set and the outputs of the last executed sample
+    /// (`Model::signals`: the layer's per-step Get and Set use it directly).
+    /// The outputs are a copy of the core's, refreshed by `refresh_outputs`
+    /// after every change of the core or of the initial estimate.
+    io: [f64; N_SIGNALS],
     core: Option<ControllerFilter>,
     start_time: f64,
 }
 
-impl EhaController {
-    fn output(&self, vr: u32) -> f64 {
-        // Before ExitInitializationMode: u = 0 and the initial estimate.
-        let Some(core) = &self.core else {
-            return if (11..=13).contains(&vr) {
-                self.cfg.xhat0[(vr - 11) as usize]
-            } else {
-                0.0
-            };
+impl Default for EhaController {
+    fn default() -> EhaController {
+        let mut m = EhaController {
+            cfg: ControllerConfig::default(),
+            io: [0.0; N_SIGNALS],
+            core: None,
+            start_time: 0.0,
         };
-        let o = core.outputs();
-        match vr {
-            10 => o.u,
-            11..=13 => o.xhat[(vr - 11) as usize],
-            14..=16 => o.xd[(vr - 14) as usize],
-            17 => o.s,
-            18..=20 => o.k[(vr - 18) as usize],
-            _ => f64::NAN,
-        }
+        m.refresh_outputs();
+        m
+    }
+}
+
+impl EhaController {
+    /// The outputs from the core's last sample; before
+    /// ExitInitializationMode, u = 0 and the initial estimate.
+    fn refresh_outputs(&mut self) {
+        let out: [f64; N_SIGNALS - N_INPUTS] = match &self.core {
+            Some(core) => {
+                let o = core.outputs();
+                [
+                    o.u, o.xhat.x, o.xhat.y, o.xhat.z, o.xd.x, o.xd.y, o.xd.z, o.s, o.k.x, o.k.y,
+                    o.k.z,
+                ]
+            }
+            None => {
+                let x0 = self.cfg.xhat0;
+                [0.0, x0[0], x0[1], x0[2], 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
+            }
+        };
+        self.io[N_INPUTS..].copy_from_slice(&out);
     }
 
     fn set_param(&mut self, vr: u32, value: ParamValue) -> Result<(), String> {
@@ -241,6 +262,8 @@ impl EhaController {
                 return Err(e.to_string());
             }
         }
+        // Before initialization the initial estimate is an output.
+        self.refresh_outputs();
         Ok(())
     }
 }
@@ -248,8 +271,8 @@ impl EhaController {
 impl Model for EhaController {
     fn get_real(&self, vr: u32) -> f64 {
         match vr {
-            1..=7 => self.inputs[(vr - 1) as usize],
-            10..=20 => self.output(vr),
+            1..=7 => self.io[(vr - 1) as usize],
+            10..=20 => self.io[N_INPUTS + (vr - 10) as usize],
             _ => param(vr).map_or(f64::NAN, |i| real_of(self.cfg.get(i))),
         }
     }
@@ -270,7 +293,7 @@ impl Model for EhaController {
                     INPUTS[(vr - 1) as usize]
                 ));
             }
-            self.inputs[(vr - 1) as usize] = value;
+            self.io[(vr - 1) as usize] = value;
             return Ok(());
         }
         self.set_param(vr, ParamValue::Real(value))
@@ -288,6 +311,7 @@ impl Model for EhaController {
         let core = ControllerFilter::new(&self.cfg).map_err(|e| e.to_string())?;
         self.core = Some(core);
         self.start_time = start_time;
+        self.refresh_outputs();
         Ok(())
     }
 
@@ -297,7 +321,10 @@ impl Model for EhaController {
         };
         let ts = self.cfg.ts;
         let end = t + h - self.start_time;
-        let [z_pos, z_vel, xd_pos, xd_vel, xd_acc, z_acc, u_ext] = self.inputs;
+        let [z_pos, z_vel, xd_pos, xd_vel, xd_acc, z_acc, u_ext] = *self
+            .io
+            .first_chunk::<N_INPUTS>()
+            .expect("io starts with the inputs");
         let inputs = ControllerInputs {
             z_pos,
             z_vel,
@@ -313,14 +340,25 @@ impl Model for EhaController {
         // of this step and n Ts ~ t stays in it.
         let scale = (t + h).abs().max(self.start_time.abs());
         let due = sample_grid::count_before(end, ts, scale);
-        check_step_work("samples", due as f64 - core.samples() as f64, ts, h)
+        check_step_work("samples", due.saturating_sub(core.samples()) as f64, ts, h)
             .map_err(StepError::Error)?;
+        let mut result = Ok(());
         while core.samples() < due {
             if let Err(StepFault::Diverged(msg)) = core.step_with(&inputs) {
-                return Err(StepError::Discard(format!("controller diverged: {msg}")));
+                result = Err(StepError::Discard(format!("controller diverged: {msg}")));
+                break;
             }
         }
-        Ok(())
+        self.refresh_outputs();
+        result
+    }
+
+    fn signals(&self) -> &[f64] {
+        &self.io
+    }
+
+    fn signals_mut(&mut self) -> &mut [f64] {
+        &mut self.io
     }
 
     fn clone_box(&self) -> Box<dyn Model> {
@@ -344,12 +382,14 @@ impl Model for EhaController {
                     .map_err(|e| format!("the serialized model state is not valid: {e}"))?,
             );
         }
-        if let Some(i) = m.inputs.iter().position(|x| !x.is_finite()) {
+        if let Some(i) = m.io[..N_INPUTS].iter().position(|x| !x.is_finite()) {
             return Err(format!(
                 "the serialized model state is not valid: input '{}' = {:?} is not finite",
-                INPUTS[i], m.inputs[i]
+                INPUTS[i], m.io[i]
             ));
         }
+        // The outputs are the core's, whatever the bytes said.
+        m.refresh_outputs();
         if !m.start_time.is_finite() {
             return Err(format!(
                 "the serialized model state is not valid: start time {:?} is not finite",

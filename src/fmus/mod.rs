@@ -22,15 +22,22 @@ use std::sync::atomic::{AtomicPtr, Ordering};
 pub const MAX_SAMPLES_PER_STEP: f64 = 1e7;
 
 /// Refuse a step that needs `needed` periods of `period` (NaN counts as too many).
+#[inline]
 pub fn check_step_work(what: &str, needed: f64, period: f64, h: f64) -> Result<(), String> {
     if needed <= MAX_SAMPLES_PER_STEP && period > 0.0 {
         Ok(())
     } else {
-        Err(format!(
-            "a communication step of h = {h:?} s needs {needed:.3e} {what} of {period:?} s; \
-             at most {MAX_SAMPLES_PER_STEP:e} per fmi2DoStep: use shorter communication steps"
-        ))
+        Err(too_much_work(what, needed, period, h))
     }
+}
+
+#[cold]
+#[inline(never)]
+fn too_much_work(what: &str, needed: f64, period: f64, h: f64) -> String {
+    format!(
+        "a communication step of h = {h:?} s needs {needed:.3e} {what} of {period:?} s; \
+         at most {MAX_SAMPLES_PER_STEP:e} per fmi2DoStep: use shorter communication steps"
+    )
 }
 
 /// A model's variable table, built on first use and freed when the library
@@ -234,4 +241,63 @@ pub fn encode<T: serde::Serialize>(value: &T, out: &mut Vec<u8>) -> Result<(), S
 
 pub fn decode<T: serde::de::DeserializeOwned>(bytes: &[u8]) -> Result<T, String> {
     postcard::from_bytes(bytes).map_err(|e| format!("the serialized model state is not valid: {e}"))
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::fmi::{Causality, ModelInfo, VarType};
+
+    fn signal_names(info: &ModelInfo) -> Vec<&'static str> {
+        (info.variables)()
+            .iter()
+            .filter(|v| v.ty == VarType::Real && v.causality != Causality::Parameter)
+            .map(|v| v.name.as_str())
+            .collect()
+    }
+
+    /// `Model::signals` is what the layer's per-step Get reads (the steps
+    /// themselves are held to the native loop bit for bit by the loop
+    /// tests): one entry per input and output in table order, the initial
+    /// values before initialization (following their parameters), and an
+    /// earlier FMU state's outputs after restoring it.
+    #[test]
+    fn signals_hold_initial_values_and_restored_outputs() {
+        for (info, initial, output, input, gain) in [
+            (&super::controller::INFO, "xhat0_pos", "xhat_pos", 1, 1.0),
+            (&super::plant::INFO, "x0_pos", "x_pos", 1, 50.0),
+        ] {
+            let name = info.model_identifier;
+            let names = signal_names(info);
+            let at = |n: &str| names.iter().position(|&x| x == n).unwrap();
+            let vr_of = |n: &str| (info.variables)().iter().find(|v| v.name == n).unwrap().vr;
+            let mut m = (info.instantiate)();
+            assert_eq!(m.signals().len(), names.len(), "{name}");
+            assert_eq!(
+                m.signals()[at(output)],
+                m.get_real(vr_of(initial)),
+                "{name}"
+            );
+            m.set_real(vr_of(initial), 0.0123).unwrap();
+            assert_eq!(
+                m.signals()[at(output)],
+                0.0123,
+                "{name}: the initial value is an output"
+            );
+            m.exit_initialization(0.5).unwrap();
+            let mut snapshot = Vec::new();
+            let mut at_snapshot = Vec::new();
+            for k in 0..50 {
+                m.set_real(input, gain * (k as f64 * 0.1).sin()).unwrap();
+                m.do_step(0.5 + k as f64 * 1e-3, 1e-3).unwrap();
+                if k == 20 {
+                    m.serialize(&mut snapshot).unwrap();
+                    at_snapshot = m.signals().to_vec();
+                }
+            }
+            assert_ne!(m.signals(), &at_snapshot[..], "{name}: the outputs moved");
+            assert_eq!(m.clone_box().signals(), m.signals(), "{name}: a copy");
+            m.deserialize(&snapshot).unwrap();
+            assert_eq!(m.signals(), &at_snapshot[..], "{name}: restored");
+        }
+    }
 }

@@ -90,28 +90,50 @@ pub static INFO: ModelInfo = ModelInfo {
     default_stop_time: 8.0,
 };
 
-#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+/// `io` holds the input u (vr 1), then the outputs (vr 10..=14): the order
+/// of SIGNALS, which is the variable table's.
+const N_SIGNALS: usize = 6;
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct EhaPlant {
     cfg: PlantConfig,
-    u: f64,
+    /// u as set and the outputs at the plant's time (`Model::signals`: the
+    /// layer's per-step Get and Set use it directly). The outputs are a
+    /// copy of the plant's, refreshed by `refresh_outputs` after every
+    /// change of the plant or of the initial state.
+    io: [f64; N_SIGNALS],
     plant: Option<Plant>,
     start_time: f64,
 }
 
-impl EhaPlant {
-    fn output(&self, vr: u32) -> f64 {
-        let Some(p) = &self.plant else {
-            return match vr {
-                10..=12 => self.cfg.x0[(vr - 10) as usize],
-                13 => self.cfg.x0[0],
-                _ => self.cfg.x0[1],
-            };
+impl Default for EhaPlant {
+    fn default() -> EhaPlant {
+        let mut m = EhaPlant {
+            cfg: PlantConfig::default(),
+            io: [0.0; N_SIGNALS],
+            plant: None,
+            start_time: 0.0,
         };
-        match vr {
-            10..=12 => p.true_state()[(vr - 10) as usize],
-            13 => p.measurement()[0],
-            _ => p.measurement()[1],
-        }
+        m.refresh_outputs();
+        m
+    }
+}
+
+impl EhaPlant {
+    /// True state and held measurement; before ExitInitializationMode the
+    /// initial state, measured exactly.
+    fn refresh_outputs(&mut self) {
+        let out = match &self.plant {
+            Some(p) => {
+                let (x, z) = (p.true_state(), p.measurement());
+                [x[0], x[1], x[2], z[0], z[1]]
+            }
+            None => {
+                let x0 = &self.cfg.x0;
+                [x0[0], x0[1], x0[2], x0[0], x0[1]]
+            }
+        };
+        self.io[1..].copy_from_slice(&out);
     }
 
     fn set_param(&mut self, vr: u32, value: ParamValue) -> Result<(), String> {
@@ -128,6 +150,8 @@ impl EhaPlant {
                 }
             }
         }
+        // Before initialization the initial state is an output.
+        self.refresh_outputs();
         Ok(())
     }
 }
@@ -135,8 +159,8 @@ impl EhaPlant {
 impl Model for EhaPlant {
     fn get_real(&self, vr: u32) -> f64 {
         match vr {
-            1 => self.u,
-            10..=14 => self.output(vr),
+            1 => self.io[0],
+            10..=14 => self.io[(vr - 9) as usize],
             _ => param(vr).map_or(f64::NAN, |i| real_of(self.cfg.get(i))),
         }
     }
@@ -154,7 +178,7 @@ impl Model for EhaPlant {
             if !value.is_finite() {
                 return Err(format!("input 'u' = {value}: inputs must be finite"));
             }
-            self.u = value;
+            self.io[0] = value;
             return Ok(());
         }
         self.set_param(vr, ParamValue::Real(value))
@@ -171,6 +195,7 @@ impl Model for EhaPlant {
     fn exit_initialization(&mut self, start_time: f64) -> Result<(), String> {
         self.plant = Some(Plant::new(self.cfg.build().map_err(|e| e.to_string())?));
         self.start_time = start_time;
+        self.refresh_outputs();
         Ok(())
     }
 
@@ -199,14 +224,25 @@ impl Model for EhaPlant {
         // master that accumulates t += h, or shortens its last step by
         // rounding, still reaches every sample exactly once.
         let scale = (t + h).abs().max(self.start_time.abs());
-        if !p.advance_to(self.u, t + h - self.start_time, scale) {
-            return Err(StepError::Discard(format!(
+        let result = if p.advance_to(self.io[0], t + h - self.start_time, scale) {
+            Ok(())
+        } else {
+            Err(StepError::Discard(format!(
                 "plant state diverged (not finite, or |x| >= {:e}) after t = {}",
                 crate::models::plant::DIVERGED,
                 p.time()
-            )));
-        }
-        Ok(())
+            )))
+        };
+        self.refresh_outputs();
+        result
+    }
+
+    fn signals(&self) -> &[f64] {
+        &self.io
+    }
+
+    fn signals_mut(&mut self) -> &mut [f64] {
+        &mut self.io
     }
 
     fn clone_box(&self) -> Box<dyn Model> {
@@ -233,9 +269,11 @@ impl Model for EhaPlant {
             }
             m.plant = Some(p.restored().map_err(invalid)?);
         }
-        if !m.u.is_finite() {
-            return Err(invalid(format!("input u = {:?} is not finite", m.u)));
+        if !m.io[0].is_finite() {
+            return Err(invalid(format!("input u = {:?} is not finite", m.io[0])));
         }
+        // The outputs are the plant's, whatever the bytes said.
+        m.refresh_outputs();
         if !m.start_time.is_finite() {
             return Err(invalid(format!(
                 "start time {:?} is not finite",

@@ -1,0 +1,245 @@
+//! The per-step Get/Set fast path: the variable table packed, per value
+//! reference, into exactly the facts a Get or Set of it checks (its type,
+//! the states in which it may be set, whether it is a tunable parameter)
+//! and, for an input or output, its position in the model's signal array
+//! (`Model::signals`). Built once per instance from the table, the face
+//! and the model, so one reference of the per-step Get is a bounds-checked
+//! load of four facts and of its value, with no call into the model.
+//!
+//! It only ever answers "every reference of this call is fine": when any
+//! is not, the caller takes the checked path (`Instance::lookup`,
+//! `state_machine::may_set`, the model's scalar methods), which finds the
+//! same answer and says why. `tests::agrees_with_the_checked_path` holds
+//! the two against each other for every reference, type and state, and
+//! the adapters' tests hold each model's signals to its scalar getters.
+
+use super::instance::Face;
+use super::model::{Causality, VarType, Variability, Variable};
+use super::state_machine::{self as sm, FmiState, States};
+
+/// Type code of a reference that is no model variable (or the face's
+/// `time`, which the layer, not the model, answers).
+const NONE: u8 = u8::MAX;
+/// Signal position of a variable that is no input or output.
+const NO_SIGNAL: u16 = u16::MAX;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+struct Slot {
+    ty: u8,
+    tunable: bool,
+    /// The states in which `state_machine::may_set` allows setting it.
+    settable: States,
+    /// Position in `Model::signals` (inputs and outputs only).
+    signal: u16,
+    input: bool,
+}
+
+const EMPTY: Slot = Slot {
+    ty: NONE,
+    tunable: false,
+    settable: States::of(&[]),
+    signal: NO_SIGNAL,
+    input: false,
+};
+
+const ALL_STATES: [FmiState; 9] = [
+    FmiState::StartAndEnd,
+    FmiState::Instantiated,
+    FmiState::InitializationMode,
+    FmiState::StepComplete,
+    FmiState::StepFailed,
+    FmiState::StepCanceled,
+    FmiState::Terminated,
+    FmiState::Error,
+    FmiState::Fatal,
+];
+
+/// References at or above this are never on the fast path (the checked
+/// path's sorted index serves them), so the table stays small.
+const DENSE_LIMIT: usize = 1 << 16;
+
+pub struct Access {
+    slots: Box<[Slot]>,
+}
+
+fn is_signal(v: &Variable) -> bool {
+    v.ty == VarType::Real && matches!(v.causality, Causality::Input | Causality::Output)
+}
+
+impl Access {
+    /// `n_signals`: the length of the model's `signals()`. Signal positions
+    /// are given only when it equals the number of Real inputs and outputs
+    /// of the table (a model without signals keeps the checked path).
+    pub fn build(vars: &[Variable], face: &Face, n_signals: usize) -> Access {
+        let len = vars
+            .iter()
+            .map(|v| v.vr as usize)
+            .filter(|&vr| vr < DENSE_LIMIT)
+            .max()
+            .map_or(0, |m| m + 1);
+        let with_signals = vars.iter().filter(|v| is_signal(v)).count() == n_signals
+            && n_signals < NO_SIGNAL as usize;
+        let mut slots = vec![EMPTY; len].into_boxed_slice();
+        let mut next_signal = 0u16;
+        for v in vars {
+            let signal = if with_signals && is_signal(v) {
+                next_signal += 1;
+                next_signal - 1
+            } else {
+                NO_SIGNAL
+            };
+            if let Some(slot) = slots.get_mut(v.vr as usize) {
+                let settable: Vec<FmiState> = ALL_STATES
+                    .into_iter()
+                    .filter(|&s| sm::may_set(v, s, face.table.set_values).is_ok())
+                    .collect();
+                *slot = Slot {
+                    ty: v.ty as u8,
+                    tunable: v.variability == Variability::Tunable,
+                    settable: States::of(&settable),
+                    signal,
+                    input: v.causality == Causality::Input,
+                };
+            }
+        }
+        // The face's `time` is not the model's: leave it to the checked path.
+        if let Some(slot) = face.time_vr.and_then(|vr| slots.get_mut(vr as usize)) {
+            *slot = EMPTY;
+        }
+        Access { slots }
+    }
+
+    /// Copy the signals `vrs` name from `signals` into `out`. False (with
+    /// `out` partly written) when any reference is not a signal: the caller
+    /// then answers the whole call by the checked path.
+    #[inline]
+    pub fn get_signals(&self, vrs: &[u32], signals: &[f64], out: &mut [f64]) -> bool {
+        for (&vr, slot) in vrs.iter().zip(out.iter_mut()) {
+            match self
+                .slots
+                .get(vr as usize)
+                .and_then(|s| signals.get(s.signal as usize))
+            {
+                Some(&x) => *slot = x,
+                None => return false,
+            }
+        }
+        true
+    }
+
+    /// The signal position of input `vr`, if it is one.
+    #[inline]
+    pub fn input_signal(&self, vr: u32) -> Option<usize> {
+        self.slots
+            .get(vr as usize)
+            .filter(|s| s.input && s.signal != NO_SIGNAL)
+            .map(|s| s.signal as usize)
+    }
+
+    /// Write the leading finite values of inputs straight into `signals`;
+    /// how many were written (the caller sets the rest through the model,
+    /// which validates them).
+    #[inline]
+    pub fn set_inputs(&self, vrs: &[u32], values: &[f64], signals: &mut [f64]) -> usize {
+        for (k, (&vr, &x)) in vrs.iter().zip(values).enumerate() {
+            match self.input_signal(vr).and_then(|i| signals.get_mut(i)) {
+                Some(slot) if x.is_finite() => *slot = x,
+                _ => return k,
+            }
+        }
+        vrs.len().min(values.len())
+    }
+
+    /// Some(a tunable parameter is among them) when every reference is a
+    /// variable of type `ty` that may be set in `state`; None otherwise.
+    #[inline]
+    pub fn all_settable(&self, vrs: &[u32], ty: VarType, state: FmiState) -> Option<bool> {
+        let ty = ty as u8;
+        let mut tunable = false;
+        for &vr in vrs {
+            let s = self.slots.get(vr as usize)?;
+            if s.ty != ty || !s.settable.contains(state) {
+                return None;
+            }
+            tunable |= s.tunable;
+        }
+        Some(tunable)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fmi::variables::VrIndex;
+
+    #[test]
+    fn agrees_with_the_checked_path() {
+        let faces = [
+            &crate::fmi::fmi2::exports::FACE,
+            &crate::fmi::fmi3::exports::FACE,
+        ];
+        for info in crate::exported_models() {
+            let vars = (info.variables)();
+            let index = VrIndex::build(vars).unwrap();
+            let model = (info.instantiate)();
+            let signals = model.signals();
+            let name = info.model_identifier;
+            for face in faces {
+                let access = Access::build(vars, face, signals.len());
+                let max = vars.iter().map(|v| v.vr).max().unwrap() + 3;
+                for vr in 0..max {
+                    let is_time = face.time_vr == Some(vr);
+                    let var = index.get(vr).filter(|_| !is_time);
+                    // Get: exactly the Real inputs and outputs, with the
+                    // value the scalar getter gives.
+                    let mut out = [f64::NAN];
+                    let fast = access.get_signals(&[vr], signals, &mut out);
+                    assert_eq!(fast, var.is_some_and(is_signal), "{name} vr {vr}");
+                    if fast {
+                        assert_eq!(
+                            out[0].to_bits(),
+                            model.get_real(vr).to_bits(),
+                            "{name} vr {vr}"
+                        );
+                    }
+                    assert_eq!(
+                        access.input_signal(vr).is_some(),
+                        var.is_some_and(|v| is_signal(v) && v.causality == Causality::Input),
+                        "{name} vr {vr}"
+                    );
+                    // Set: the states of state_machine::may_set.
+                    for ty in [VarType::Real, VarType::Integer, VarType::Boolean] {
+                        for state in ALL_STATES {
+                            let checked = var
+                                .filter(|v| v.ty == ty)
+                                .filter(|v| sm::may_set(v, state, face.table.set_values).is_ok())
+                                .map(|v| v.variability == Variability::Tunable);
+                            assert_eq!(
+                                access.all_settable(&[vr], ty, state),
+                                checked,
+                                "{name} vr {vr} {ty:?} {state:?}"
+                            );
+                        }
+                    }
+                }
+                // Every input and output is on the fast path, and one bad
+                // reference anywhere sends the whole call to the checked path.
+                let good: Vec<u32> = vars.iter().filter(|v| is_signal(v)).map(|v| v.vr).collect();
+                assert!(!good.is_empty(), "{name} has signals");
+                let mut out = vec![0.0; good.len() + 1];
+                assert!(access.get_signals(&good, signals, &mut out));
+                let mut bad = good.clone();
+                bad.insert(good.len() / 2, u32::MAX);
+                assert!(!access.get_signals(&bad, signals, &mut out));
+                assert!(access
+                    .all_settable(&bad, VarType::Real, FmiState::Instantiated)
+                    .is_none());
+            }
+            // A model without signals keeps the checked path.
+            let none = Access::build(vars, faces[0], 0);
+            let vr = vars.iter().find(|v| is_signal(v)).unwrap().vr;
+            assert!(!none.get_signals(&[vr], &[], &mut [0.0]));
+            assert!(none.input_signal(vr).is_none());
+        }
+    }
+}
