@@ -1,28 +1,32 @@
-//! Every platform binary the packaged FMUs (fmu/*.fmu, from
-//! scripts/build_fmus.sh) carry, checked from the unzipped archives:
+//! Every platform binary the packaged FMUs carry (fmu/*.fmu for FMI 2.0,
+//! fmu/fmi3/*.fmu for FMI 3.0, from scripts/build_fmus.sh), checked from
+//! the unzipped archives, for each FMI version:
 //!
-//! * statically: linux64 needs no GLIBC_ symbol version above 2.17; win64
-//!   imports system DLLs only (no libgcc_s, libwinpthread, libstdc++) and
-//!   exports exactly the 34 fmi2 functions, as every ELF binary does;
+//! * statically: linux64 / x86_64-linux needs no GLIBC_ symbol version above
+//!   2.17; win64 / x86_64-windows imports system DLLs only (no libgcc_s,
+//!   libwinpthread, libstdc++); every binary exports exactly its version's
+//!   functions (the 34 of fmi2Functions.h, the 75 of fmi3Functions.h);
 //!   aarch64-linux is an AArch64 ELF;
-//! * dynamically: one C master (tests/platform/master.c), compiled natively,
-//!   by MinGW and by the aarch64 cross compiler, runs the closed loop of
-//!   both FMUs on each scenario of the golden file natively, under Wine and
-//!   under qemu-user; each trace must equal the golden trace bit for bit.
-//!   Under Wine the DLL is also loaded and unloaded 300 times: the variable
-//!   tables must be freed at each unload.
+//! * dynamically: one C master (tests/platform/master.c, which drives both
+//!   FMI versions), compiled natively, by MinGW and by the aarch64 cross
+//!   compiler, runs the closed loop of both FMUs on each scenario of the
+//!   golden file natively, under Wine and under qemu-user; each trace of
+//!   each version must equal the golden trace bit for bit (so the FMI 3.0
+//!   loop equals the FMI 2.0 loop and the native loop). Under Wine the DLL
+//!   is also loaded and unloaded 300 times: the variable tables must be freed
+//!   at each unload.
 //!
 //! A platform whose binary or tool is missing is skipped with a message;
 //! with CI=true every platform scripts/build_fmus.sh claims must be there.
 //! Each outcome is appended to target/compat/platform_*.jsonl.
+mod compat;
 mod golden;
 
 use golden::*;
 use std::collections::BTreeSet;
-use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::Command;
-use std::sync::OnceLock;
+use std::sync::{Mutex, OnceLock};
 
 const MODELS: [&str; 2] = ["EhaController", "EhaPlant"];
 
@@ -64,18 +68,191 @@ const FMI2_FUNCTIONS: [&str; 34] = [
     "fmi2GetStringStatus",
 ];
 
-/// The platforms scripts/build_fmus.sh must build in CI (fmu/platforms.txt
-/// lists what a build made and how).
+/// The FMI 3.0 functions (fmi3Functions.h): every interface type's, since
+/// the standard requires each to be exported (src/fmi/fmi3/exports.rs).
+const FMI3_FUNCTIONS: [&str; 75] = [
+    // inquire, logging, instantiation, life cycle
+    "fmi3GetVersion",
+    "fmi3SetDebugLogging",
+    "fmi3InstantiateModelExchange",
+    "fmi3InstantiateCoSimulation",
+    "fmi3InstantiateScheduledExecution",
+    "fmi3FreeInstance",
+    "fmi3EnterInitializationMode",
+    "fmi3ExitInitializationMode",
+    "fmi3EnterEventMode",
+    "fmi3Terminate",
+    "fmi3Reset",
+    // getting and setting variable values
+    "fmi3GetFloat32",
+    "fmi3GetFloat64",
+    "fmi3GetInt8",
+    "fmi3GetUInt8",
+    "fmi3GetInt16",
+    "fmi3GetUInt16",
+    "fmi3GetInt32",
+    "fmi3GetUInt32",
+    "fmi3GetInt64",
+    "fmi3GetUInt64",
+    "fmi3GetBoolean",
+    "fmi3GetString",
+    "fmi3GetBinary",
+    "fmi3GetClock",
+    "fmi3SetFloat32",
+    "fmi3SetFloat64",
+    "fmi3SetInt8",
+    "fmi3SetUInt8",
+    "fmi3SetInt16",
+    "fmi3SetUInt16",
+    "fmi3SetInt32",
+    "fmi3SetUInt32",
+    "fmi3SetInt64",
+    "fmi3SetUInt64",
+    "fmi3SetBoolean",
+    "fmi3SetString",
+    "fmi3SetBinary",
+    "fmi3SetClock",
+    // dependencies, FMU state, derivatives
+    "fmi3GetNumberOfVariableDependencies",
+    "fmi3GetVariableDependencies",
+    "fmi3GetFMUState",
+    "fmi3SetFMUState",
+    "fmi3FreeFMUState",
+    "fmi3SerializedFMUStateSize",
+    "fmi3SerializeFMUState",
+    "fmi3DeserializeFMUState",
+    "fmi3GetDirectionalDerivative",
+    "fmi3GetAdjointDerivative",
+    // configuration mode, clocks, discrete states
+    "fmi3EnterConfigurationMode",
+    "fmi3ExitConfigurationMode",
+    "fmi3GetIntervalDecimal",
+    "fmi3GetIntervalFraction",
+    "fmi3GetShiftDecimal",
+    "fmi3GetShiftFraction",
+    "fmi3SetIntervalDecimal",
+    "fmi3SetIntervalFraction",
+    "fmi3SetShiftDecimal",
+    "fmi3SetShiftFraction",
+    "fmi3EvaluateDiscreteStates",
+    "fmi3UpdateDiscreteStates",
+    // Model Exchange
+    "fmi3EnterContinuousTimeMode",
+    "fmi3CompletedIntegratorStep",
+    "fmi3SetTime",
+    "fmi3SetContinuousStates",
+    "fmi3GetContinuousStateDerivatives",
+    "fmi3GetEventIndicators",
+    "fmi3GetContinuousStates",
+    "fmi3GetNominalsOfContinuousStates",
+    "fmi3GetNumberOfEventIndicators",
+    "fmi3GetNumberOfContinuousStates",
+    // Co-Simulation, Scheduled Execution
+    "fmi3EnterStepMode",
+    "fmi3GetOutputDerivatives",
+    "fmi3DoStep",
+    "fmi3ActivateModelPartition",
+];
+
+/// The platforms by FMI 2.0 folder (the names fmu/platforms.txt uses), with
+/// their FMI 3.0 platform tuple (None: built for FMI 2.0 only).
+const PLATFORMS: [(&str, Option<&str>); 5] = [
+    ("linux64", Some("x86_64-linux")),
+    ("win64", Some("x86_64-windows")),
+    ("aarch64-linux", Some("aarch64-linux")),
+    ("darwin64", None),
+    ("aarch64-darwin", None),
+];
+
+/// The platforms scripts/build_fmus.sh must build in CI, for both versions
+/// (fmu/platforms.txt lists what a build made and how).
 const CLAIMED: [&str; 3] = ["linux64", "win64", "aarch64-linux"];
+
+/// One FMI version of the packaged FMUs.
+#[derive(Clone, Copy, PartialEq, Eq)]
+struct Fmi {
+    /// "2.0" or "3.0"
+    version: &'static str,
+    /// "fmi2" or "fmi3": the functions' prefix
+    tag: &'static str,
+    /// where scripts/build_fmus.sh puts the FMUs, under fmu/
+    sub: &'static str,
+    functions: &'static [&'static str],
+}
+
+const FMI2: Fmi = Fmi {
+    version: "2.0",
+    tag: "fmi2",
+    sub: "",
+    functions: &FMI2_FUNCTIONS,
+};
+const FMI3: Fmi = Fmi {
+    version: "3.0",
+    tag: "fmi3",
+    sub: "fmi3",
+    functions: &FMI3_FUNCTIONS,
+};
+const VERSIONS: [Fmi; 2] = [FMI2, FMI3];
+
+impl Fmi {
+    /// The binaries/ folder of `platform` (its FMI 2.0 folder) in this
+    /// version's FMUs, if this version is built for it.
+    fn folder(self, platform: &str) -> Option<&'static str> {
+        let &(f2, f3) = PLATFORMS
+            .iter()
+            .find(|(f2, _)| *f2 == platform)
+            .unwrap_or_else(|| panic!("unknown platform {platform}"));
+        if self == FMI2 {
+            Some(f2)
+        } else {
+            f3
+        }
+    }
+
+    fn fmu_dir(self) -> PathBuf {
+        std::env::var_os("EHA_FMU_DIR")
+            .map(PathBuf::from)
+            .unwrap_or_else(|| root().join("fmu"))
+            .join(self.sub)
+    }
+
+    fn function_set(self) -> BTreeSet<String> {
+        self.functions.iter().map(|s| s.to_string()).collect()
+    }
+
+    /// "exports exactly the N fmiX functions"
+    fn exports_check(self) -> String {
+        format!(
+            "exports exactly the {} {} functions",
+            self.functions.len(),
+            self.tag
+        )
+    }
+
+    /// Both FMUs of this version unzipped once into
+    /// target/platform/unzipped/<tag>/<model>/.
+    fn unzipped(self) -> Option<&'static Path> {
+        static DIRS: [OnceLock<Option<PathBuf>>; 2] = [OnceLock::new(), OnceLock::new()];
+        DIRS[(self == FMI3) as usize]
+            .get_or_init(|| {
+                let dest = work().join("unzipped").join(self.tag);
+                let _ = std::fs::remove_dir_all(&dest);
+                for m in MODELS {
+                    let fmu = self.fmu_dir().join(format!("{m}.fmu"));
+                    let file = std::fs::File::open(&fmu).ok()?;
+                    let mut zip = zip::ZipArchive::new(file)
+                        .unwrap_or_else(|e| panic!("{}: {e}", fmu.display()));
+                    zip.extract(dest.join(m))
+                        .unwrap_or_else(|e| panic!("{}: {e}", fmu.display()));
+                }
+                Some(dest)
+            })
+            .as_deref()
+    }
+}
 
 fn ci() -> bool {
     std::env::var("CI").is_ok_and(|v| v == "true")
-}
-
-fn fmu_dir() -> PathBuf {
-    std::env::var_os("EHA_FMU_DIR")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| root().join("fmu"))
 }
 
 fn work() -> PathBuf {
@@ -84,49 +261,103 @@ fn work() -> PathBuf {
     d
 }
 
-/// Append one compatibility record (importer x FMU x FMI version x platform).
-fn record(
-    test: &str,
-    importer: &str,
-    version: &str,
-    platform: &str,
-    check: &str,
-    outcome: &str,
-    detail: &str,
-) {
-    let dir = root().join("target/compat");
-    std::fs::create_dir_all(&dir).unwrap();
-    let esc = |s: &str| {
-        s.replace('\\', "\\\\")
-            .replace('"', "\\\"")
-            .replace('\n', "\\n")
-    };
-    let line = format!(
-        "{{\"importer\": \"{}\", \"importer_version\": \"{}\", \"fmu\": \"both\", \"fmi_version\": \"2.0\", \
-         \"platform\": \"{}\", \"check\": \"{}\", \"outcome\": \"{}\", \"detail\": \"{}\"}}\n",
-        esc(importer),
-        esc(version),
-        esc(platform),
-        esc(check),
-        outcome,
-        esc(detail)
-    );
-    let mut f = std::fs::OpenOptions::new()
-        .create(true)
-        .append(true)
-        .open(dir.join(format!("platform_{test}.jsonl")))
-        .unwrap();
-    f.write_all(line.as_bytes()).unwrap();
+/// One test of one platform in one FMI version: where its records go and
+/// which cell of the compatibility table they belong to.
+struct Case {
+    /// names target/compat/platform_<test>_<tag>.jsonl
+    test: &'static str,
+    fmi: Fmi,
+    /// the FMI 2.0 folder
+    platform: &'static str,
 }
 
-/// A skip: a message (and a record); a failure in CI for a claimed platform.
-fn skip(test: &str, platform: &str, check: &str, why: &str) {
-    if ci() && CLAIMED.contains(&platform) {
-        record(test, "-", "-", platform, check, "fail", why);
-        panic!("{platform}: {why} (CI=true: every claimed platform must be built and tested)");
+impl Case {
+    fn new(test: &'static str, fmi: Fmi, platform: &'static str) -> Self {
+        Case {
+            test,
+            fmi,
+            platform,
+        }
     }
-    eprintln!("SKIP {platform} {check}: {why}");
-    record(test, "-", "-", platform, check, "skip", why);
+
+    /// The version's folder name: what the records call the platform.
+    fn folder(&self) -> &'static str {
+        self.fmi.folder(self.platform).unwrap_or(self.platform)
+    }
+
+    /// A scratch directory of this case: target/platform/<tag>/<folder>.
+    fn dir(&self) -> PathBuf {
+        let d = work().join(self.fmi.tag).join(self.folder());
+        std::fs::create_dir_all(&d).unwrap();
+        d
+    }
+
+    /// Append one compatibility record (importer x FMU x FMI version x platform).
+    fn record(&self, importer: &str, version: &str, check: &str, outcome: &str, detail: &str) {
+        let cell = compat::Cell {
+            importer,
+            importer_version: version,
+            fmu: "both",
+            fmi_version: self.fmi.version,
+            platform: self.folder(),
+            check,
+        };
+        let file = format!("platform_{}_{}", self.test, self.fmi.tag);
+        compat::write(&file, &cell, outcome, detail);
+    }
+
+    /// A skip: a message (and a record); a failure in CI for a claimed platform.
+    fn skip(&self, check: &str, why: &str) {
+        let (folder, v) = (self.folder(), self.fmi.version);
+        if ci() && CLAIMED.contains(&self.platform) {
+            self.record("-", "-", check, "fail", why);
+            panic!("FMI {v} {folder}: {why} (CI=true: every claimed platform must be built and tested)");
+        }
+        eprintln!("SKIP FMI {v} {folder} {check}: {why}");
+        self.record("-", "-", check, "skip", why);
+    }
+
+    /// The binary of `model` for this platform, if the FMU carries one.
+    fn binary(&self, model: &str) -> Option<PathBuf> {
+        let folder = self.folder();
+        let p = self
+            .fmi
+            .unzipped()?
+            .join(model)
+            .join("binaries")
+            .join(folder)
+            .join(format!("{model}.{}", extension(folder)));
+        p.exists().then_some(p)
+    }
+
+    /// The binaries of this platform for both models, or a skip.
+    fn binaries(&self, check: &str) -> Option<[PathBuf; 2]> {
+        if self.fmi.unzipped().is_none() {
+            let dir = Path::new("fmu").join(self.fmi.sub);
+            self.skip(
+                check,
+                &format!(
+                    "no {}: run scripts/build_fmus.sh first",
+                    dir.join("*.fmu").display()
+                ),
+            );
+            return None;
+        }
+        match (self.binary(MODELS[0]), self.binary(MODELS[1])) {
+            (Some(c), Some(p)) => Some([c, p]),
+            _ => {
+                self.skip(
+                    check,
+                    &format!(
+                        "the FMI {} FMUs carry no binaries/{}/ (see fmu/platforms.txt)",
+                        self.fmi.version,
+                        self.folder()
+                    ),
+                );
+                None
+            }
+        }
+    }
 }
 
 fn run(cmd: &mut Command) -> Result<String, String> {
@@ -146,74 +377,20 @@ fn have(tool: &str) -> bool {
     Command::new(tool).arg("--version").output().is_ok()
 }
 
-/// Both FMUs unzipped once into target/platform/unzipped/<model>/.
-fn unzipped() -> Option<&'static Path> {
-    static DIR: OnceLock<Option<PathBuf>> = OnceLock::new();
-    DIR.get_or_init(|| {
-        let dest = work().join("unzipped");
-        let _ = std::fs::remove_dir_all(&dest);
-        for m in MODELS {
-            let fmu = fmu_dir().join(format!("{m}.fmu"));
-            let file = std::fs::File::open(&fmu).ok()?;
-            let mut zip =
-                zip::ZipArchive::new(file).unwrap_or_else(|e| panic!("{}: {e}", fmu.display()));
-            zip.extract(dest.join(m))
-                .unwrap_or_else(|e| panic!("{}: {e}", fmu.display()));
-        }
-        Some(dest)
-    })
-    .as_deref()
-}
-
 fn extension(folder: &str) -> &'static str {
     match folder {
-        "win64" => "dll",
+        "win64" | "x86_64-windows" => "dll",
         f if f.starts_with("darwin") || f.ends_with("-darwin") => "dylib",
         _ => "so",
     }
 }
 
-/// The binary of `model` for a platform folder, if the FMU carries one.
-fn binary(model: &str, folder: &str) -> Option<PathBuf> {
-    let p = unzipped()?
-        .join(model)
-        .join("binaries")
-        .join(folder)
-        .join(format!("{model}.{}", extension(folder)));
-    p.exists().then_some(p)
-}
-
-/// The binaries of a platform for both models, or a skip.
-fn binaries(test: &str, folder: &str, check: &str) -> Option<[PathBuf; 2]> {
-    if unzipped().is_none() {
-        skip(
-            test,
-            folder,
-            check,
-            "no fmu/*.fmu: run scripts/build_fmus.sh first",
-        );
-        return None;
-    }
-    match (binary(MODELS[0], folder), binary(MODELS[1], folder)) {
-        (Some(c), Some(p)) => Some([c, p]),
-        _ => {
-            skip(
-                test,
-                folder,
-                check,
-                &format!("the FMUs carry no binaries/{folder}/ (see fmu/platforms.txt)"),
-            );
-            None
-        }
-    }
-}
-
-/// fmu/platforms.txt: one line per platform folder, how it was built.
-fn build_note(folder: &str) -> String {
-    std::fs::read_to_string(fmu_dir().join("platforms.txt"))
+/// fmu/platforms.txt: one line per platform (FMI 2.0 folder), how it was built.
+fn build_note(platform: &str) -> String {
+    std::fs::read_to_string(FMI2.fmu_dir().join("platforms.txt"))
         .unwrap_or_default()
         .lines()
-        .find(|l| l.split_whitespace().next() == Some(folder))
+        .find(|l| l.split_whitespace().next() == Some(platform))
         .unwrap_or("")
         .to_string()
 }
@@ -236,40 +413,39 @@ fn glibc_versions(so: &Path) -> Vec<(u32, u32)> {
 #[test]
 fn linux64_needs_glibc_2_17_at_most() {
     let check = "max GLIBC_ symbol version <= 2.17";
-    let Some(libs) = binaries("glibc", "linux64", check) else {
-        return;
-    };
-    if !build_note("linux64").contains("glibc2.17") {
-        skip(
-            "glibc",
-            "linux64",
-            check,
-            &format!(
-                "linux64 was not built against glibc 2.17 ({:?})",
-                build_note("linux64")
-            ),
-        );
-        return;
-    }
-    for so in &libs {
-        let v = glibc_versions(so);
-        let max = *v.last().expect("a Linux .so needs some GLIBC_ symbol");
-        record(
-            "glibc",
-            "objdump",
-            "-",
-            "linux64",
-            check,
-            if max <= (2, 17) { "pass" } else { "fail" },
-            &format!("{}: GLIBC_{}.{}", so.display(), max.0, max.1),
-        );
-        assert!(
-            max <= (2, 17),
-            "{}: needs GLIBC_{}.{}: {v:?}",
-            so.display(),
-            max.0,
-            max.1
-        );
+    for fmi in VERSIONS {
+        let case = Case::new("glibc", fmi, "linux64");
+        let Some(libs) = case.binaries(check) else {
+            continue;
+        };
+        if !build_note("linux64").contains("glibc2.17") {
+            case.skip(
+                check,
+                &format!(
+                    "linux64 was not built against glibc 2.17 ({:?})",
+                    build_note("linux64")
+                ),
+            );
+            continue;
+        }
+        for so in &libs {
+            let v = glibc_versions(so);
+            let max = *v.last().expect("a Linux .so needs some GLIBC_ symbol");
+            case.record(
+                "objdump",
+                "-",
+                check,
+                if max <= (2, 17) { "pass" } else { "fail" },
+                &format!("{}: GLIBC_{}.{}", so.display(), max.0, max.1),
+            );
+            assert!(
+                max <= (2, 17),
+                "{}: needs GLIBC_{}.{}: {v:?}",
+                so.display(),
+                max.0,
+                max.1
+            );
+        }
     }
 }
 
@@ -285,38 +461,39 @@ fn elf_exports(so: &Path) -> BTreeSet<String> {
         .collect()
 }
 
-fn fmi2_set() -> BTreeSet<String> {
-    FMI2_FUNCTIONS.iter().map(|s| s.to_string()).collect()
-}
-
 #[test]
-fn elf_binaries_export_exactly_the_fmi2_functions() {
-    for folder in ["linux64", "aarch64-linux"] {
-        let check = "exports exactly the 34 fmi2 functions";
-        let Some(libs) = binaries("elf_exports", folder, check) else {
-            continue;
-        };
-        for so in &libs {
-            let got = elf_exports(so);
-            record(
-                "elf_exports",
-                "nm",
-                "-",
-                folder,
-                check,
-                if got == fmi2_set() { "pass" } else { "fail" },
-                &so.display().to_string(),
-            );
-            assert_eq!(got, fmi2_set(), "{}", so.display());
-        }
-        if folder == "aarch64-linux" {
+fn elf_binaries_export_exactly_their_versions_functions() {
+    for fmi in VERSIONS {
+        for platform in ["linux64", "aarch64-linux"] {
+            let check = fmi.exports_check();
+            let case = Case::new("elf_exports", fmi, platform);
+            let Some(libs) = case.binaries(&check) else {
+                continue;
+            };
             for so in &libs {
-                let h = run(Command::new("readelf").arg("-h").arg(so)).unwrap();
-                assert!(
-                    h.contains("AArch64"),
-                    "{}: not an AArch64 ELF:\n{h}",
-                    so.display()
+                let got = elf_exports(so);
+                case.record(
+                    "nm",
+                    "-",
+                    &check,
+                    if got == fmi.function_set() {
+                        "pass"
+                    } else {
+                        "fail"
+                    },
+                    &so.display().to_string(),
                 );
+                assert_eq!(got, fmi.function_set(), "{}", so.display());
+            }
+            if platform == "aarch64-linux" {
+                for so in &libs {
+                    let h = run(Command::new("readelf").arg("-h").arg(so)).unwrap();
+                    assert!(
+                        h.contains("AArch64"),
+                        "{}: not an AArch64 ELF:\n{h}",
+                        so.display()
+                    );
+                }
             }
         }
     }
@@ -355,11 +532,7 @@ fn pe_tables(dll: &Path) -> (BTreeSet<String>, BTreeSet<String>) {
 }
 
 #[test]
-fn win64_dll_imports_system_dlls_only_and_exports_exactly_fmi2() {
-    let check = "imports system DLLs only, exports exactly the 34 fmi2 functions";
-    let Some(libs) = binaries("pe_tables", "win64", check) else {
-        return;
-    };
+fn win64_dll_imports_system_dlls_only_and_exports_exactly_its_versions_functions() {
     // DLLs of every Windows installation (and the API sets that map to them).
     let system = |d: &str| {
         d.starts_with("api-ms-win-")
@@ -379,36 +552,43 @@ fn win64_dll_imports_system_dlls_only_and_exports_exactly_fmi2() {
             ]
             .contains(&d)
     };
-    for dll in &libs {
-        let (imports, exports) = pe_tables(dll);
-        let foreign: Vec<&String> = imports.iter().filter(|d| !system(d)).collect();
-        let ok = foreign.is_empty() && exports == fmi2_set();
-        record(
-            "pe_tables",
-            "objdump",
-            "-",
-            "win64",
-            check,
-            if ok { "pass" } else { "fail" },
-            &format!("imports {imports:?}"),
-        );
-        assert!(
-            foreign.is_empty(),
-            "{}: imports non-system DLLs {foreign:?} (all: {imports:?})",
-            dll.display()
-        );
-        assert_eq!(exports, fmi2_set(), "{}: exports", dll.display());
-        // The unload hook is a TLS callback (no DllMain export needed).
-        let text = run(Command::new("objdump").arg("-p").arg(dll)).unwrap();
-        assert!(
-            text.contains("TLS Directory") || text.contains("Thread Storage Directory"),
-            "{}: no TLS directory, so no DLL_PROCESS_DETACH callback",
-            dll.display()
-        );
+    for fmi in VERSIONS {
+        let check = format!("imports system DLLs only, {}", fmi.exports_check());
+        let case = Case::new("pe_tables", fmi, "win64");
+        let Some(libs) = case.binaries(&check) else {
+            continue;
+        };
+        for dll in &libs {
+            let (imports, exports) = pe_tables(dll);
+            let foreign: Vec<&String> = imports.iter().filter(|d| !system(d)).collect();
+            let ok = foreign.is_empty() && exports == fmi.function_set();
+            case.record(
+                "objdump",
+                "-",
+                &check,
+                if ok { "pass" } else { "fail" },
+                &format!("imports {imports:?}"),
+            );
+            assert!(
+                foreign.is_empty(),
+                "{}: imports non-system DLLs {foreign:?} (all: {imports:?})",
+                dll.display()
+            );
+            assert_eq!(exports, fmi.function_set(), "{}: exports", dll.display());
+            // The unload hook is a TLS callback (no DllMain export needed).
+            let text = run(Command::new("objdump").arg("-p").arg(dll)).unwrap();
+            assert!(
+                text.contains("TLS Directory") || text.contains("Thread Storage Directory"),
+                "{}: no TLS directory, so no DLL_PROCESS_DETACH callback",
+                dll.display()
+            );
+        }
     }
 }
 
-/// name -> (vr, type letter r/i/b) of a modelDescription.xml.
+/// name -> (vr, type letter r/i/b) of a modelDescription.xml: FMI 2.0's
+/// <ScalarVariable name= valueReference=><Real/>..., FMI 3.0's
+/// <Float64 name= valueReference=/>, <Int32 .../>, <Boolean .../>.
 fn variables(md: &Path) -> std::collections::HashMap<String, (u32, char)> {
     use quick_xml::events::Event;
     let text = std::fs::read_to_string(md).unwrap();
@@ -425,24 +605,29 @@ fn variables(md: &Path) -> std::collections::HashMap<String, (u32, char)> {
                         .find(|a| a.key.as_ref() == n)
                         .map(|a| a.value.to_string())
                 };
-                match tag.as_str() {
+                let name_vr = || {
+                    (
+                        attr("name").unwrap(),
+                        attr("valueReference").unwrap().parse().unwrap(),
+                    )
+                };
+                let ty = match tag.as_str() {
+                    "Real" | "Float64" => 'r',
+                    "Boolean" => 'b',
+                    "Integer" | "Int32" | "Enumeration" | "String" => 'i',
                     "ScalarVariable" => {
-                        current = Some((
-                            attr("name").unwrap(),
-                            attr("valueReference").unwrap().parse().unwrap(),
-                        ))
+                        current = Some(name_vr());
+                        continue;
                     }
-                    "Real" | "Integer" | "Boolean" | "String" | "Enumeration" => {
-                        if let Some((name, vr)) = current.take() {
-                            let ty = match tag.as_str() {
-                                "Real" => 'r',
-                                "Boolean" => 'b',
-                                _ => 'i',
-                            };
-                            out.insert(name, (vr, ty));
-                        }
-                    }
-                    _ => {}
+                    _ => continue,
+                };
+                if let Some((name, vr)) = current.take() {
+                    // FMI 2.0: the type element of the ScalarVariable
+                    out.insert(name, (vr, ty));
+                } else if attr("valueReference").is_some() {
+                    // FMI 3.0: the variable element itself
+                    let (name, vr) = name_vr();
+                    out.insert(name, (vr, ty));
                 }
             }
             Event::Eof => break,
@@ -452,19 +637,25 @@ fn variables(md: &Path) -> std::collections::HashMap<String, (u32, char)> {
     out
 }
 
-fn guid(md: &Path) -> String {
+/// The guid (FMI 2.0) or instantiationToken (FMI 3.0) of a modelDescription.xml.
+fn token(md: &Path) -> String {
     let text = std::fs::read_to_string(md).unwrap();
-    let i = text
-        .find("guid=\"")
-        .expect("modelDescription.xml without guid")
-        + 6;
+    let i = ["guid=\"", "instantiationToken=\""]
+        .iter()
+        .find_map(|a| text.find(a).map(|i| i + a.len()))
+        .unwrap_or_else(|| panic!("{}: no guid or instantiationToken", md.display()));
     text[i..i + text[i..].find('"').unwrap()].to_string()
 }
 
 /// The job file of the C master: every golden scenario, its parameters set
-/// by name through each modelDescription.xml, outputs to `out_dir`.
-fn job(libs: &[String; 2], out_dir: &str, cycles: bool) -> (String, Vec<(Golden, String)>) {
-    let un = unzipped().unwrap();
+/// by name through each modelDescription.xml of `fmi`, outputs to `out_dir`.
+fn job(
+    fmi: Fmi,
+    libs: &[String; 2],
+    out_dir: &str,
+    cycles: bool,
+) -> (String, Vec<(Golden, String)>) {
+    let un = fmi.unzipped().unwrap();
     let md: Vec<PathBuf> = MODELS
         .iter()
         .map(|m| un.join(m).join("modelDescription.xml"))
@@ -484,11 +675,12 @@ fn job(libs: &[String; 2], out_dir: &str, cycles: bool) -> (String, Vec<(Golden,
         format!("{} {}", v.len(), v.join(" "))
     };
     let mut s = format!(
-        "lib c {}\nlib p {}\nguid c {}\nguid p {}\n",
+        "fmi {}\nlib c {}\nlib p {}\ntoken c {}\ntoken p {}\n",
+        &fmi.version[..1],
         libs[0],
         libs[1],
-        guid(&md[0]),
-        guid(&md[1])
+        token(&md[0]),
+        token(&md[1])
     );
     s += &format!("vrs c_in {}\n", vrs(0, &["z_pos", "z_vel", "z_acc"]));
     s += &format!(
@@ -554,26 +746,24 @@ fn job(libs: &[String; 2], out_dir: &str, cycles: bool) -> (String, Vec<(Golden,
 
 /// Run the master on every golden scenario; compare each trace with its golden.
 fn closed_loop(
-    test: &str,
-    folder: &str,
+    case: &Case,
     importer: &str,
     version: &str,
     mut master: Command,
     libs: [String; 2],
-    out_dir: &Path,
     host_out: &str,
     cycles: bool,
 ) -> String {
-    std::fs::create_dir_all(out_dir).unwrap();
-    let (text, outputs) = job(&libs, host_out, cycles);
+    let (out_dir, folder) = (case.dir(), case.folder());
+    let (text, outputs) = job(case.fmi, &libs, host_out, cycles);
     let job_path = out_dir.join("job.txt");
     std::fs::write(&job_path, text).unwrap();
     let check = "closed loop of both FMUs reproduces the golden traces bit for bit";
     let stdout = match run(master.arg(job_path_arg(&job_path, importer))) {
         Ok(s) => s,
         Err(e) => {
-            record(test, importer, version, folder, check, "fail", &e);
-            panic!("{folder}: {e}");
+            case.record(importer, version, check, "fail", &e);
+            panic!("FMI {} {folder}: {e}", case.fmi.version);
         }
     };
     let mut failures = Vec::new();
@@ -592,22 +782,26 @@ fn closed_loop(
             failures.join("; ")
         }
     );
-    record(
-        test,
+    eprintln!("FMI {} {folder} ({importer}): {detail}", case.fmi.version);
+    case.record(
         importer,
         version,
-        folder,
         check,
         if failures.is_empty() { "pass" } else { "fail" },
         &detail,
     );
-    assert!(failures.is_empty(), "{folder}: {}", failures.join("\n"));
+    assert!(
+        failures.is_empty(),
+        "FMI {} {folder}: {}",
+        case.fmi.version,
+        failures.join("\n")
+    );
     stdout
 }
 
 fn job_path_arg(p: &Path, importer: &str) -> String {
     if importer.starts_with("wine") {
-        format!("Z:{}", p.display()).replace('/', "\\")
+        wine_path(p)
     } else {
         p.display().to_string()
     }
@@ -623,28 +817,48 @@ fn compile(cc: &str, out: &Path, extra: &[&str]) -> Result<(), String> {
     .map(|_| ())
 }
 
-#[test]
-fn linux64_closed_loop_under_the_c_master() {
+/// The first line of `tool --version`.
+fn version_line(tool: &str) -> String {
+    let v = run(Command::new(tool).arg("--version")).unwrap();
+    v.lines().next().unwrap_or("").trim().to_string()
+}
+
+fn host_paths(libs: [PathBuf; 2]) -> [String; 2] {
+    libs.map(|p| p.display().to_string())
+}
+
+/// The C master compiled by the host's gcc, dlopen-ing the linux binaries.
+fn native_closed_loop(fmi: Fmi) {
     let check = "closed loop reproduces the golden traces";
-    let Some(libs) = binaries("linux64", "linux64", check) else {
+    let case = Case::new("native", fmi, "linux64");
+    let Some(libs) = case.binaries(check) else {
         return;
     };
-    let dir = work().join("linux64");
-    std::fs::create_dir_all(&dir).unwrap();
+    if !have("gcc") {
+        return case.skip(check, "no gcc (Debian: apt-get install gcc)");
+    }
+    let dir = case.dir();
     let exe = dir.join("master");
-    compile("cc", &exe, &["-ldl"]).unwrap();
-    let libs = libs.map(|p| p.display().to_string());
+    compile("gcc", &exe, &["-ldl"]).unwrap();
     closed_loop(
-        "linux64",
-        "linux64",
-        "c-master",
-        "native",
+        &case,
+        "native C master",
+        &version_line("gcc"),
         Command::new(&exe),
-        libs,
-        &dir,
+        host_paths(libs),
         &dir.display().to_string(),
         false,
     );
+}
+
+#[test]
+fn linux64_closed_loop_under_the_native_c_master() {
+    native_closed_loop(FMI2);
+}
+
+#[test]
+fn x86_64_linux_fmi3_closed_loop_under_the_native_c_master() {
+    native_closed_loop(FMI3);
 }
 
 fn wine() -> Option<PathBuf> {
@@ -659,31 +873,30 @@ fn wine() -> Option<PathBuf> {
         })
 }
 
-#[test]
-fn win64_closed_loop_under_wine() {
+fn wine_path(p: &Path) -> String {
+    format!("Z:{}", p.display()).replace('/', "\\")
+}
+
+/// One Wine process at a time: the versions' tests share the Wine prefix.
+static WINE: Mutex<()> = Mutex::new(());
+
+fn wine_closed_loop(fmi: Fmi) {
     let check = "closed loop reproduces the golden traces; 300 unloads free the tables";
-    let Some(libs) = binaries("win64", "win64", check) else {
+    let case = Case::new("win64", fmi, "win64");
+    let Some(libs) = case.binaries(check) else {
         return;
     };
     let cc = "x86_64-w64-mingw32-gcc";
     let Some(wine) = wine() else {
-        return skip(
-            "win64",
-            "win64",
-            check,
-            "no wine64 (Debian: apt-get install wine64)",
-        );
+        return case.skip(check, "no wine64 (Debian: apt-get install wine64)");
     };
     if !have(cc) {
-        return skip(
-            "win64",
-            "win64",
+        return case.skip(
             check,
             "no x86_64-w64-mingw32-gcc (Debian: gcc-mingw-w64-x86-64)",
         );
     }
-    let dir = work().join("win64");
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = case.dir();
     let exe = dir.join("master.exe");
     compile(cc, &exe, &["-static"]).unwrap();
     // Test-only stand-in for ProcessPrng, which Wine 8's bcryptprimitives.dll
@@ -696,27 +909,25 @@ fn win64_closed_loop_under_wine() {
         .arg(root().join("tests/platform/process_prng.def"))
         .arg("-ladvapi32"))
     .unwrap();
-    let version = run(Command::new(&wine).arg("--version"))
-        .unwrap()
-        .trim()
-        .to_string();
-    let win = |p: &Path| format!("Z:{}", p.display()).replace('/', "\\");
+    let version = version_line(&wine.display().to_string());
     let mut cmd = Command::new(&wine);
     cmd.arg(&exe)
         .env("WINEPREFIX", work().join("wine-prefix"))
         .env("WINEDEBUG", "-all")
         .env("WINEDLLOVERRIDES", "bcryptprimitives=n,b;mscoree,mshtml=");
-    let stdout = closed_loop(
-        "win64",
-        "win64",
-        &format!("wine-c-master"),
-        &version,
-        cmd,
-        libs.map(|p| win(&p)),
-        &dir,
-        &win(&dir),
-        true,
-    );
+    let importer = "wine-c-master";
+    let stdout = {
+        let _one = WINE.lock().unwrap_or_else(|e| e.into_inner());
+        closed_loop(
+            &case,
+            importer,
+            &version,
+            cmd,
+            libs.map(|p| wine_path(&p)),
+            &wine_path(&dir),
+            true,
+        )
+    };
     // "cycles: 300, memory growth after the first tenth: N kB"
     let growth: i64 = stdout
         .lines()
@@ -725,57 +936,77 @@ fn win64_closed_loop_under_wine() {
         .unwrap_or_else(|| panic!("no cycles line in {stdout}"));
     // Each load builds the controller's variable table (about 16 kB with its
     // strings): 270 unfreed tables would be more than 4 MB.
-    eprintln!("win64: process-heap growth over 270 load/unload cycles: {growth} kB");
-    assert!(growth < 1024, "win64: {growth} kB more private memory after 270 load/unload cycles: the tables are not freed at unload");
+    let freed = growth < 1024;
+    case.record(
+        importer,
+        &version,
+        "300 load/unload cycles free the variable tables (process-heap growth < 1 MB)",
+        if freed { "pass" } else { "fail" },
+        &format!("{growth} kB growth over the last 270 cycles"),
+    );
+    eprintln!(
+        "FMI {} {}: process-heap growth over 270 load/unload cycles: {growth} kB",
+        fmi.version,
+        case.folder()
+    );
+    assert!(freed, "FMI {} {}: {growth} kB more private memory after 270 load/unload cycles: the tables are not freed at unload", fmi.version, case.folder());
 }
 
 #[test]
-fn aarch64_closed_loop_under_qemu() {
+fn win64_closed_loop_under_wine() {
+    wine_closed_loop(FMI2);
+}
+
+#[test]
+fn x86_64_windows_fmi3_closed_loop_under_wine() {
+    wine_closed_loop(FMI3);
+}
+
+fn qemu_closed_loop(fmi: Fmi) {
     let check = "closed loop reproduces the golden traces";
-    let Some(libs) = binaries("aarch64", "aarch64-linux", check) else {
+    let case = Case::new("aarch64", fmi, "aarch64-linux");
+    let Some(libs) = case.binaries(check) else {
         return;
     };
     let cc = "aarch64-linux-gnu-gcc";
     if !have("qemu-aarch64") {
-        return skip(
-            "aarch64",
-            "aarch64-linux",
-            check,
-            "no qemu-aarch64 (Debian: apt-get install qemu-user)",
-        );
+        return case.skip(check, "no qemu-aarch64 (Debian: apt-get install qemu-user)");
     }
     if !have(cc) {
-        return skip(
-            "aarch64",
-            "aarch64-linux",
+        return case.skip(
             check,
             "no aarch64-linux-gnu-gcc (Debian: gcc-aarch64-linux-gnu)",
         );
     }
-    let dir = work().join("aarch64-linux");
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = case.dir();
     let exe = dir.join("master");
     compile(cc, &exe, &["-ldl"]).unwrap();
-    let version = run(Command::new("qemu-aarch64").arg("--version")).unwrap();
-    let version = version.lines().next().unwrap_or("").to_string();
     let mut cmd = Command::new("qemu-aarch64");
     cmd.args(["-L", "/usr/aarch64-linux-gnu"]).arg(&exe);
-    let libs = libs.map(|p| p.display().to_string());
     closed_loop(
-        "aarch64",
-        "aarch64-linux",
+        &case,
         "qemu-c-master",
-        &version,
+        &version_line("qemu-aarch64"),
         cmd,
-        libs,
-        &dir,
+        host_paths(libs),
         &dir.display().to_string(),
         false,
     );
 }
 
-/// macOS binaries are built but cannot run here: check that each is a
-/// 64-bit Mach-O dylib of the folder's CPU that names every fmi2 function.
+#[test]
+fn aarch64_closed_loop_under_qemu() {
+    qemu_closed_loop(FMI2);
+}
+
+#[test]
+fn aarch64_linux_fmi3_closed_loop_under_qemu() {
+    qemu_closed_loop(FMI3);
+}
+
+/// macOS binaries (FMI 2.0 only) are built but cannot run here: check that
+/// each is a 64-bit Mach-O dylib of the folder's CPU that names every fmi2
+/// function.
 #[test]
 fn darwin_dylibs_are_macho_of_the_right_cpu() {
     for (folder, cpu, arch) in [
@@ -784,7 +1015,8 @@ fn darwin_dylibs_are_macho_of_the_right_cpu() {
     ] {
         let check =
             "Mach-O dylib of the right CPU naming the 34 fmi2 functions (static only, never run)";
-        let Some(libs) = binaries("darwin", folder, check) else {
+        let case = Case::new("darwin", FMI2, folder);
+        let Some(libs) = case.binaries(check) else {
             continue;
         };
         for lib in &libs {
@@ -802,11 +1034,9 @@ fn darwin_dylibs_are_macho_of_the_right_cpu() {
                 .copied()
                 .collect();
             let ok = ok_header && missing.is_empty();
-            record(
-                "darwin",
+            case.record(
                 "static",
                 "-",
-                folder,
                 check,
                 if ok { "pass" } else { "fail" },
                 &format!("{arch}: {}", lib.display()),
