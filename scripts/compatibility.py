@@ -36,8 +36,10 @@ EXPECTED = {
     "fmi crate": ("the `fmi` crate (Rust importer, tests/fmi_crate.rs)", ("fmi crate",)),
     "fmutool": ("fmutool -check (fmu-manipulation-toolbox)", ("fmutool",)),
     "fmpy.ssp": ("fmpy's SSP runner (fmpy.ssp.simulation.simulate_ssp)", ("fmpy.ssp",)),
-    "C master (Wine)": ("the C master hosted under Wine (win64 binaries)", ("wine",)),
-    "native C master": ("the native dlopen master of the benchmarks (scripts/bench.sh)", ("native c master", "dlopen", "fmi_master")),
+    "C master (Wine)": ("the C master of tests/platform/master.c compiled by MinGW and hosted under Wine"
+                        " (FMI 2.0 win64 and FMI 3.0 x86_64-windows binaries)", ("wine",)),
+    "native C master": ("the C master of tests/platform/master.c compiled by the host gcc, dlopen-ing the"
+                        " unzipped linux binaries (FMI 2.0 linux64 and FMI 3.0 x86_64-linux)", ("native c master",)),
 }
 
 

@@ -428,7 +428,7 @@ fn linux64_needs_glibc_2_17_at_most() {
             );
             continue;
         }
-        for so in &libs {
+        for (so, model) in libs.iter().zip(MODELS) {
             let v = glibc_versions(so);
             let max = *v.last().expect("a Linux .so needs some GLIBC_ symbol");
             case.record(
@@ -436,7 +436,7 @@ fn linux64_needs_glibc_2_17_at_most() {
                 "-",
                 check,
                 if max <= (2, 17) { "pass" } else { "fail" },
-                &format!("{}: GLIBC_{}.{}", so.display(), max.0, max.1),
+                &format!("[{model}] GLIBC_{}.{}", max.0, max.1),
             );
             assert!(
                 max <= (2, 17),
@@ -470,7 +470,7 @@ fn elf_binaries_export_exactly_their_versions_functions() {
             let Some(libs) = case.binaries(&check) else {
                 continue;
             };
-            for so in &libs {
+            for (so, model) in libs.iter().zip(MODELS) {
                 let got = elf_exports(so);
                 case.record(
                     "nm",
@@ -481,7 +481,7 @@ fn elf_binaries_export_exactly_their_versions_functions() {
                     } else {
                         "fail"
                     },
-                    &so.display().to_string(),
+                    &format!("[{model}] {} symbols", got.len()),
                 );
                 assert_eq!(got, fmi.function_set(), "{}", so.display());
             }
@@ -558,7 +558,7 @@ fn win64_dll_imports_system_dlls_only_and_exports_exactly_its_versions_functions
         let Some(libs) = case.binaries(&check) else {
             continue;
         };
-        for dll in &libs {
+        for (dll, model) in libs.iter().zip(MODELS) {
             let (imports, exports) = pe_tables(dll);
             let foreign: Vec<&String> = imports.iter().filter(|d| !system(d)).collect();
             let ok = foreign.is_empty() && exports == fmi.function_set();
@@ -567,7 +567,7 @@ fn win64_dll_imports_system_dlls_only_and_exports_exactly_its_versions_functions
                 "-",
                 &check,
                 if ok { "pass" } else { "fail" },
-                &format!("imports {imports:?}"),
+                &format!("[{model}] imports {imports:?}"),
             );
             assert!(
                 foreign.is_empty(),
@@ -1019,7 +1019,7 @@ fn darwin_dylibs_are_macho_of_the_right_cpu() {
         let Some(libs) = case.binaries(check) else {
             continue;
         };
-        for lib in &libs {
+        for (lib, model) in libs.iter().zip(MODELS) {
             let b = std::fs::read(lib).unwrap();
             let word = |i: usize| u32::from_le_bytes(b[i..i + 4].try_into().unwrap());
             // mach_header_64: magic, cputype, cpusubtype, filetype (MH_DYLIB = 6)
@@ -1039,7 +1039,7 @@ fn darwin_dylibs_are_macho_of_the_right_cpu() {
                 "-",
                 check,
                 if ok { "pass" } else { "fail" },
-                &format!("{arch}: {}", lib.display()),
+                &format!("[{model}] {arch}"),
             );
             assert!(
                 ok_header,
