@@ -6,6 +6,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/system_deps.sh --tests
 scripts/venv.sh
+rm -rf target/compat  # the table shows this run only, not records of tests since renamed or removed
 trap 'venv/bin/python scripts/compatibility.py || true' EXIT  # docs/compatibility.md from what ran, also after a failure
 # No transcendental function from the platform's maths library (clippy.toml)
 cargo clippy --release --locked --lib --bins -- -A clippy::all -D clippy::disallowed_methods
