@@ -36,6 +36,10 @@ import zipfile
 import numpy as np
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+# What our FMI layer may add over the pure core step, as a multiple of a
+# do-nothing FMU's whole set + doStep + get triple (the platform issue's
+# part 5).
+FMI_OVERHEAD_TARGET = 2.0
 # Our FMUs (--fmu DIR): scripts/bench.sh packages its own copies, so that a
 # concurrent rebuild of fmu/ cannot change them during a run.
 FMU_DIR = os.path.join(ROOT, "fmu")
@@ -871,12 +875,12 @@ def report(d, out_md):
     w(f"The FMU computes exactly what the core computes (outputs compared after every repetition: "
       f"{'identical' if t['fmu_equals_core'] else '**different**'}).")
     w("")
-    met_fmi = over / null <= 1.2
-    w(f"**Target: overhead within 1.2× of the do-nothing FMU — {'met' if met_fmi else 'not met'}** with the")
+    met_fmi = over / null <= FMI_OVERHEAD_TARGET
+    w(f"**Target: overhead within {FMI_OVERHEAD_TARGET:g}× of the do-nothing FMU's triple — {'met' if met_fmi else 'not met'}** with the")
     w(f"native master: our FMI layer adds {fmt_ns(over)} per triple where the null FMU's whole triple costs")
     w(f"{fmt_ns(null)} ({over / null:.1f}×). Under fmpy the ctypes marshalling dominates both, so the")
     w(f"overhead ratio there is {(f_ours - core) / f_null:.2f}× "
-      f"({'within' if (f_ours - core) / f_null <= 1.2 else 'outside'} 1.2×).")
+      f"({'within' if (f_ours - core) / f_null <= FMI_OVERHEAD_TARGET else 'outside'} {FMI_OVERHEAD_TARGET:g}×).")
     sym = perf_fmi_symbols(d)
     if sym:
         w("")
@@ -1042,7 +1046,7 @@ def report(d, out_md):
     w(f"| ≥ 100× faster than the Python peers | {'met' if met_ratio else 'not met'}: slowest-peer ratios "
       + ", ".join(f"{v[1]:.0f}×" for v in per_step.values()) + " | worst pairing "
       + ", ".join(f"{v[2]:.0f}×" for v in per_step.values()) + " |")
-    w(f"| FMI overhead within 1.2× of a null FMU (native master) | {'met' if met_fmi else 'not met'}: "
+    w(f"| FMI overhead within {FMI_OVERHEAD_TARGET:g}× of a null FMU's triple (native master) | {'met' if met_fmi else 'not met'}: "
       f"{over / null:.1f}× (raw {ours / null:.1f}×) | "
       f"{(min(t['ours_ns']) - min(t['core_ns'])) / min(t['null_ns']):.1f}× "
       f"(raw {min(t['ours_ns']) / min(t['null_ns']):.1f}×), from the fastest repetition of each |")
