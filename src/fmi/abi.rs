@@ -179,11 +179,11 @@ pub unsafe fn get_values<T>(
         if nvr == 0 {
             return Status::OK;
         }
-        let vrs = match slice_in(inst, func, "vr", vr, nvr) {
+        let vrs = match slice_in(inst, func, inst.face.array_args.0, vr, nvr) {
             Ok(v) => v,
             Err(s) => return s,
         };
-        let out = match slice_out(inst, func, "value", value, nvr) {
+        let out = match slice_out(inst, func, inst.face.array_args.1, value, nvr) {
             Ok(v) => v,
             Err(s) => return s,
         };
@@ -214,11 +214,11 @@ pub unsafe fn set_values<T>(
         if nvr == 0 {
             return Status::OK;
         }
-        let vrs = match slice_in(inst, func, "vr", vr, nvr) {
+        let vrs = match slice_in(inst, func, inst.face.array_args.0, vr, nvr) {
             Ok(v) => v,
             Err(s) => return s,
         };
-        let values = match slice_in(inst, func, "value", value, nvr) {
+        let values = match slice_in(inst, func, inst.face.array_args.1, value, nvr) {
             Ok(v) => v,
             Err(s) => return s,
         };
@@ -246,12 +246,15 @@ pub unsafe fn string_values(
         if nvr == 0 {
             return Status::OK;
         }
-        let vrs = match slice_in(inst, func, "vr", vr, nvr) {
+        let vrs = match slice_in(inst, func, inst.face.array_args.0, vr, nvr) {
             Ok(v) => v,
             Err(s) => return s,
         };
         if value_is_null {
-            return inst.error(func, &format!("value must not be NULL (nvr = {nvr})"));
+            return inst.error(
+                func,
+                &format!("{} must not be NULL (nvr = {nvr})", inst.face.array_args.1),
+            );
         }
         access(inst, func, vrs)
     })

@@ -44,6 +44,9 @@ pub struct Face {
     pub free_instance: &'static str,
     /// The function that sets the start and stop time (for messages).
     pub setup_experiment: &'static str,
+    /// The headers' names of the value-reference and value arrays of
+    /// Get/Set (vr, value / valueReferences, values), for messages.
+    pub array_args: (&'static str, &'static str),
     /// How the importer learns, after a discarded step, that the FMU has
     /// terminated and where the last good step ended (`{t}` is replaced).
     pub discard_note: fn(f64) -> String,

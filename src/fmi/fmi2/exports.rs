@@ -48,6 +48,7 @@ pub static FACE: Face = Face {
     time_vr: None,
     free_instance: "fmi2FreeInstance",
     setup_experiment: "fmi2SetupExperiment",
+    array_args: ("vr", "value"),
     discard_note,
 };
 

@@ -60,6 +60,7 @@ pub static FACE: Face = Face {
     time_vr: Some(TIME_VR),
     free_instance: "fmi3FreeInstance",
     setup_experiment: "fmi3EnterInitializationMode",
+    array_args: ("valueReferences", "values"),
     discard_note,
 };
 
