@@ -472,7 +472,7 @@ unsafe fn absent_type(
     allowed: fn(&crate::fmi::state_machine::Table) -> States,
     vr: *const fmi3ValueReference,
     nvr: usize,
-    values_is_null: bool,
+    null_arg: Option<&'static str>,
     ty: &'static str,
 ) -> fmi3Status {
     with_instance(instance, func, |inst| {
@@ -486,10 +486,10 @@ unsafe fn absent_type(
             Ok(v) => v,
             Err(s) => return s,
         };
-        if values_is_null {
+        if let Some(arg) = null_arg {
             return inst.error(
                 func,
-                &format!("values must not be NULL (nValueReferences = {nvr})"),
+                &format!("{arg} must not be NULL (nValueReferences = {nvr})"),
             );
         }
         inst.no_variables_of(func, allowed(&inst.face.table), vrs, ty)
@@ -506,7 +506,7 @@ macro_rules! absent_getters {
             values: *mut $t,
             _nValues: usize,
         ) -> fmi3Status {
-            absent_type(instance, stringify!($name), |t| t.get_values, valueReferences, nValueReferences, values.is_null(), $ty)
+            absent_type(instance, stringify!($name), |t| t.get_values, valueReferences, nValueReferences, values.is_null().then_some("values"), $ty)
         }
     )*};
 }
@@ -521,7 +521,7 @@ macro_rules! absent_setters {
             values: *const $t,
             _nValues: usize,
         ) -> fmi3Status {
-            absent_type(instance, stringify!($name), |t| t.set_values, valueReferences, nValueReferences, values.is_null(), $ty)
+            absent_type(instance, stringify!($name), |t| t.set_values, valueReferences, nValueReferences, values.is_null().then_some("values"), $ty)
         }
     )*};
 }
@@ -550,6 +550,15 @@ absent_setters! {
     fmi3SetString: fmi3String = "String";
 }
 
+/// The NULL array of fmi3GetBinary / fmi3SetBinary, by name.
+fn binary_null(sizes: bool, values: bool) -> Option<&'static str> {
+    if sizes {
+        Some("valueSizes")
+    } else {
+        values.then_some("values")
+    }
+}
+
 #[cfg_attr(feature = "fmi3", no_mangle)]
 pub unsafe extern "C" fn fmi3GetBinary(
     instance: fmi3Instance,
@@ -565,7 +574,7 @@ pub unsafe extern "C" fn fmi3GetBinary(
         |t| t.get_values,
         valueReferences,
         nValueReferences,
-        values.is_null() || valueSizes.is_null(),
+        binary_null(valueSizes.is_null(), values.is_null()),
         "Binary",
     )
 }
@@ -585,7 +594,7 @@ pub unsafe extern "C" fn fmi3SetBinary(
         |t| t.set_values,
         valueReferences,
         nValueReferences,
-        values.is_null() || valueSizes.is_null(),
+        binary_null(valueSizes.is_null(), values.is_null()),
         "Binary",
     )
 }
@@ -603,7 +612,7 @@ pub unsafe extern "C" fn fmi3GetClock(
         |t| t.get_values,
         valueReferences,
         nValueReferences,
-        values.is_null(),
+        values.is_null().then_some("values"),
         "Clock",
     )
 }
@@ -621,7 +630,7 @@ pub unsafe extern "C" fn fmi3SetClock(
         |t| t.set_values,
         valueReferences,
         nValueReferences,
-        values.is_null(),
+        values.is_null().then_some("values"),
         "Clock",
     )
 }
