@@ -791,6 +791,24 @@ pub unsafe extern "C" fn fmi3DeserializeFMUState(
 
 // ----- stepping -----------------------------------------------------------------
 
+/// fmi3DoStep refused for its output arguments, naming the NULL ones.
+#[cold]
+fn null_flags(inst: &Instance, null: [bool; 4]) -> fmi3Status {
+    const ARGS: [&str; 4] = [
+        "eventHandlingNeeded",
+        "terminateSimulation",
+        "earlyReturn",
+        "lastSuccessfulTime",
+    ];
+    let named: Vec<&str> = (0..4).filter(|&i| null[i]).map(|i| ARGS[i]).collect();
+    let msg = if named.is_empty() {
+        format!("{} must be aligned pointers", ARGS.join(", "))
+    } else {
+        format!("{} must not be NULL", named.join(", "))
+    };
+    inst.error("fmi3DoStep", &msg)
+}
+
 /// fmi3DoStep: the runtime's step, then the output flags. The flag pointers
 /// are checked before the step, so a refused call changes nothing.
 /// eventHandlingNeeded and earlyReturn are always false (no Event Mode, no
@@ -818,9 +836,14 @@ pub unsafe extern "C" fn fmi3DoStep(
             opt_mut(earlyReturn),
             opt_mut(lastSuccessfulTime),
         ) else {
-            return inst.error(
-                F,
-                "eventHandlingNeeded, terminateSimulation, earlyReturn and lastSuccessfulTime must not be NULL",
+            return null_flags(
+                inst,
+                [
+                    eventHandlingNeeded.is_null(),
+                    terminateSimulation.is_null(),
+                    earlyReturn.is_null(),
+                    lastSuccessfulTime.is_null(),
+                ],
             );
         };
         let s = inst.do_step(F, currentCommunicationPoint, communicationStepSize);
