@@ -28,7 +28,7 @@ pub fn check_step_work(what: &str, needed: f64, period: f64, h: f64) -> Result<(
     } else {
         Err(format!(
             "a communication step of h = {h:?} s needs {needed:.3e} {what} of {period:?} s; \
-             at most {MAX_SAMPLES_PER_STEP:e} per fmi2DoStep: use shorter communication steps"
+             at most {MAX_SAMPLES_PER_STEP:e} per doStep call: use shorter communication steps"
         ))
     }
 }
