@@ -1,7 +1,14 @@
 //! FMI robustness of both FMUs through the C ABI: misuse (the full function x
-//! state table of FMI 2.0 section 4.2.4), bad arguments, bad values, FMU
-//! state rollback and serialization, many instances and threads, reset,
-//! freeing from every state, and loading/unloading the built library.
+//! state table of FMI 2.0 section 4.2.4; FMI 3.0's is in fmi3_face.rs), bad
+//! arguments, bad values, FMU state rollback and serialization, many
+//! instances and threads, reset, freeing from every state, and
+//! loading/unloading the built library.
+//!
+//! Every check that means the same in FMI 3.0 is written once, as
+//! `fn check(face: Face)`, and run on both faces (`on_both_faces!` makes the
+//! tests `check::fmi2` and `check::fmi3`) through `fmi_support::Fmu`; what
+//! only one standard has (FMI 2.0's table, statuses and instantiation
+//! arguments) stays FMI 2.0-only here.
 //!
 //! The large tables call the `extern "C"` exports of the rlib directly;
 //! the same table and the load/unload tests go through the built
@@ -18,85 +25,13 @@ mod fmi_support;
 use std::ptr::{null, null_mut};
 
 use eha_fmu::fmi::fmi2::types::*;
+use eha_fmu::fmi::fmi3::types::{fmi3False, fmi3True};
 use eha_fmu::fmi::model::{Causality, VarType, Variability};
 use fmi_support::*;
 
-fn ok(s: fmi2Status, f: &Fmu) {
-    assert!(matches!(s, fmi2OK | fmi2Warning), "{s:?}: {}", f.log.text());
-}
-
-// ----- states -------------------------------------------------------------------
-
-/// The states an instance can be brought to through the API. StartAndEnd has
-/// no component and StepInProgress/StepCanceled cannot be reached: doStep is
-/// always synchronous.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum St {
-    Instantiated,
-    InitializationMode,
-    StepComplete,
-    StepFailed,
-    Terminated,
-    Error,
-}
-
-const STATES: [St; 6] = [
-    St::Instantiated,
-    St::InitializationMode,
-    St::StepComplete,
-    St::StepFailed,
-    St::Terminated,
-    St::Error,
-];
-
-impl St {
-    fn name(self) -> String {
-        format!("{self:?}")
-    }
-}
-
-/// Parameters with which the first doStep diverges (fmi2Discard).
-fn diverging(w: Which) -> &'static [(&'static str, f64)] {
-    match w {
-        // a12 x2^2 overflows at once.
-        Which::Plant => &[("x0_vel", 1e200)],
-        // The EKF's first prediction overflows: u = NaN.
-        Which::Controller => &[("algorithm", 4.0), ("xhat0_vel", 1e300)],
-    }
-}
-
-/// A fresh instance brought to `st`, with an empty log.
-fn reach(api: Api, w: Which, st: St) -> Fmu {
-    let mut f = Fmu::new(api, w);
-    match st {
-        St::Instantiated => {}
-        St::InitializationMode => {
-            ok(f.setup(None), &f);
-            ok(f.enter(), &f);
-        }
-        St::StepComplete => {
-            f.init();
-            ok(f.step(), &f);
-        }
-        St::StepFailed => {
-            f.init_with(diverging(w));
-            assert_eq!(f.step(), fmi2Discard, "{}", f.log.text());
-        }
-        St::Terminated => {
-            f.init();
-            ok(f.step(), &f);
-            ok(f.terminate(), &f);
-        }
-        St::Error => {
-            f.init();
-            ok(f.step(), &f);
-            // A step from the wrong communication point.
-            let s = unsafe { (f.api.fmi2DoStep)(f.c, 99.0, f.h, fmi2True) };
-            assert_eq!(s, fmi2Error, "{}", f.log.text());
-        }
-    }
-    f.log.clear();
-    f
+/// The FMI 2.0 API of the rlib.
+fn rlib2() -> Api {
+    Api::rlib(Face::Fmi2)
 }
 
 // ----- the function x state table ---------------------------------------------
@@ -266,7 +201,7 @@ fn start_bool(w: Which, vr: u32) -> bool {
 /// Call `func` with valid arguments (valid for the state where it is legal).
 unsafe fn call(f: &Fmu, func: Func, st: St, h: &Helper) -> fmi2Status {
     use Func::*;
-    let a = f.api;
+    let a = f.api.v2();
     let c = f.c;
     let w = f.which;
     let out_vr = w.outputs()[0];
@@ -398,7 +333,9 @@ unsafe fn call(f: &Fmu, func: Func, st: St, h: &Helper) -> fmi2Status {
 
 /// Run every function in every reachable state of both FMUs; return the
 /// number of cells checked.
-fn check_call_sequence_table(api: Api) -> usize {
+fn check_call_sequence_table(api: Api2) -> usize {
+    let api2 = api;
+    let api = Api::Fmi2(api);
     let mut failures = Vec::new();
     let mut cells = 0;
     for w in BOTH {
@@ -409,7 +346,7 @@ fn check_call_sequence_table(api: Api) -> usize {
                 let f = reach(api, w, st);
                 let r = unsafe { call(&f, func, st, &helper) };
                 let msgs = f.log.snapshot();
-                let cell = format!("{} {} in {}", w.name(), func.name(), st.name());
+                let cell = format!("{} {} in {st:?}", w.name(), func.name());
                 let log = f.log.text();
                 if r == fmi2Fatal || msgs.iter().any(|m| m.status == fmi2Fatal) {
                     failures.push(format!("{cell}: fatal: {log}"));
@@ -438,7 +375,7 @@ fn check_call_sequence_table(api: Api) -> usize {
                     let named = errors.iter().any(|m| {
                         m.text.starts_with(&format!("{fname}: "))
                             && m.text.contains("illegal call sequence")
-                            && m.text.contains(&format!("in state {}", st.name()))
+                            && m.text.contains(&format!("in state {st:?}"))
                     });
                     if r != fmi2Error || !named {
                         failures.push(format!(
@@ -447,7 +384,7 @@ fn check_call_sequence_table(api: Api) -> usize {
                     } else if st != St::Error {
                         // ... and the instance is now in the Error state.
                         f.log.clear();
-                        let s = unsafe { (api.fmi2DoStep)(f.c, f.t(), f.h, fmi2True) };
+                        let s = unsafe { (api2.fmi2DoStep)(f.c, f.t(), f.h, fmi2True) };
                         if s != fmi2Error || !f.log.text().contains("in state Error") {
                             failures.push(format!(
                                 "{cell}: not in the Error state afterwards: {}",
@@ -470,92 +407,69 @@ fn check_call_sequence_table(api: Api) -> usize {
 
 #[test]
 fn every_function_in_every_state_follows_the_standard_table() {
-    let cells = check_call_sequence_table(Api::rlib());
+    let cells = check_call_sequence_table(Api2::rlib());
     assert_eq!(cells, 2 * STATES.len() * FUNCS.len());
 }
 
 #[test]
 fn the_built_library_follows_the_standard_table() {
-    let lib = Library::open();
-    check_call_sequence_table(lib.api);
+    let lib = Library::open(Face::Fmi2);
+    check_call_sequence_table(*lib.api.v2());
 }
 
 #[test]
 fn terminate_after_an_error_is_accepted_on_purpose() {
     for w in BOTH {
-        let mut f = reach(Api::rlib(), w, St::Error);
+        let mut f = reach(rlib2(), w, St::Error);
         assert_eq!(f.terminate(), fmi2OK, "{}", f.log.text());
-        let mut x = 0.0;
-        let vr = w.outputs()[0];
-        assert_eq!(unsafe { (f.api.fmi2GetReal)(f.c, &vr, 1, &mut x) }, fmi2OK);
+        assert_eq!(f.get_vr(w.outputs()[0]).0, fmi2OK);
         assert_eq!(f.step(), fmi2Error, "and still no step after it");
     }
 }
 
-#[test]
-fn free_instance_from_every_state_and_null() {
-    let api = Api::rlib();
-    for w in BOTH {
-        for st in STATES {
-            let f = reach(api, w, st);
-            // An outstanding FMU state is the importer's to free; free it first.
-            let s = f.get_state();
-            f.free_state(s);
-            drop(f); // fmi2FreeInstance
+on_both_faces!(
+    free_instance_from_every_state_and_null,
+    version_and_instantiation_from_start_and_end,
+);
+
+fn free_instance_from_every_state_and_null(face: Face) {
+    let lib = Library::open(face);
+    for api in [Api::rlib(face), lib.api] {
+        for w in BOTH {
+            for st in STATES {
+                let f = reach(api, w, st);
+                // An outstanding FMU state is the importer's to free; free it first.
+                let s = f.get_state();
+                f.free_state(s);
+                drop(f); // FreeInstance
+                drop(reach(api, w, st)); // with no state taken
+            }
         }
+        unsafe { api.free_instance(null_mut()) };
     }
-    unsafe { (api.fmi2FreeInstance)(null_mut()) };
-    let lib = Library::open();
-    for w in BOTH {
-        for st in STATES {
-            drop(reach(lib.api, w, st));
-        }
-    }
-    unsafe { (lib.api.fmi2FreeInstance)(null_mut()) };
 }
 
-#[test]
-fn version_platform_and_instantiation_from_start_and_end() {
-    for api in [Api::rlib(), Library::open().api] {
-        unsafe {
+fn version_and_instantiation_from_start_and_end(face: Face) {
+    let lib = Library::open(face);
+    for api in [Api::rlib(face), lib.api] {
+        assert_eq!(api.version(), face.version());
+        if let Api::Fmi2(a) = api {
             assert_eq!(
-                std::ffi::CStr::from_ptr((api.fmi2GetVersion)()).to_str(),
-                Ok("2.0")
-            );
-            assert_eq!(
-                std::ffi::CStr::from_ptr((api.fmi2GetTypesPlatform)()).to_str(),
+                unsafe { std::ffi::CStr::from_ptr((a.fmi2GetTypesPlatform)()) }.to_str(),
                 Ok("default")
             );
+        }
+        for w in BOTH {
+            drop(Fmu::new(api, w));
         }
     }
 }
 
 // ----- arguments ------------------------------------------------------------------
 
-/// Check that `r` is fmi2Error and an error message starts with `func` and
-/// contains every one of `words`.
-fn refused(f: &Fmu, r: fmi2Status, func: &str, words: &[&str]) {
-    assert_eq!(r, fmi2Error, "{func}: {}", f.log.text());
-    let hit = f
-        .log
-        .errors()
-        .into_iter()
-        .any(|m| m.starts_with(&format!("{func}: ")) && words.iter().all(|w| m.contains(w)));
-    assert!(
-        hit,
-        "{func}: no error message with {words:?}: {}",
-        f.log.text()
-    );
-    assert!(
-        f.log.snapshot().iter().all(|m| m.status != fmi2Fatal),
-        "{}",
-        f.log.text()
-    );
-}
-
 #[test]
 fn null_component_and_foreign_pointers_are_refused() {
-    let api = Api::rlib();
+    let api = Api2::rlib();
     let junk = [0u64; 64];
     let foreign = junk.as_ptr() as fmi2Component;
     for c in [null_mut(), foreign] {
@@ -615,7 +529,7 @@ fn null_component_and_foreign_pointers_are_refused() {
 
 #[test]
 fn instantiate_refuses_bad_arguments_and_says_why() {
-    let api = Api::rlib();
+    let api = Api2::rlib();
     for w in BOTH {
         let log = Log::default();
         let cb = callbacks(&log);
@@ -713,430 +627,496 @@ fn instantiate_refuses_bad_arguments_and_says_why() {
     }
 }
 
-#[test]
-fn null_pointer_arguments_are_refused_naming_the_argument() {
-    let api = Api::rlib();
-    for w in BOTH {
-        let helper = Helper::new(api, w);
-        let vr = w.outputs()[0];
-        let ivr = w.first_of_type(VarType::Integer).vr;
-        let bvr = w.first_of_type(VarType::Boolean).vr;
-        let in_vr = w.vr(w.an_input());
-        let bytes = helper.bytes.as_ptr() as *const fmi2Byte;
-        let nb = helper.bytes.len();
-        type Case<'a> = (&'a str, &'a str, Box<dyn Fn(&Fmu) -> fmi2Status + 'a>);
-        let cases: Vec<Case> = unsafe {
-            vec![
-                (
-                    "fmi2GetReal",
-                    "vr must not be NULL",
-                    Box::new(|f: &Fmu| (api.fmi2GetReal)(f.c, null(), 1, &mut 0.0)),
-                ),
-                (
-                    "fmi2GetReal",
-                    "value must not be NULL",
-                    Box::new(|f: &Fmu| (api.fmi2GetReal)(f.c, &vr, 1, null_mut())),
-                ),
-                (
-                    "fmi2GetInteger",
-                    "vr must not be NULL",
-                    Box::new(|f: &Fmu| (api.fmi2GetInteger)(f.c, null(), 1, &mut 0)),
-                ),
-                (
-                    "fmi2GetInteger",
-                    "value must not be NULL",
-                    Box::new(|f: &Fmu| (api.fmi2GetInteger)(f.c, &ivr, 1, null_mut())),
-                ),
-                (
-                    "fmi2GetBoolean",
-                    "vr must not be NULL",
-                    Box::new(|f: &Fmu| (api.fmi2GetBoolean)(f.c, null(), 1, &mut 0)),
-                ),
-                (
-                    "fmi2GetBoolean",
-                    "value must not be NULL",
-                    Box::new(|f: &Fmu| (api.fmi2GetBoolean)(f.c, &bvr, 1, null_mut())),
-                ),
-                (
-                    "fmi2GetString",
-                    "vr must not be NULL",
-                    Box::new(|f: &Fmu| (api.fmi2GetString)(f.c, null(), 1, &mut null())),
-                ),
-                (
-                    "fmi2GetString",
-                    "value must not be NULL",
-                    Box::new(|f: &Fmu| (api.fmi2GetString)(f.c, &vr, 1, null_mut())),
-                ),
-                (
-                    "fmi2SetReal",
-                    "vr must not be NULL",
-                    Box::new(|f: &Fmu| (api.fmi2SetReal)(f.c, null(), 1, &0.0)),
-                ),
-                (
-                    "fmi2SetReal",
-                    "value must not be NULL",
-                    Box::new(|f: &Fmu| (api.fmi2SetReal)(f.c, &in_vr, 1, null())),
-                ),
-                (
-                    "fmi2SetInteger",
-                    "vr must not be NULL",
-                    Box::new(|f: &Fmu| (api.fmi2SetInteger)(f.c, null(), 1, &0)),
-                ),
-                (
-                    "fmi2SetInteger",
-                    "value must not be NULL",
-                    Box::new(|f: &Fmu| (api.fmi2SetInteger)(f.c, &ivr, 1, null())),
-                ),
-                (
-                    "fmi2SetBoolean",
-                    "vr must not be NULL",
-                    Box::new(|f: &Fmu| (api.fmi2SetBoolean)(f.c, null(), 1, &0)),
-                ),
-                (
-                    "fmi2SetBoolean",
-                    "value must not be NULL",
-                    Box::new(|f: &Fmu| (api.fmi2SetBoolean)(f.c, &bvr, 1, null())),
-                ),
-                (
-                    "fmi2SetString",
-                    "vr must not be NULL",
-                    Box::new(|f: &Fmu| (api.fmi2SetString)(f.c, null(), 1, &null())),
-                ),
-                (
-                    "fmi2SetString",
-                    "value must not be NULL",
-                    Box::new(|f: &Fmu| (api.fmi2SetString)(f.c, &vr, 1, null())),
-                ),
-                (
-                    "fmi2SetDebugLogging",
-                    "categories must not be NULL",
-                    Box::new(|f: &Fmu| (api.fmi2SetDebugLogging)(f.c, 1, 1, null())),
-                ),
-                (
-                    "fmi2SetDebugLogging",
-                    "categories[0] is NULL",
-                    Box::new(|f: &Fmu| (api.fmi2SetDebugLogging)(f.c, 1, 1, &null())),
-                ),
-                (
-                    "fmi2SetDebugLogging",
-                    "unknown log category \"nope\"",
-                    Box::new(|f: &Fmu| (api.fmi2SetDebugLogging)(f.c, 1, 1, &c"nope".as_ptr())),
-                ),
-                (
-                    "fmi2GetFMUstate",
-                    "FMUstate must not be NULL",
-                    Box::new(|f: &Fmu| (api.fmi2GetFMUstate)(f.c, null_mut())),
-                ),
-                (
-                    "fmi2SetFMUstate",
-                    "FMUstate is NULL",
-                    Box::new(|f: &Fmu| (api.fmi2SetFMUstate)(f.c, null_mut())),
-                ),
-                (
-                    "fmi2SerializedFMUstateSize",
-                    "FMUstate is NULL",
-                    Box::new(|f: &Fmu| (api.fmi2SerializedFMUstateSize)(f.c, null_mut(), &mut 0)),
-                ),
-                (
-                    "fmi2SerializedFMUstateSize",
-                    "size must not be NULL",
-                    Box::new(|f: &Fmu| {
-                        (api.fmi2SerializedFMUstateSize)(f.c, helper.state, null_mut())
-                    }),
-                ),
-                (
-                    "fmi2SerializeFMUstate",
-                    "FMUstate is NULL",
-                    Box::new(|f: &Fmu| {
-                        (api.fmi2SerializeFMUstate)(f.c, null_mut(), vec![0; nb].as_mut_ptr(), nb)
-                    }),
-                ),
-                (
-                    "fmi2SerializeFMUstate",
-                    "serializedState must not be NULL",
-                    Box::new(|f: &Fmu| {
-                        (api.fmi2SerializeFMUstate)(f.c, helper.state, null_mut(), nb)
-                    }),
-                ),
-                (
-                    "fmi2SerializeFMUstate",
-                    "too small",
-                    Box::new(|f: &Fmu| {
-                        (api.fmi2SerializeFMUstate)(
-                            f.c,
-                            helper.state,
-                            vec![0; nb].as_mut_ptr(),
-                            nb - 1,
-                        )
-                    }),
-                ),
-                (
-                    "fmi2DeSerializeFMUstate",
-                    "serializedState must not be NULL",
-                    Box::new(|f: &Fmu| {
-                        (api.fmi2DeSerializeFMUstate)(f.c, null(), nb, &mut null_mut())
-                    }),
-                ),
-                (
-                    "fmi2DeSerializeFMUstate",
-                    "FMUstate must not be NULL",
-                    Box::new(|f: &Fmu| (api.fmi2DeSerializeFMUstate)(f.c, bytes, nb, null_mut())),
-                ),
-                (
-                    "fmi2GetStatus",
-                    "value must not be NULL",
-                    Box::new(|f: &Fmu| (api.fmi2GetStatus)(f.c, fmi2DoStepStatus, null_mut())),
-                ),
-                (
-                    "fmi2GetRealStatus",
-                    "value must not be NULL",
-                    Box::new(|f: &Fmu| {
-                        (api.fmi2GetRealStatus)(f.c, fmi2LastSuccessfulTime, null_mut())
-                    }),
-                ),
-                (
-                    "fmi2GetIntegerStatus",
-                    "value must not be NULL",
-                    Box::new(|f: &Fmu| {
-                        (api.fmi2GetIntegerStatus)(f.c, fmi2DoStepStatus, null_mut())
-                    }),
-                ),
-                (
-                    "fmi2GetBooleanStatus",
-                    "value must not be NULL",
-                    Box::new(|f: &Fmu| (api.fmi2GetBooleanStatus)(f.c, fmi2Terminated, null_mut())),
-                ),
-                (
-                    "fmi2GetStringStatus",
-                    "value must not be NULL",
-                    Box::new(|f: &Fmu| {
-                        (api.fmi2GetStringStatus)(f.c, fmi2PendingStatus, null_mut())
-                    }),
-                ),
-                (
-                    "fmi2GetDirectionalDerivative",
-                    "not provided",
-                    Box::new(|f: &Fmu| {
-                        (api.fmi2GetDirectionalDerivative)(
-                            f.c,
-                            null(),
-                            1,
-                            null(),
-                            1,
-                            null(),
-                            null_mut(),
-                        )
-                    }),
-                ),
-                (
-                    "fmi2SetRealInputDerivatives",
-                    "cannot be interpolated",
-                    Box::new(|f: &Fmu| {
-                        (api.fmi2SetRealInputDerivatives)(f.c, null(), 1, null(), null())
-                    }),
-                ),
-                (
-                    "fmi2GetRealOutputDerivatives",
-                    "not provided",
-                    Box::new(|f: &Fmu| {
-                        (api.fmi2GetRealOutputDerivatives)(f.c, null(), 1, null(), null_mut())
-                    }),
-                ),
-            ]
+/// A call refused with the function and the words its message must contain.
+type Case<'a> = (String, String, Box<dyn Fn(&Fmu) -> Status + 'a>);
+
+fn case<'a>(func: &str, words: &str, run: impl Fn(&Fmu) -> Status + 'a) -> Case<'a> {
+    (func.to_string(), words.to_string(), Box::new(run))
+}
+
+/// NULL arrays and pointers of the functions both faces have, named as the
+/// face's headers name them.
+fn null_cases_common<'a>(face: Face, w: Which, h: &'a Helper) -> Vec<Case<'a>> {
+    let (vr_arg, value_arg) = face.array_args();
+    let func = |op: &str| face.func(op);
+    let nb = h.bytes.len();
+    let mut cases = Vec::new();
+    for ty in Ty::ALL {
+        // A reference of the type, so only the NULL is wrong.
+        let vr = match ty {
+            Ty::Real | Ty::String => w.vr(w.an_input()),
+            Ty::Integer => w.first_of_type(VarType::Integer).vr,
+            Ty::Boolean => w.first_of_type(VarType::Boolean).vr,
         };
-        for (func, words, run) in &cases {
+        let get = func(&format!("Get{}", ty.op()));
+        let set = func(&format!("Set{}", ty.op()));
+        let vr_null = format!("{vr_arg} must not be NULL");
+        let value_null = format!("{value_arg} must not be NULL");
+        cases.extend([
+            case(&get, &vr_null, move |f: &Fmu| unsafe {
+                f.get_raw(ty, null(), 1, [0u64; 1].as_mut_ptr().cast())
+            }),
+            case(&get, &value_null, move |f: &Fmu| unsafe {
+                f.get_raw(ty, &vr, 1, null_mut())
+            }),
+            case(&set, &vr_null, move |f: &Fmu| unsafe {
+                f.set_raw(ty, null(), 1, [0u64; 1].as_ptr().cast())
+            }),
+            case(&set, &value_null, move |f: &Fmu| unsafe {
+                f.set_raw(ty, &vr, 1, null())
+            }),
+        ]);
+    }
+    let logging = func("SetDebugLogging");
+    cases.extend([
+        case(&logging, "categories must not be NULL", |f: &Fmu| unsafe {
+            f.set_debug_logging_raw(true, 1, null())
+        }),
+        case(&logging, "categories[0] is NULL", |f: &Fmu| unsafe {
+            f.set_debug_logging_raw(true, 1, &null())
+        }),
+        case(
+            &logging,
+            "unknown log category \"nope\"",
+            |f: &Fmu| unsafe { f.set_debug_logging_raw(true, 1, &c"nope".as_ptr()) },
+        ),
+        case(
+            &func("GetFMUstate"),
+            "FMUstate must not be NULL",
+            |f: &Fmu| unsafe { f.get_state_raw(null_mut()) },
+        ),
+        case(&func("SetFMUstate"), "FMUstate is NULL", |f: &Fmu| {
+            f.set_state(null_mut())
+        }),
+        case(
+            &func("SerializedFMUstateSize"),
+            "FMUstate is NULL",
+            |f: &Fmu| unsafe { f.serialized_size_raw(null_mut(), &mut 0) },
+        ),
+        case(
+            &func("SerializedFMUstateSize"),
+            "size must not be NULL",
+            |f: &Fmu| unsafe { f.serialized_size_raw(h.state, null_mut()) },
+        ),
+        case(
+            &func("SerializeFMUstate"),
+            "FMUstate is NULL",
+            move |f: &Fmu| unsafe { f.serialize_raw(null_mut(), vec![0; nb].as_mut_ptr(), nb) },
+        ),
+        case(
+            &func("SerializeFMUstate"),
+            "serializedState must not be NULL",
+            move |f: &Fmu| unsafe { f.serialize_raw(h.state, null_mut(), nb) },
+        ),
+        case(
+            &func("SerializeFMUstate"),
+            "too small",
+            move |f: &Fmu| unsafe { f.serialize_raw(h.state, vec![0; nb].as_mut_ptr(), nb - 1) },
+        ),
+        case(
+            &func("DeSerializeFMUstate"),
+            "serializedState must not be NULL",
+            move |f: &Fmu| unsafe { f.deserialize_raw(null(), nb, &mut null_mut()) },
+        ),
+        case(
+            &func("DeSerializeFMUstate"),
+            "FMUstate must not be NULL",
+            move |f: &Fmu| unsafe { f.deserialize_raw(h.bytes.as_ptr(), nb, null_mut()) },
+        ),
+    ]);
+    cases
+}
+
+/// FMI 2.0's statuses and derivatives.
+fn null_cases_fmi2(api: Api2) -> Vec<Case<'static>> {
+    unsafe {
+        vec![
+            case("fmi2GetStatus", "value must not be NULL", move |f: &Fmu| {
+                (api.fmi2GetStatus)(f.c, fmi2DoStepStatus, null_mut())
+            }),
+            case(
+                "fmi2GetRealStatus",
+                "value must not be NULL",
+                move |f: &Fmu| (api.fmi2GetRealStatus)(f.c, fmi2LastSuccessfulTime, null_mut()),
+            ),
+            case(
+                "fmi2GetIntegerStatus",
+                "value must not be NULL",
+                move |f: &Fmu| (api.fmi2GetIntegerStatus)(f.c, fmi2DoStepStatus, null_mut()),
+            ),
+            case(
+                "fmi2GetBooleanStatus",
+                "value must not be NULL",
+                move |f: &Fmu| (api.fmi2GetBooleanStatus)(f.c, fmi2Terminated, null_mut()),
+            ),
+            case(
+                "fmi2GetStringStatus",
+                "value must not be NULL",
+                move |f: &Fmu| (api.fmi2GetStringStatus)(f.c, fmi2PendingStatus, null_mut()),
+            ),
+            case(
+                "fmi2GetDirectionalDerivative",
+                "not provided",
+                move |f: &Fmu| {
+                    (api.fmi2GetDirectionalDerivative)(
+                        f.c,
+                        null(),
+                        1,
+                        null(),
+                        1,
+                        null(),
+                        null_mut(),
+                    )
+                },
+            ),
+            case(
+                "fmi2SetRealInputDerivatives",
+                "cannot be interpolated",
+                move |f: &Fmu| (api.fmi2SetRealInputDerivatives)(f.c, null(), 1, null(), null()),
+            ),
+            case(
+                "fmi2GetRealOutputDerivatives",
+                "not provided",
+                move |f: &Fmu| {
+                    (api.fmi2GetRealOutputDerivatives)(f.c, null(), 1, null(), null_mut())
+                },
+            ),
+        ]
+    }
+}
+
+/// FMI 3.0's own pointer arguments: the output flags of fmi3DoStep, the
+/// variable dependencies, the types without variables, and every function
+/// not provided (which says why before looking at its pointers).
+fn null_cases_fmi3(api: Api3, w: Which) -> Vec<Case<'static>> {
+    let out = w.outputs()[0];
+    let vr = w.vr(w.an_input());
+    let mut cases = Vec::new();
+    for (i, flag) in [
+        "eventHandlingNeeded",
+        "terminateSimulation",
+        "earlyReturn",
+        "lastSuccessfulTime",
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        cases.push(case(
+            "fmi3DoStep",
+            &format!("{flag} must not be NULL"),
+            move |f: &Fmu| unsafe {
+                let mut b = [0u8; 3];
+                let mut last = 0.0;
+                let mut p = [
+                    &mut b[0] as *mut u8,
+                    &mut b[1] as *mut u8,
+                    &mut b[2] as *mut u8,
+                ];
+                let mut lp = &mut last as *mut f64;
+                if i < 3 {
+                    p[i] = null_mut();
+                } else {
+                    lp = null_mut();
+                }
+                (api.fmi3DoStep)(f.c, f.t(), f.h, fmi3False, p[0], p[1], p[2], lp)
+            },
+        ));
+    }
+    cases.push(case(
+        "fmi3GetNumberOfVariableDependencies",
+        "nDependencies must not be NULL",
+        move |f: &Fmu| unsafe { (api.fmi3GetNumberOfVariableDependencies)(f.c, out, null_mut()) },
+    ));
+    macro_rules! absent {
+        ($($get:ident / $set:ident),*) => {$(
+            cases.push(case(stringify!($get), "valueReferences must not be NULL", move |f: &Fmu| unsafe {
+                (api.$get)(f.c, null(), 1, [0u64; 1].as_mut_ptr().cast(), 1)
+            }));
+            cases.push(case(stringify!($get), "values must not be NULL", move |f: &Fmu| unsafe {
+                (api.$get)(f.c, &vr, 1, null_mut(), 1)
+            }));
+            cases.push(case(stringify!($set), "valueReferences must not be NULL", move |f: &Fmu| unsafe {
+                (api.$set)(f.c, null(), 1, [0u64; 1].as_ptr().cast(), 1)
+            }));
+            cases.push(case(stringify!($set), "values must not be NULL", move |f: &Fmu| unsafe {
+                (api.$set)(f.c, &vr, 1, null(), 1)
+            }));
+        )*};
+    }
+    absent!(
+        fmi3GetFloat32 / fmi3SetFloat32,
+        fmi3GetInt8 / fmi3SetInt8,
+        fmi3GetUInt8 / fmi3SetUInt8,
+        fmi3GetInt16 / fmi3SetInt16,
+        fmi3GetUInt16 / fmi3SetUInt16,
+        fmi3GetUInt32 / fmi3SetUInt32,
+        fmi3GetInt64 / fmi3SetInt64,
+        fmi3GetUInt64 / fmi3SetUInt64
+    );
+    unsafe {
+        cases.extend([
+            case(
+                "fmi3GetBinary",
+                "valueReferences must not be NULL",
+                move |f: &Fmu| (api.fmi3GetBinary)(f.c, null(), 1, &mut 0, &mut null(), 1),
+            ),
+            case(
+                "fmi3GetBinary",
+                "valueSizes must not be NULL",
+                move |f: &Fmu| (api.fmi3GetBinary)(f.c, &vr, 1, null_mut(), &mut null(), 1),
+            ),
+            case(
+                "fmi3GetBinary",
+                "values must not be NULL",
+                move |f: &Fmu| (api.fmi3GetBinary)(f.c, &vr, 1, &mut 0, null_mut(), 1),
+            ),
+            case(
+                "fmi3SetBinary",
+                "valueReferences must not be NULL",
+                move |f: &Fmu| (api.fmi3SetBinary)(f.c, null(), 1, &0, &null(), 1),
+            ),
+            case(
+                "fmi3SetBinary",
+                "valueSizes must not be NULL",
+                move |f: &Fmu| (api.fmi3SetBinary)(f.c, &vr, 1, null(), &null(), 1),
+            ),
+            case(
+                "fmi3SetBinary",
+                "values must not be NULL",
+                move |f: &Fmu| (api.fmi3SetBinary)(f.c, &vr, 1, &0, null(), 1),
+            ),
+            case(
+                "fmi3GetClock",
+                "valueReferences must not be NULL",
+                move |f: &Fmu| (api.fmi3GetClock)(f.c, null(), 1, &mut 0),
+            ),
+            case("fmi3GetClock", "values must not be NULL", move |f: &Fmu| {
+                (api.fmi3GetClock)(f.c, &vr, 1, null_mut())
+            }),
+            case(
+                "fmi3SetClock",
+                "valueReferences must not be NULL",
+                move |f: &Fmu| (api.fmi3SetClock)(f.c, null(), 1, &0),
+            ),
+            case("fmi3SetClock", "values must not be NULL", move |f: &Fmu| {
+                (api.fmi3SetClock)(f.c, &vr, 1, null())
+            }),
+        ]);
+        let (n, m) = (null_mut(), null_mut());
+        cases.extend([
+            case(
+                "fmi3UpdateDiscreteStates",
+                "no Event Mode",
+                move |f: &Fmu| (api.fmi3UpdateDiscreteStates)(f.c, n, n, n, n, n, m),
+            ),
+            case("fmi3GetIntervalDecimal", "no clocks", move |f: &Fmu| {
+                (api.fmi3GetIntervalDecimal)(f.c, null(), 1, null_mut(), null_mut())
+            }),
+            case("fmi3GetIntervalFraction", "no clocks", move |f: &Fmu| {
+                (api.fmi3GetIntervalFraction)(f.c, null(), 1, null_mut(), null_mut(), null_mut())
+            }),
+            case("fmi3GetShiftDecimal", "no clocks", move |f: &Fmu| {
+                (api.fmi3GetShiftDecimal)(f.c, null(), 1, null_mut())
+            }),
+            case("fmi3GetShiftFraction", "no clocks", move |f: &Fmu| {
+                (api.fmi3GetShiftFraction)(f.c, null(), 1, null_mut(), null_mut())
+            }),
+            case("fmi3SetIntervalDecimal", "no clocks", move |f: &Fmu| {
+                (api.fmi3SetIntervalDecimal)(f.c, null(), 1, null())
+            }),
+            case("fmi3SetIntervalFraction", "no clocks", move |f: &Fmu| {
+                (api.fmi3SetIntervalFraction)(f.c, null(), 1, null(), null())
+            }),
+            case("fmi3SetShiftDecimal", "no clocks", move |f: &Fmu| {
+                (api.fmi3SetShiftDecimal)(f.c, null(), 1, null())
+            }),
+            case("fmi3SetShiftFraction", "no clocks", move |f: &Fmu| {
+                (api.fmi3SetShiftFraction)(f.c, null(), 1, null(), null())
+            }),
+            case(
+                "fmi3GetDirectionalDerivative",
+                "not provided",
+                move |f: &Fmu| {
+                    (api.fmi3GetDirectionalDerivative)(
+                        f.c,
+                        null(),
+                        1,
+                        null(),
+                        1,
+                        null(),
+                        1,
+                        null_mut(),
+                        1,
+                    )
+                },
+            ),
+            case(
+                "fmi3GetAdjointDerivative",
+                "not provided",
+                move |f: &Fmu| {
+                    (api.fmi3GetAdjointDerivative)(
+                        f.c,
+                        null(),
+                        1,
+                        null(),
+                        1,
+                        null(),
+                        1,
+                        null_mut(),
+                        1,
+                    )
+                },
+            ),
+            case(
+                "fmi3GetOutputDerivatives",
+                "not provided",
+                move |f: &Fmu| {
+                    (api.fmi3GetOutputDerivatives)(f.c, null(), 1, null(), null_mut(), 1)
+                },
+            ),
+            case(
+                "fmi3CompletedIntegratorStep",
+                "Co-Simulation only",
+                move |f: &Fmu| (api.fmi3CompletedIntegratorStep)(f.c, fmi3True, n, n),
+            ),
+            case(
+                "fmi3SetContinuousStates",
+                "Co-Simulation only",
+                move |f: &Fmu| (api.fmi3SetContinuousStates)(f.c, null(), 1),
+            ),
+            case(
+                "fmi3GetContinuousStateDerivatives",
+                "Co-Simulation only",
+                move |f: &Fmu| (api.fmi3GetContinuousStateDerivatives)(f.c, m, 1),
+            ),
+            case(
+                "fmi3GetEventIndicators",
+                "Co-Simulation only",
+                move |f: &Fmu| (api.fmi3GetEventIndicators)(f.c, m, 1),
+            ),
+            case(
+                "fmi3GetContinuousStates",
+                "Co-Simulation only",
+                move |f: &Fmu| (api.fmi3GetContinuousStates)(f.c, m, 1),
+            ),
+            case(
+                "fmi3GetNominalsOfContinuousStates",
+                "Co-Simulation only",
+                move |f: &Fmu| (api.fmi3GetNominalsOfContinuousStates)(f.c, m, 1),
+            ),
+            case(
+                "fmi3GetNumberOfEventIndicators",
+                "Co-Simulation only",
+                move |f: &Fmu| (api.fmi3GetNumberOfEventIndicators)(f.c, null_mut()),
+            ),
+            case(
+                "fmi3GetNumberOfContinuousStates",
+                "Co-Simulation only",
+                move |f: &Fmu| (api.fmi3GetNumberOfContinuousStates)(f.c, null_mut()),
+            ),
+        ]);
+    }
+    cases
+}
+
+on_both_faces!(null_pointer_arguments_are_refused_naming_the_argument);
+
+fn null_pointer_arguments_are_refused_naming_the_argument(face: Face) {
+    let lib = Library::open(face);
+    for api in [Api::rlib(face), lib.api] {
+        for w in BOTH {
+            let helper = Helper::new(api, w);
+            let mut cases = null_cases_common(face, w, &helper);
+            cases.extend(match api {
+                Api::Fmi2(a) => null_cases_fmi2(a),
+                Api::Fmi3(a) => null_cases_fmi3(a, w),
+            });
+            for (func, words, run) in &cases {
+                let f = reach(api, w, St::StepComplete);
+                let r = run(&f);
+                refused(&f, r, func, &[words]);
+            }
+            // FreeFMUstate ignores NULL (both levels).
             let f = reach(api, w, St::StepComplete);
-            let r = run(&f);
-            refused(&f, r, func, &[words]);
-        }
-        // fmi2FreeFMUstate ignores NULL (both levels).
-        let f = reach(api, w, St::StepComplete);
-        unsafe {
-            assert_eq!((api.fmi2FreeFMUstate)(f.c, null_mut()), fmi2OK);
-            assert_eq!((api.fmi2FreeFMUstate)(f.c, &mut null_mut()), fmi2OK);
+            unsafe {
+                assert_eq!(f.free_state_raw(null_mut()), Status::OK);
+                assert_eq!(f.free_state_raw(&mut null_mut()), Status::OK);
+            }
         }
     }
 }
 
-#[test]
-fn zero_references_are_ok_even_with_null_arrays() {
-    let api = Api::rlib();
+on_both_faces!(
+    zero_references_are_ok_even_with_null_arrays,
+    unknown_references_are_refused_naming_the_reference,
+    wrong_types_are_refused_naming_the_variable,
+    outputs_cannot_be_set_in_any_state,
+    fixed_parameters_are_frozen_after_initialization_tunable_ones_are_not,
+);
+
+fn zero_references_are_ok_even_with_null_arrays(face: Face) {
+    let api = Api::rlib(face);
     for w in BOTH {
         for st in [St::InitializationMode, St::StepComplete] {
             let f = reach(api, w, st);
-            unsafe {
-                assert_eq!((api.fmi2GetReal)(f.c, null(), 0, null_mut()), fmi2OK);
-                assert_eq!((api.fmi2GetInteger)(f.c, null(), 0, null_mut()), fmi2OK);
-                assert_eq!((api.fmi2GetBoolean)(f.c, null(), 0, null_mut()), fmi2OK);
-                assert_eq!((api.fmi2GetString)(f.c, null(), 0, null_mut()), fmi2OK);
-                assert_eq!((api.fmi2SetReal)(f.c, null(), 0, null()), fmi2OK);
-                assert_eq!((api.fmi2SetInteger)(f.c, null(), 0, null()), fmi2OK);
-                assert_eq!((api.fmi2SetBoolean)(f.c, null(), 0, null()), fmi2OK);
-                assert_eq!((api.fmi2SetString)(f.c, null(), 0, null()), fmi2OK);
+            for ty in Ty::ALL {
+                unsafe {
+                    assert_eq!(f.get_raw(ty, null(), 0, null_mut()), Status::OK, "{ty:?}");
+                    assert_eq!(f.set_raw(ty, null(), 0, null()), Status::OK, "{ty:?}");
+                }
             }
             assert!(f.log.errors().is_empty(), "{}", f.log.text());
         }
     }
 }
 
-#[test]
-fn unknown_references_are_refused_naming_the_reference() {
-    let api = Api::rlib();
+fn unknown_references_are_refused_naming_the_reference(face: Face) {
+    let api = Api::rlib(face);
     for w in BOTH {
-        for vr in [0, w.unknown_vr(), 99, u32::MAX] {
-            let f = reach(api, w, St::StepComplete);
+        for vr in face.unknown_vrs(w) {
             let word = format!("unknown value reference {vr}");
-            unsafe {
-                // Get* stay legal in the Error state, so one instance serves.
-                refused(
-                    &f,
-                    (api.fmi2GetReal)(f.c, &vr, 1, &mut 0.0),
-                    "fmi2GetReal",
-                    &[&word],
-                );
-                refused(
-                    &f,
-                    (api.fmi2GetInteger)(f.c, &vr, 1, &mut 0),
-                    "fmi2GetInteger",
-                    &[&word],
-                );
-                refused(
-                    &f,
-                    (api.fmi2GetBoolean)(f.c, &vr, 1, &mut 0),
-                    "fmi2GetBoolean",
-                    &[&word],
-                );
-                refused(
-                    &f,
-                    (api.fmi2GetString)(f.c, &vr, 1, &mut null()),
-                    "fmi2GetString",
-                    &[&word],
-                );
-            }
-            type Setter = unsafe fn(&Fmu, u32) -> fmi2Status;
-            let setters: [(&str, Setter); 4] = [
-                ("fmi2SetReal", |f, vr| unsafe {
-                    (f.api.fmi2SetReal)(f.c, &vr, 1, &0.0)
-                }),
-                ("fmi2SetInteger", |f, vr| unsafe {
-                    (f.api.fmi2SetInteger)(f.c, &vr, 1, &0)
-                }),
-                ("fmi2SetBoolean", |f, vr| unsafe {
-                    (f.api.fmi2SetBoolean)(f.c, &vr, 1, &0)
-                }),
-                ("fmi2SetString", |f, vr| unsafe {
-                    (f.api.fmi2SetString)(f.c, &vr, 1, &c"x".as_ptr())
-                }),
-            ];
-            for (func, set) in setters {
+            for ty in Ty::ALL {
                 let f = reach(api, w, St::StepComplete);
-                refused(&f, unsafe { set(&f, vr) }, func, &[&word]);
+                let r = f.get_any(ty, vr).0;
+                refused(&f, r, &face.func(&format!("Get{}", ty.op())), &[&word]);
+                let f = reach(api, w, St::StepComplete);
+                let r = f.set_any(ty, vr, 0.0);
+                refused(&f, r, &face.func(&format!("Set{}", ty.op())), &[&word]);
             }
         }
     }
 }
 
-fn type_name(t: VarType) -> &'static str {
-    match t {
-        VarType::Real => "Real",
-        VarType::Integer => "Integer",
-        VarType::Boolean => "Boolean",
-    }
-}
-
-#[test]
-fn wrong_types_are_refused_naming_the_variable() {
-    let api = Api::rlib();
+fn wrong_types_are_refused_naming_the_variable(face: Face) {
+    let api = Api::rlib(face);
     for w in BOTH {
-        // Get* in the Error state: one instance for all reads.
-        let g = reach(api, w, St::StepComplete);
         for v in w.variables() {
-            let words = |as_: &str| {
+            let words = |as_: Ty| {
                 format!(
-                    "variable \"{}\" (vr={}) is {}, not {as_}",
+                    "variable \"{}\" (vr={}) is {}, not {}",
                     v.name,
                     v.vr,
-                    type_name(v.ty)
+                    face.type_name(v.ty),
+                    as_.name(face)
                 )
             };
-            unsafe {
-                if v.ty != VarType::Real {
-                    refused(
-                        &g,
-                        (api.fmi2GetReal)(g.c, &v.vr, 1, &mut 0.0),
-                        "fmi2GetReal",
-                        &[&words("Real")],
-                    );
+            for ty in Ty::ALL.into_iter().filter(|&t| t != Ty::of(v.ty)) {
+                let g = reach(api, w, St::StepComplete);
+                let r = g.get_any(ty, v.vr).0;
+                refused(&g, r, &face.func(&format!("Get{}", ty.op())), &[&words(ty)]);
+                // Set* need a settable state: a fresh instance each time.
+                if v.causality != Causality::Output {
+                    let f = Fmu::new(api, w);
+                    let r = f.set_any(ty, v.vr, 1.0);
+                    refused(&f, r, &face.func(&format!("Set{}", ty.op())), &[&words(ty)]);
                 }
-                if v.ty != VarType::Integer {
-                    refused(
-                        &g,
-                        (api.fmi2GetInteger)(g.c, &v.vr, 1, &mut 0),
-                        "fmi2GetInteger",
-                        &[&words("Integer")],
-                    );
-                }
-                if v.ty != VarType::Boolean {
-                    refused(
-                        &g,
-                        (api.fmi2GetBoolean)(g.c, &v.vr, 1, &mut 0),
-                        "fmi2GetBoolean",
-                        &[&words("Boolean")],
-                    );
-                }
-                refused(
-                    &g,
-                    (api.fmi2GetString)(g.c, &v.vr, 1, &mut null()),
-                    "fmi2GetString",
-                    &[&words("String")],
-                );
             }
-        }
-        // Set* need a settable state: reset to Instantiated each time.
-        let mut f = Fmu::new(api, w);
-        for v in w
-            .variables()
-            .iter()
-            .filter(|v| v.causality != Causality::Output)
-        {
-            let words = |as_: &str| {
-                format!(
-                    "variable \"{}\" (vr={}) is {}, not {as_}",
-                    v.name,
-                    v.vr,
-                    type_name(v.ty)
-                )
-            };
-            let tries: [(&str, VarType, unsafe fn(&Fmu, u32) -> fmi2Status); 3] = [
-                ("fmi2SetReal", VarType::Real, |f, vr| unsafe {
-                    (f.api.fmi2SetReal)(f.c, &vr, 1, &1.0)
-                }),
-                ("fmi2SetInteger", VarType::Integer, |f, vr| unsafe {
-                    (f.api.fmi2SetInteger)(f.c, &vr, 1, &1)
-                }),
-                ("fmi2SetBoolean", VarType::Boolean, |f, vr| unsafe {
-                    (f.api.fmi2SetBoolean)(f.c, &vr, 1, &1)
-                }),
-            ];
-            for (func, ty, set) in tries {
-                if ty == v.ty {
-                    continue;
-                }
-                f.log.clear();
-                refused(&f, unsafe { set(&f, v.vr) }, func, &[&words(type_name(ty))]);
-                assert_eq!(f.reset(), fmi2OK);
-            }
-            f.log.clear();
-            let s = unsafe { (api.fmi2SetString)(f.c, &v.vr, 1, &c"1".as_ptr()) };
-            refused(&f, s, "fmi2SetString", &[&words("String")]);
-            assert_eq!(f.reset(), fmi2OK);
         }
     }
 }
 
-#[test]
-fn outputs_cannot_be_set_in_any_state() {
-    let api = Api::rlib();
+fn outputs_cannot_be_set_in_any_state(face: Face) {
+    let api = Api::rlib(face);
     for w in BOTH {
         for st in [St::Instantiated, St::InitializationMode, St::StepComplete] {
             for v in w
@@ -1149,39 +1129,33 @@ fn outputs_cannot_be_set_in_any_state() {
                     "cannot set \"{}\" (vr={}) in state {}: it is an output",
                     v.name,
                     v.vr,
-                    st.name()
+                    face.state_name(st)
                 );
-                refused(&f, f.set_real_vr(v.vr, 0.0), "fmi2SetReal", &[&words]);
+                refused(
+                    &f,
+                    f.set_real_vr(v.vr, 0.0),
+                    &face.func("SetReal"),
+                    &[&words],
+                );
             }
         }
     }
 }
 
 /// The current value of a parameter, set again with its own type.
-unsafe fn set_same(f: &Fmu, v: &eha_fmu::fmi::model::Variable) -> (&'static str, fmi2Status) {
-    let api = f.api;
-    match v.ty {
-        VarType::Real => {
-            let mut x = 0.0;
-            assert_eq!((api.fmi2GetReal)(f.c, &v.vr, 1, &mut x), fmi2OK);
-            ("fmi2SetReal", (api.fmi2SetReal)(f.c, &v.vr, 1, &x))
-        }
-        VarType::Integer => {
-            let mut x = 0;
-            assert_eq!((api.fmi2GetInteger)(f.c, &v.vr, 1, &mut x), fmi2OK);
-            ("fmi2SetInteger", (api.fmi2SetInteger)(f.c, &v.vr, 1, &x))
-        }
-        VarType::Boolean => {
-            let mut x = 0;
-            assert_eq!((api.fmi2GetBoolean)(f.c, &v.vr, 1, &mut x), fmi2OK);
-            ("fmi2SetBoolean", (api.fmi2SetBoolean)(f.c, &v.vr, 1, &x))
-        }
-    }
+fn set_same(f: &Fmu, v: &eha_fmu::fmi::model::Variable) -> (String, Status) {
+    let ty = Ty::of(v.ty);
+    let (s, x) = f.get_any(ty, v.vr);
+    assert_eq!(s, Status::OK, "{}", f.log.text());
+    let x = match ty {
+        Ty::Real => f64::from_bits(x),
+        _ => x as i64 as f64,
+    };
+    (f.func(&format!("Set{}", ty.op())), f.set_any(ty, v.vr, x))
 }
 
-#[test]
-fn fixed_parameters_are_frozen_after_initialization_tunable_ones_are_not() {
-    let api = Api::rlib();
+fn fixed_parameters_are_frozen_after_initialization_tunable_ones_are_not(face: Face) {
+    let api = Api::rlib(face);
     for w in BOTH {
         let mut f = Fmu::new(api, w);
         let params = w
@@ -1189,20 +1163,22 @@ fn fixed_parameters_are_frozen_after_initialization_tunable_ones_are_not() {
             .iter()
             .filter(|v| v.causality == Causality::Parameter);
         for v in params {
-            assert_eq!(f.reset(), fmi2OK);
+            assert_eq!(f.reset(), Status::OK);
             f.init();
             ok(f.step(), &f);
             f.log.clear();
-            let (func, r) = unsafe { set_same(&f, v) };
+            let (func, r) = set_same(&f, v);
             if v.variability == Variability::Fixed {
                 let words = format!(
-                    "cannot set \"{}\" (vr={}) in state StepComplete: it is a fixed parameter",
-                    v.name, v.vr
+                    "cannot set \"{}\" (vr={}) in state {}: it is a fixed parameter",
+                    v.name,
+                    v.vr,
+                    face.state_name(St::StepComplete)
                 );
-                refused(&f, r, func, &[&words]);
+                refused(&f, r, &func, &[&words]);
             } else {
                 assert!(
-                    matches!(r, fmi2OK | fmi2Warning),
+                    matches!(r, Status::OK | Status::Warning),
                     "{}: {r:?} {}",
                     v.name,
                     f.log.text()
@@ -1215,9 +1191,27 @@ fn fixed_parameters_are_frozen_after_initialization_tunable_ones_are_not() {
 
 // ----- values ---------------------------------------------------------------------
 
-#[test]
-fn non_finite_parameters_and_inputs_are_refused_naming_the_variable() {
-    let api = Api::rlib();
+on_both_faces!(
+    non_finite_parameters_and_inputs_are_refused_naming_the_variable,
+    invalid_parameter_values_are_refused_at_exit_naming_the_parameter,
+    a_degenerate_linear_surface_is_refused,
+    invalid_tunable_values_between_steps_are_refused_and_change_nothing,
+    a_diverging_closed_loop_is_reported_with_discard_and_terminated,
+    a_step_beyond_the_work_bound_is_refused_not_hung,
+    the_seed_euler_plant_moves_at_sample_instants_for_off_grid_steps,
+    closed_loop_rollback_and_serialization_are_bitwise_exact,
+    a_state_restores_the_fmi_state_too_and_recovers_from_errors,
+    bad_serialized_bytes_are_refused_never_crash,
+    tampered_states_with_a_valid_checksum_never_crash_or_hang,
+    sixteen_instances_of_each_fmu_stay_independent,
+    concurrent_instances_on_threads_match_sequential_runs,
+    first_use_of_a_freshly_loaded_library_from_many_threads,
+    reset_restores_everything,
+    load_use_free_unload_many_times_leaks_nothing,
+);
+
+fn non_finite_parameters_and_inputs_are_refused_naming_the_variable(face: Face) {
+    let api = Api::rlib(face);
     for w in BOTH {
         let mut f = Fmu::new(api, w);
         let reals = w
@@ -1227,18 +1221,24 @@ fn non_finite_parameters_and_inputs_are_refused_naming_the_variable() {
         for v in reals {
             for x in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
                 for st in [St::Instantiated, St::InitializationMode] {
-                    assert_eq!(f.reset(), fmi2OK);
+                    assert_eq!(f.reset(), Status::OK);
                     if st == St::InitializationMode {
                         ok(f.setup(None), &f);
                         ok(f.enter(), &f);
                     }
                     f.log.clear();
                     let r = f.set_real_vr(v.vr, x);
-                    refused(&f, r, "fmi2SetReal", &[&format!("'{}'", v.name)]);
+                    refused(&f, r, &face.func("SetReal"), &[&format!("'{}'", v.name)]);
                     // Nothing changed: the value reads back as before.
                     if st == St::InitializationMode {
-                        let fresh = (w.info().instantiate)().get_real(v.vr);
-                        assert_eq!(f.get_vr(v.vr).1.to_bits(), fresh.to_bits(), "{}", v.name);
+                        if face == Face::Fmi2 {
+                            let fresh = (w.info().instantiate)().get_real(v.vr);
+                            assert_eq!(f.get_vr(v.vr).1.to_bits(), fresh.to_bits(), "{}", v.name);
+                        }
+                        let twin = Fmu::new(api, w);
+                        ok(twin.setup(None), &twin);
+                        ok(twin.enter(), &twin);
+                        unchanged_by_refusal(&f, &twin, &v.name);
                     }
                 }
             }
@@ -1253,11 +1253,31 @@ fn non_finite_parameters_and_inputs_are_refused_naming_the_variable() {
             refused(
                 &f,
                 f.set_real_vr(input.vr, f64::NAN),
-                "fmi2SetReal",
+                &face.func("SetReal"),
                 &[&format!("'{}'", input.name), "finite"],
             );
         }
     }
+}
+
+/// The serialized FMU state of `f` (available in every state, Error too).
+fn state_bytes(f: &Fmu) -> Vec<u8> {
+    let s = f.get_state();
+    let bytes = f.serialize(s);
+    f.free_state(s);
+    bytes
+}
+
+/// A refused Set changed nothing: the FMU state of `f` (now in the Error
+/// state) is that of `twin`, an instance brought to the same point without
+/// the refused call and then into the Error state by an illegal one. (FMI
+/// 3.0 allows no getter after an error, FMI 2.0 also reads the value back.)
+fn unchanged_by_refusal(f: &Fmu, twin: &Fmu, name: &str) {
+    assert_eq!(twin.step_at(99.0), Status::Error, "{}", twin.log.text());
+    assert!(
+        state_bytes(f) == state_bytes(twin),
+        "a refused value of {name} changed the FMU state"
+    );
 }
 
 /// (FMU, parameters, the parameter the refusal must name)
@@ -1376,9 +1396,8 @@ const REFUSED_AT_EXIT: &[Refusal] = &[
     (Which::Plant, &[("param_set", 0.0), ("b", 0.0)], "b"),
 ];
 
-#[test]
-fn invalid_parameter_values_are_refused_at_exit_naming_the_parameter() {
-    let api = Api::rlib();
+fn invalid_parameter_values_are_refused_at_exit_naming_the_parameter(face: Face) {
+    let api = Api::rlib(face);
     for &(w, params, name) in REFUSED_AT_EXIT {
         let f = Fmu::new(api, w);
         ok(f.setup(None), &f);
@@ -1390,26 +1409,25 @@ fn invalid_parameter_values_are_refused_at_exit_naming_the_parameter() {
         refused(
             &f,
             r,
-            "fmi2ExitInitializationMode",
+            &face.func("ExitInitializationMode"),
             &[&format!("parameter '{name}'")],
         );
         // ... and no step is possible.
-        assert_eq!(f.step_at(0.0), fmi2Error, "{}", f.log.text());
+        assert_eq!(f.step_at(0.0), Status::Error, "{}", f.log.text());
     }
 }
 
 /// The linear SMC's "C G = 0" names c_acc: G = (0, 0, g3).
-#[test]
-fn a_degenerate_linear_surface_is_refused() {
+fn a_degenerate_linear_surface_is_refused(face: Face) {
     for alg in [1.0, 3.0] {
-        let f = Fmu::new(Api::rlib(), Which::Controller);
+        let f = Fmu::new(Api::rlib(face), Which::Controller);
         ok(f.setup(None), &f);
         ok(f.enter(), &f);
         for (n, v) in [("algorithm", alg), ("surface", 0.0), ("c_acc", 0.0)] {
             ok(f.set_param(n, v), &f);
         }
         let r = f.exit();
-        assert_eq!(r, fmi2Error);
+        assert_eq!(r, Status::Error);
         let e = f.log.errors().join("\n");
         assert!(
             e.contains("C G = c_acc Ts gain = 0") && e.contains("'c_acc'"),
@@ -1418,9 +1436,8 @@ fn a_degenerate_linear_surface_is_refused() {
     }
 }
 
-#[test]
-fn invalid_tunable_values_between_steps_are_refused_and_change_nothing() {
-    let api = Api::rlib();
+fn invalid_tunable_values_between_steps_are_refused_and_change_nothing(face: Face) {
+    let api = Api::rlib(face);
     let cases: &[(Which, &[(&str, f64)], &str, f64)] = &[
         (Which::Controller, &[("algorithm", 1.0)], "smc_psi_c", 0.0),
         (Which::Controller, &[("algorithm", 1.0)], "smc_psi_c", -5.0),
@@ -1448,18 +1465,23 @@ fn invalid_tunable_values_between_steps_are_refused_and_change_nothing() {
         let before = f.get(name);
         f.log.clear();
         let r = f.set(name, bad);
-        refused(&f, r, "fmi2SetReal", &[&format!("'{name}'")]);
-        assert_eq!(
-            f.get(name).to_bits(),
-            before.to_bits(),
-            "{name} must keep its value"
-        );
+        refused(&f, r, &face.func("SetReal"), &[&format!("'{name}'")]);
+        if face == Face::Fmi2 {
+            assert_eq!(
+                f.get(name).to_bits(),
+                before.to_bits(),
+                "{name} must keep its value"
+            );
+        }
+        let mut twin = Fmu::new(api, w);
+        twin.init_with(init);
+        ok(twin.step(), &twin);
+        unchanged_by_refusal(&f, &twin, name);
     }
 }
 
-#[test]
-fn a_diverging_closed_loop_is_reported_with_discard_and_terminated() {
-    let api = Api::rlib();
+fn a_diverging_closed_loop_is_reported_with_discard_and_terminated(face: Face) {
+    let api = Api::rlib(face);
     let mut c = Fmu::new(api, Which::Controller);
     let mut p = Fmu::new(api, Which::Plant);
     c.init();
@@ -1478,8 +1500,8 @@ fn a_diverging_closed_loop_is_reported_with_discard_and_terminated() {
         ok(c.set("z_vel", z[1]), &c);
         let t = c.t();
         match c.step() {
-            fmi2OK => {}
-            fmi2Discard => {
+            Status::OK => {}
+            Status::Discard => {
                 discarded = Some((k, t, c));
                 break;
             }
@@ -1487,8 +1509,8 @@ fn a_diverging_closed_loop_is_reported_with_discard_and_terminated() {
         }
         ok(p.set("u", c.get("u")), &p);
         match p.step() {
-            fmi2OK => {}
-            fmi2Discard => {
+            Status::OK => {}
+            Status::Discard => {
                 discarded = Some((k, t, p));
                 break;
             }
@@ -1499,54 +1521,58 @@ fn a_diverging_closed_loop_is_reported_with_discard_and_terminated() {
     // physical range, or the plant overflows) must say so.
     let (k, t, mut f) = discarded.expect("the loop must diverge and say so");
     assert!(k > 10, "diverged only after a while: k = {k}");
-    assert_eq!(f.terminated(), (fmi2OK, true));
-    assert_eq!(f.last_successful_time(), (fmi2OK, t));
+    assert_eq!(f.terminated(), (Status::OK, true));
+    assert_eq!(f.last_successful_time(), (Status::OK, t));
     let log = f.log.text();
     assert!(
-        log.contains(&format!("fmi2DoStep: step from {t:?} discarded")) && log.contains("diverged"),
+        log.contains(&format!("{}: step from {t:?} discarded", f.func("DoStep")))
+            && log.contains("diverged"),
         "{log}"
     );
     assert!(f
         .log
         .snapshot()
         .iter()
-        .any(|m| m.status == fmi2Discard && m.category == "logStatusDiscard"));
+        .any(|m| m.status == Status::Discard && m.category == "logStatusDiscard"));
     // The last good outputs stay readable; no further step.
     assert!(f
         .output_bits()
         .iter()
         .all(|b| f64::from_bits(*b).is_finite()));
-    assert_eq!(f.step(), fmi2Error);
-    assert!(f
-        .log
-        .text()
-        .contains("illegal call sequence in state StepFailed"));
+    assert_eq!(f.step(), Status::Error);
+    assert!(f.log.text().contains(&format!(
+        "illegal call sequence in state {}",
+        face.state_name(St::StepFailed)
+    )));
 }
 
-#[test]
-fn a_step_beyond_the_work_bound_is_refused_not_hung() {
-    let api = Api::rlib();
+fn a_step_beyond_the_work_bound_is_refused_not_hung(face: Face) {
+    let api = Api::rlib(face);
     for w in BOTH {
         // h = 1e300 with no stop time: far more samples than one doStep executes.
         let f = reach(api, w, St::StepComplete);
-        let r = unsafe { (api.fmi2DoStep)(f.c, f.t(), 1e300, fmi2True) };
-        refused(&f, r, "fmi2DoStep", &["per fmi2DoStep"]);
+        let r = f.do_step(f.t(), 1e300);
+        refused(&f, r, &face.func("DoStep"), &["per doStep call"]);
         // A long but bounded step is fine (10 s of 1 ms samples).
         let f = reach(api, w, St::StepComplete);
-        let r = unsafe { (api.fmi2DoStep)(f.c, f.t(), 10.0, fmi2True) };
-        assert_eq!(r, fmi2OK, "{}", f.log.text());
+        let r = f.do_step(f.t(), 10.0);
+        assert_eq!(r, Status::OK, "{}", f.log.text());
     }
     // A tiny but valid Ts makes every step huge.
     let mut f = Fmu::new(api, Which::Controller);
     f.init_with(&[("Ts", 1e-300), ("surface", 0.0)]);
-    refused(&f, f.step_at(0.0), "fmi2DoStep", &["per fmi2DoStep"]);
+    refused(
+        &f,
+        f.step_at(0.0),
+        &face.func("DoStep"),
+        &["per doStep call"],
+    );
 }
 
-#[test]
-fn the_seed_euler_plant_moves_at_sample_instants_for_off_grid_steps() {
+fn the_seed_euler_plant_moves_at_sample_instants_for_off_grid_steps(face: Face) {
     // h = Ts/2: the map fires at each Ts grid crossing, so every other
     // communication point equals the h = Ts run.
-    let mut half = Fmu::new(Api::rlib(), Which::Plant);
+    let mut half = Fmu::new(Api::rlib(face), Which::Plant);
     half.init_with(&[
         ("integration", 2.0),
         ("model", 1.0),
@@ -1554,7 +1580,7 @@ fn the_seed_euler_plant_moves_at_sample_instants_for_off_grid_steps() {
         ("measurement_noise", 0.0),
     ]);
     half.h = 0.5e-3;
-    let mut full = Fmu::new(Api::rlib(), Which::Plant);
+    let mut full = Fmu::new(Api::rlib(face), Which::Plant);
     full.init_with(&[
         ("integration", 2.0),
         ("model", 1.0),
@@ -1612,15 +1638,14 @@ impl Loop {
     }
 }
 
-#[test]
-fn closed_loop_rollback_and_serialization_are_bitwise_exact() {
-    let api = Api::rlib();
+fn closed_loop_rollback_and_serialization_are_bitwise_exact(face: Face) {
+    let api = Api::rlib(face);
     let mut lp = Loop::new(api, &[], &[]);
     lp.run(1000);
     let (sc, sp) = (lp.c.get_state(), lp.p.get_state());
     let first = lp.run(500);
-    assert_eq!(lp.c.set_state(sc), fmi2OK);
-    assert_eq!(lp.p.set_state(sp), fmi2OK);
+    assert_eq!(lp.c.set_state(sc), Status::OK);
+    assert_eq!(lp.p.set_state(sp), Status::OK);
     lp.c.steps = 1000;
     lp.p.steps = 1000;
     let again = lp.run(500);
@@ -1630,18 +1655,23 @@ fn closed_loop_rollback_and_serialization_are_bitwise_exact() {
     let (bc, bp) = (lp.c.serialize(sc), lp.p.serialize(sp));
     lp.c.free_state(sc);
     lp.p.free_state(sp);
-    for api2 in [api, Library::open().api] {
+    let lib = Library::open(face);
+    for api2 in [api, lib.api] {
         let mut fresh = Loop {
             c: Fmu::new(api2, Which::Controller),
             p: Fmu::new(api2, Which::Plant),
         };
         for (f, bytes) in [(&mut fresh.c, &bc), (&mut fresh.p, &bp)] {
             let (r, s) = f.deserialize(bytes);
-            assert_eq!(r, fmi2OK, "{}", f.log.text());
-            assert_eq!(f.set_state(s), fmi2OK, "{}", f.log.text());
+            assert_eq!(r, Status::OK, "{}", f.log.text());
+            assert_eq!(f.set_state(s), Status::OK, "{}", f.log.text());
             f.free_state(s);
             f.steps = 1000;
-            assert_eq!(f.last_successful_time().1, 1.0);
+            if face == Face::Fmi2 {
+                // FMI 3.0 reports lastSuccessfulTime only from fmi3DoStep
+                // (the next step, from 1.0, checks the restored time).
+                assert_eq!(f.last_successful_time().1, 1.0);
+            }
         }
         let cont = fresh.run(500);
         assert!(first == cont, "deserialized run differs");
@@ -1651,27 +1681,32 @@ fn closed_loop_rollback_and_serialization_are_bitwise_exact() {
     }
 }
 
-#[test]
-fn a_state_restores_the_fmi_state_too_and_recovers_from_errors() {
-    let api = Api::rlib();
+fn a_state_restores_the_fmi_state_too_and_recovers_from_errors(face: Face) {
+    let api = Api::rlib(face);
     for w in BOTH {
         let mut f = reach(api, w, St::StepComplete);
         let s = f.get_state();
         let bits = f.output_bits();
-        // Break the instance, then roll back (FMI 2.0 section 2.1.3).
-        assert_eq!(unsafe { (api.fmi2DoStep)(f.c, 5.0, 1e-3, 1) }, fmi2Error);
-        assert_eq!(f.set_state(s), fmi2OK, "{}", f.log.text());
+        // Break the instance, then roll back (FMI 2.0 section 2.1.3, FMI 3.0
+        // section 2.2.3).
+        assert_eq!(f.step_at(5.0), Status::Error);
+        assert_eq!(f.set_state(s), Status::OK, "{}", f.log.text());
         assert_eq!(f.output_bits(), bits);
         ok(f.step(), &f);
         // A state of StepFailed restores StepFailed.
         let g = reach(api, w, St::StepFailed);
         let sf = g.get_state();
-        assert_eq!(f.set_state(sf), fmi2OK);
-        assert_eq!(f.terminated(), (fmi2OK, true));
+        assert_eq!(f.set_state(sf), Status::OK);
+        if face == Face::Fmi2 {
+            // FMI 3.0 reports terminateSimulation only from fmi3DoStep.
+            assert_eq!(f.terminated(), (Status::OK, true));
+        }
         f.log.clear();
-        assert_eq!(f.step_at(0.0), fmi2Error);
+        assert_eq!(f.step_at(0.0), Status::Error);
         assert!(
-            f.log.text().contains("in state StepFailed"),
+            f.log
+                .text()
+                .contains(&format!("in state {}", face.state_name(St::StepFailed))),
             "{}",
             f.log.text()
         );
@@ -1680,9 +1715,8 @@ fn a_state_restores_the_fmi_state_too_and_recovers_from_errors() {
     }
 }
 
-#[test]
-fn bad_serialized_bytes_are_refused_never_crash() {
-    let api = Api::rlib();
+fn bad_serialized_bytes_are_refused_never_crash(face: Face) {
+    let api = Api::rlib(face);
     let mut serialized = Vec::new();
     for w in BOTH {
         let mut f = Fmu::new(api, w);
@@ -1697,13 +1731,13 @@ fn bad_serialized_bytes_are_refused_never_crash() {
     for (i, w) in BOTH.into_iter().enumerate() {
         let good = &serialized[i];
         let other = &serialized[1 - i];
-        // fmi2DeSerializeFMUstate stays legal in the Error state: one instance.
+        // Deserializing stays legal in the Error state: one instance.
         let f = reach(api, w, St::StepComplete);
         let bad = |bytes: &[u8], why: &str, word: &str| {
             f.log.clear();
             let (r, s) = f.deserialize(bytes);
             assert!(s.is_null(), "{why}: no state on failure");
-            refused(&f, r, "fmi2DeSerializeFMUstate", &[word]);
+            refused(&f, r, &face.func("DeSerializeFMUstate"), &[word]);
         };
         bad(other, "other FMU", "belongs to the FMU with GUID");
         let mut v2 = good.clone();
@@ -1735,7 +1769,7 @@ fn bad_serialized_bytes_are_refused_never_crash() {
         longer.extend_from_slice(&[0xab; 17]);
         f.log.clear();
         let (r, s) = f.deserialize(&longer);
-        assert_eq!(r, fmi2OK, "{}", f.log.text());
+        assert_eq!(r, Status::OK, "{}", f.log.text());
         f.free_state(s);
     }
 }
@@ -1749,12 +1783,11 @@ fn xorshift(s: &mut u64) -> u64 {
 
 /// Bytes with a valid checksum but a tampered model payload (the checksum is
 /// no security measure): refused, or restored into an instance that keeps
-/// working; never fmi2Fatal, never a hang.
-#[test]
-fn tampered_states_with_a_valid_checksum_never_crash_or_hang() {
+/// working; never Status::Fatal, never a hang.
+fn tampered_states_with_a_valid_checksum_never_crash_or_hang(face: Face) {
     let (tx, rx) = std::sync::mpsc::channel();
     std::thread::spawn(move || {
-        let api = Api::rlib();
+        let api = Api::rlib(face);
         let mut counts = [0usize; 2];
         for w in BOTH {
             let mut f = Fmu::new(api, w);
@@ -1776,30 +1809,30 @@ fn tampered_states_with_a_valid_checksum_never_crash_or_hang() {
                     b[n..].copy_from_slice(&sum.to_le_bytes());
                     let mut g = Fmu::new(api, w);
                     let (r, s) = g.deserialize(&b);
-                    assert_ne!(r, fmi2Fatal);
-                    if r != fmi2OK {
+                    assert_ne!(r, Status::Fatal);
+                    if r != Status::OK {
                         counts[0] += 1;
                         continue;
                     }
                     counts[1] += 1;
                     let r = g.set_state(s);
                     g.free_state(s);
-                    assert_ne!(r, fmi2Fatal);
+                    assert_ne!(r, Status::Fatal);
                     g.steps = 10;
                     for _ in 0..3 {
                         let r = g.step();
-                        assert_ne!(r, fmi2Fatal, "byte {i} ^ {x:#x}: {}", g.log.text());
+                        assert_ne!(r, Status::Fatal, "byte {i} ^ {x:#x}: {}", g.log.text());
                         let vrs = w.outputs();
                         let mut out = vec![0.0; vrs.len()];
                         unsafe {
-                            (api.fmi2GetReal)(g.c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr())
+                            g.get_raw(Ty::Real, vrs.as_ptr(), vrs.len(), out.as_mut_ptr().cast())
                         };
-                        if r != fmi2OK {
+                        if r != Status::OK {
                             break;
                         }
                     }
                     assert!(
-                        g.log.snapshot().iter().all(|m| m.status != fmi2Fatal),
+                        g.log.snapshot().iter().all(|m| m.status != Status::Fatal),
                         "{}",
                         g.log.text()
                     );
@@ -1825,9 +1858,8 @@ fn params_k(k: usize) -> (Vec<(&'static str, f64)>, Vec<(&'static str, f64)>) {
     )
 }
 
-#[test]
-fn sixteen_instances_of_each_fmu_stay_independent() {
-    let api = Api::rlib();
+fn sixteen_instances_of_each_fmu_stay_independent(face: Face) {
+    let api = Api::rlib(face);
     let mut loops: Vec<Loop> = (0..16)
         .map(|i| {
             let (c, p) = params_k(i / 2);
@@ -1860,9 +1892,8 @@ fn sixteen_instances_of_each_fmu_stay_independent() {
     assert!(alone.run(300) == traces[6]);
 }
 
-#[test]
-fn concurrent_instances_on_threads_match_sequential_runs() {
-    let api = Api::rlib();
+fn concurrent_instances_on_threads_match_sequential_runs(face: Face) {
+    let api = Api::rlib(face);
     let sequential: Vec<Vec<u64>> = (0..8)
         .map(|k| {
             let (c, p) = params_k(k);
@@ -1883,10 +1914,9 @@ fn concurrent_instances_on_threads_match_sequential_runs() {
     assert!(sequential == concurrent);
 }
 
-#[test]
-fn first_use_of_a_freshly_loaded_library_from_many_threads() {
+fn first_use_of_a_freshly_loaded_library_from_many_threads(face: Face) {
     // The GUID and variable-table caches are initialised on first use.
-    let lib = Library::open();
+    let lib = Library::open(face);
     let api = lib.api;
     let traces: Vec<Vec<u64>> = std::thread::scope(|s| {
         let handles: Vec<_> = (0..16)
@@ -1897,9 +1927,8 @@ fn first_use_of_a_freshly_loaded_library_from_many_threads() {
     assert!(traces.iter().all(|t| *t == traces[0]));
 }
 
-#[test]
-fn reset_restores_everything() {
-    let api = Api::rlib();
+fn reset_restores_everything(face: Face) {
+    let api = Api::rlib(face);
     let (cp, pp) = params_k(2);
     let mut lp = Loop::new(api, &cp, &pp);
     let first = lp.run(500);
@@ -1908,7 +1937,7 @@ fn reset_restores_everything() {
 
     // Reset, same parameters again: the same run.
     for f in [&mut lp.c, &mut lp.p] {
-        assert_eq!(f.reset(), fmi2OK);
+        assert_eq!(f.reset(), Status::OK);
     }
     lp.c.init_with(&cp);
     lp.p.init_with(&pp);
@@ -1916,7 +1945,7 @@ fn reset_restores_everything() {
 
     // Reset without parameters: every start value is back.
     for f in [&mut lp.c, &mut lp.p] {
-        assert_eq!(f.reset(), fmi2OK);
+        assert_eq!(f.reset(), Status::OK);
         ok(f.setup(None), f);
         ok(f.enter(), f);
         let fresh = Fmu::new(api, f.which);
@@ -1924,28 +1953,8 @@ fn reset_restores_everything() {
         ok(fresh.enter(), &fresh);
         for v in f.which.variables() {
             let vr = v.vr;
-            let (a, b) = unsafe {
-                match v.ty {
-                    VarType::Real => {
-                        let (mut a, mut b) = (0.0f64, 0.0f64);
-                        (api.fmi2GetReal)(f.c, &vr, 1, &mut a);
-                        (api.fmi2GetReal)(fresh.c, &vr, 1, &mut b);
-                        (a.to_bits(), b.to_bits())
-                    }
-                    VarType::Integer => {
-                        let (mut a, mut b) = (0, 0);
-                        (api.fmi2GetInteger)(f.c, &vr, 1, &mut a);
-                        (api.fmi2GetInteger)(fresh.c, &vr, 1, &mut b);
-                        (a as u64, b as u64)
-                    }
-                    VarType::Boolean => {
-                        let (mut a, mut b) = (0, 0);
-                        (api.fmi2GetBoolean)(f.c, &vr, 1, &mut a);
-                        (api.fmi2GetBoolean)(fresh.c, &vr, 1, &mut b);
-                        (a as u64, b as u64)
-                    }
-                }
-            };
+            let ty = Ty::of(v.ty);
+            let (a, b) = (f.get_any(ty, vr).1, fresh.get_any(ty, vr).1);
             assert_eq!(a, b, "{} after reset", v.name);
         }
         ok(f.exit(), f);
@@ -1960,7 +1969,7 @@ fn reset_restores_everything() {
     for w in BOTH {
         for st in STATES {
             let mut f = reach(api, w, st);
-            assert_eq!(f.reset(), fmi2OK, "{st:?}: {}", f.log.text());
+            assert_eq!(f.reset(), Status::OK, "{st:?}: {}", f.log.text());
             f.init();
             let mut g = Fmu::new(api, w);
             g.init();
@@ -1969,7 +1978,7 @@ fn reset_restores_everything() {
                 ok(g.step(), &g);
             }
             assert_eq!(f.output_bits(), g.output_bits(), "{w:?} reset from {st:?}");
-            assert_eq!(f.terminated(), (fmi2OK, false));
+            assert_eq!(f.terminated(), (Status::OK, false));
         }
     }
 }
@@ -1984,35 +1993,37 @@ fn library_is_mapped() -> bool {
 }
 
 /// One load, use, free, unload cycle of the built library.
-fn load_use_unload() {
-    let lib = Library::open();
+fn load_use_unload(face: Face) {
+    let lib = Library::open(face);
     let mut lp = Loop::new(lib.api, &[], &[]);
     lp.run(20);
     let s = lp.c.get_state();
     let b = lp.c.serialize(s);
     lp.c.free_state(s);
     let (r, s) = lp.c.deserialize(&b);
-    assert_eq!(r, fmi2OK);
+    assert_eq!(r, Status::OK);
     lp.c.free_state(s);
-    drop(lp); // fmi2FreeInstance x 2
+    drop(lp); // FreeInstance x 2
     drop(lib); // dlclose
 }
 
 const CHILD: &str = "EHA_LOAD_UNLOAD_CHILD";
 
 /// Run by the next test in a child process of its own, so that no other
-/// test's allocations blur the measurement.
+/// test's allocations blur the measurement; CHILD names the face.
 #[test]
 fn load_unload_child() {
-    if std::env::var_os(CHILD).is_none() {
-        return;
-    }
+    let face = match std::env::var(CHILD).as_deref() {
+        Ok("2") => Face::Fmi2,
+        Ok("3") => Face::Fmi3,
+        _ => return,
+    };
     for _ in 0..20 {
-        load_use_unload();
+        load_use_unload(face);
     }
     let before = rss_bytes();
     for _ in 0..300 {
-        load_use_unload();
+        load_use_unload(face);
     }
     let grown = rss_bytes().saturating_sub(before);
     println!(
@@ -2022,8 +2033,7 @@ fn load_unload_child() {
     );
 }
 
-#[test]
-fn load_use_free_unload_many_times_leaks_nothing() {
+fn load_use_free_unload_many_times_leaks_nothing(face: Face) {
     let out = std::process::Command::new(std::env::current_exe().unwrap())
         .args([
             "--exact",
@@ -2031,7 +2041,7 @@ fn load_use_free_unload_many_times_leaks_nothing() {
             "--nocapture",
             "--test-threads=1",
         ])
-        .env(CHILD, "1")
+        .env(CHILD, &face.version()[..1])
         .output()
         .expect("run the child test");
     let text = String::from_utf8_lossy(&out.stdout);
@@ -2049,7 +2059,7 @@ fn load_use_free_unload_many_times_leaks_nothing() {
         .next()
         .and_then(|x| x.parse().ok())
         .unwrap();
-    eprintln!("300 load/use/unload cycles: {line}");
+    eprintln!("300 load/use/unload cycles through {face:?}: {line}");
     // A leaked pair of variable tables is ~16 kB a cycle (5 MB here); a
     // library copy that is never unmapped is megabytes each.
     assert!(kb < 1500, "RSS grew by {kb} kB over 300 load/unload cycles");

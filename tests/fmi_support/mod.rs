@@ -1,88 +1,162 @@
-//! Shared by the robustness tests: the FMI 2.0 C API as a table of function
-//! pointers (taken from the rlib's exports or from a dlopen'ed
-//! libeha_fmu.so), a collecting logger and a thin instance wrapper that
-//! addresses variables by name.
+//! Shared by the robustness tests: both faces of the FMU library (the FMI
+//! 2.0 and FMI 3.0 C APIs as tables of function pointers, from the rlib's
+//! exports or a dlopen'ed library), a collecting logger, and one instance
+//! wrapper, `Fmu`, that drives either face with the same calls and
+//! addresses variables by name; the states an instance can be brought to
+//! (`St`, `reach`) and the check that a call was refused naming the cause.
 #![allow(dead_code, non_snake_case, clippy::missing_safety_doc)]
 
+mod api;
+
+use std::cell::Cell;
 use std::ffi::{CStr, CString};
 use std::os::raw::{c_char, c_int, c_void};
+use std::ptr::{null, null_mut};
 use std::sync::Mutex;
 
-use eha_fmu::fmi::fmi2::exports;
+pub use api::*;
 use eha_fmu::fmi::fmi2::types::*;
+use eha_fmu::fmi::fmi3::types::*;
 use eha_fmu::fmi::model::{ModelInfo, VarType, Variable};
+pub use eha_fmu::fmi::status::Status;
 
-// ----- the API ----------------------------------------------------------------
+// ----- the faces ------------------------------------------------------------------
 
-macro_rules! api {
-    ($( $field:ident : $sym:literal = fn($($arg:ty),*) $(-> $ret:ty)? ;)*) => {
-        /// Every FMI 2.0 common and Co-Simulation function.
-        #[derive(Clone, Copy)]
-        pub struct Api {
-            $( pub $field: unsafe extern "C" fn($($arg),*) $(-> $ret)?, )*
-        }
-
-        impl Api {
-            /// The functions of the rlib this test is linked with.
-            pub fn rlib() -> Api {
-                Api { $( $field: exports::$field, )* }
-            }
-
-            /// The functions of a library opened with dlopen.
-            ///
-            /// # Safety
-            /// `handle` must come from dlopen and stay open while the Api is used.
-            pub unsafe fn from_handle(handle: *mut c_void) -> Result<Api, String> {
-                Ok(Api { $( $field: {
-                    let p = libc::dlsym(handle, concat!($sym, "\0").as_ptr() as *const c_char);
-                    if p.is_null() {
-                        return Err(format!("symbol {} not found", $sym));
-                    }
-                    std::mem::transmute::<*mut c_void, unsafe extern "C" fn($($arg),*) $(-> $ret)?>(p)
-                }, )* })
-            }
-        }
-
-        /// The exported symbol names, in the order of the standard's headers.
-        pub const SYMBOLS: &[&str] = &[$($sym),*];
-    };
+/// Which standard's C API an instance is driven through.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Face {
+    Fmi2,
+    Fmi3,
 }
 
-api! {
-    fmi2GetTypesPlatform: "fmi2GetTypesPlatform" = fn() -> *const fmi2Char;
-    fmi2GetVersion: "fmi2GetVersion" = fn() -> *const fmi2Char;
-    fmi2SetDebugLogging: "fmi2SetDebugLogging" = fn(fmi2Component, fmi2Boolean, usize, *const fmi2String) -> fmi2Status;
-    fmi2Instantiate: "fmi2Instantiate" = fn(fmi2String, fmi2Type, fmi2String, fmi2String, *const fmi2CallbackFunctions, fmi2Boolean, fmi2Boolean) -> fmi2Component;
-    fmi2FreeInstance: "fmi2FreeInstance" = fn(fmi2Component);
-    fmi2SetupExperiment: "fmi2SetupExperiment" = fn(fmi2Component, fmi2Boolean, fmi2Real, fmi2Real, fmi2Boolean, fmi2Real) -> fmi2Status;
-    fmi2EnterInitializationMode: "fmi2EnterInitializationMode" = fn(fmi2Component) -> fmi2Status;
-    fmi2ExitInitializationMode: "fmi2ExitInitializationMode" = fn(fmi2Component) -> fmi2Status;
-    fmi2Terminate: "fmi2Terminate" = fn(fmi2Component) -> fmi2Status;
-    fmi2Reset: "fmi2Reset" = fn(fmi2Component) -> fmi2Status;
-    fmi2GetReal: "fmi2GetReal" = fn(fmi2Component, *const fmi2ValueReference, usize, *mut fmi2Real) -> fmi2Status;
-    fmi2GetInteger: "fmi2GetInteger" = fn(fmi2Component, *const fmi2ValueReference, usize, *mut fmi2Integer) -> fmi2Status;
-    fmi2GetBoolean: "fmi2GetBoolean" = fn(fmi2Component, *const fmi2ValueReference, usize, *mut fmi2Boolean) -> fmi2Status;
-    fmi2GetString: "fmi2GetString" = fn(fmi2Component, *const fmi2ValueReference, usize, *mut fmi2String) -> fmi2Status;
-    fmi2SetReal: "fmi2SetReal" = fn(fmi2Component, *const fmi2ValueReference, usize, *const fmi2Real) -> fmi2Status;
-    fmi2SetInteger: "fmi2SetInteger" = fn(fmi2Component, *const fmi2ValueReference, usize, *const fmi2Integer) -> fmi2Status;
-    fmi2SetBoolean: "fmi2SetBoolean" = fn(fmi2Component, *const fmi2ValueReference, usize, *const fmi2Boolean) -> fmi2Status;
-    fmi2SetString: "fmi2SetString" = fn(fmi2Component, *const fmi2ValueReference, usize, *const fmi2String) -> fmi2Status;
-    fmi2GetFMUstate: "fmi2GetFMUstate" = fn(fmi2Component, *mut fmi2FMUstate) -> fmi2Status;
-    fmi2SetFMUstate: "fmi2SetFMUstate" = fn(fmi2Component, fmi2FMUstate) -> fmi2Status;
-    fmi2FreeFMUstate: "fmi2FreeFMUstate" = fn(fmi2Component, *mut fmi2FMUstate) -> fmi2Status;
-    fmi2SerializedFMUstateSize: "fmi2SerializedFMUstateSize" = fn(fmi2Component, fmi2FMUstate, *mut usize) -> fmi2Status;
-    fmi2SerializeFMUstate: "fmi2SerializeFMUstate" = fn(fmi2Component, fmi2FMUstate, *mut fmi2Byte, usize) -> fmi2Status;
-    fmi2DeSerializeFMUstate: "fmi2DeSerializeFMUstate" = fn(fmi2Component, *const fmi2Byte, usize, *mut fmi2FMUstate) -> fmi2Status;
-    fmi2GetDirectionalDerivative: "fmi2GetDirectionalDerivative" = fn(fmi2Component, *const fmi2ValueReference, usize, *const fmi2ValueReference, usize, *const fmi2Real, *mut fmi2Real) -> fmi2Status;
-    fmi2SetRealInputDerivatives: "fmi2SetRealInputDerivatives" = fn(fmi2Component, *const fmi2ValueReference, usize, *const fmi2Integer, *const fmi2Real) -> fmi2Status;
-    fmi2GetRealOutputDerivatives: "fmi2GetRealOutputDerivatives" = fn(fmi2Component, *const fmi2ValueReference, usize, *const fmi2Integer, *mut fmi2Real) -> fmi2Status;
-    fmi2DoStep: "fmi2DoStep" = fn(fmi2Component, fmi2Real, fmi2Real, fmi2Boolean) -> fmi2Status;
-    fmi2CancelStep: "fmi2CancelStep" = fn(fmi2Component) -> fmi2Status;
-    fmi2GetStatus: "fmi2GetStatus" = fn(fmi2Component, fmi2StatusKind, *mut fmi2Status) -> fmi2Status;
-    fmi2GetRealStatus: "fmi2GetRealStatus" = fn(fmi2Component, fmi2StatusKind, *mut fmi2Real) -> fmi2Status;
-    fmi2GetIntegerStatus: "fmi2GetIntegerStatus" = fn(fmi2Component, fmi2StatusKind, *mut fmi2Integer) -> fmi2Status;
-    fmi2GetBooleanStatus: "fmi2GetBooleanStatus" = fn(fmi2Component, fmi2StatusKind, *mut fmi2Boolean) -> fmi2Status;
-    fmi2GetStringStatus: "fmi2GetStringStatus" = fn(fmi2Component, fmi2StatusKind, *mut fmi2String) -> fmi2Status;
+pub const FACES: [Face; 2] = [Face::Fmi2, Face::Fmi3];
+
+impl Face {
+    pub fn version(self) -> &'static str {
+        match self {
+            Face::Fmi2 => "2.0",
+            Face::Fmi3 => "3.0",
+        }
+    }
+
+    /// The exported name of an operation, given by its FMI 2.0 name
+    /// without the prefix ("GetReal" is fmi3GetFloat64 in FMI 3.0).
+    pub fn func(self, op: &str) -> String {
+        match self {
+            Face::Fmi2 => format!("fmi2{op}"),
+            Face::Fmi3 => {
+                let op = match op {
+                    "GetReal" => "GetFloat64",
+                    "SetReal" => "SetFloat64",
+                    "GetInteger" => "GetInt32",
+                    "SetInteger" => "SetInt32",
+                    "DeSerializeFMUstate" => "DeserializeFMUState",
+                    other => other,
+                };
+                format!("fmi3{}", op.replace("FMUstate", "FMUState"))
+            }
+        }
+    }
+
+    /// The standard's name of a variable type.
+    pub fn type_name(self, t: VarType) -> &'static str {
+        match self {
+            Face::Fmi2 => match t {
+                VarType::Real => "Real",
+                VarType::Integer => "Integer",
+                VarType::Boolean => "Boolean",
+            },
+            Face::Fmi3 => eha_fmu::fmi::fmi3::exports::type_name(t),
+        }
+    }
+
+    /// The state as the face's messages name it.
+    pub fn state_name(self, st: St) -> String {
+        match (self, st) {
+            (Face::Fmi3, St::StepComplete) => "StepMode".into(),
+            (Face::Fmi3, St::StepFailed) => {
+                "StepMode (after a discarded step, terminateSimulation = true)".into()
+            }
+            _ => format!("{st:?}"),
+        }
+    }
+
+    /// The names of the arguments of Get/Set: the value references and the values.
+    pub fn array_args(self) -> (&'static str, &'static str) {
+        match self {
+            Face::Fmi2 => ("vr", "value"),
+            Face::Fmi3 => ("valueReferences", "values"),
+        }
+    }
+
+    /// Value references that belong to no variable of `w` (FMI 3.0 gives 0
+    /// to the independent variable `time`).
+    pub fn unknown_vrs(self, w: Which) -> Vec<u32> {
+        let mut v = vec![w.unknown_vr(), 99, u32::MAX];
+        if self == Face::Fmi2 {
+            v.insert(0, 0);
+        }
+        v
+    }
+}
+
+/// Either face's function table.
+#[derive(Clone, Copy)]
+pub enum Api {
+    Fmi2(Api2),
+    Fmi3(Api3),
+}
+
+impl Api {
+    /// The functions of the rlib this test is linked with.
+    pub fn rlib(face: Face) -> Api {
+        match face {
+            Face::Fmi2 => Api::Fmi2(Api2::rlib()),
+            Face::Fmi3 => Api::Fmi3(Api3::rlib()),
+        }
+    }
+
+    pub fn face(&self) -> Face {
+        match self {
+            Api::Fmi2(_) => Face::Fmi2,
+            Api::Fmi3(_) => Face::Fmi3,
+        }
+    }
+
+    /// The FMI 2.0 table (panics for an FMI 3.0 one).
+    pub fn v2(&self) -> &Api2 {
+        match self {
+            Api::Fmi2(a) => a,
+            Api::Fmi3(_) => panic!("an FMI 2.0 call on the FMI 3.0 face"),
+        }
+    }
+
+    /// The FMI 3.0 table (panics for an FMI 2.0 one).
+    pub fn v3(&self) -> &Api3 {
+        match self {
+            Api::Fmi3(a) => a,
+            Api::Fmi2(_) => panic!("an FMI 3.0 call on the FMI 2.0 face"),
+        }
+    }
+
+    /// fmi2FreeInstance / fmi3FreeInstance of any pointer.
+    pub unsafe fn free_instance(&self, c: *mut c_void) {
+        match self {
+            Api::Fmi2(a) => (a.fmi2FreeInstance)(c),
+            Api::Fmi3(a) => (a.fmi3FreeInstance)(c),
+        }
+    }
+
+    /// fmi2GetVersion / fmi3GetVersion.
+    pub fn version(&self) -> String {
+        let p = unsafe {
+            match self {
+                Api::Fmi2(a) => (a.fmi2GetVersion)(),
+                Api::Fmi3(a) => (a.fmi3GetVersion)(),
+            }
+        };
+        unsafe { lossy(p) }
+    }
 }
 
 // ----- the built library ----------------------------------------------------------
@@ -91,7 +165,7 @@ api! {
 /// target with all its crate types, so the cdylib lies next to the test
 /// executable (target/<profile>/deps/) on a fresh clone after a plain
 /// `cargo test`; otherwise target/release/libeha_fmu.so from
-/// scripts/build_fmus.sh.
+/// scripts/build_fmus.sh. It exports both faces (default features).
 pub fn so_path() -> std::path::PathBuf {
     let name = format!(
         "{}eha_fmu{}",
@@ -109,7 +183,15 @@ pub fn so_path() -> std::path::PathBuf {
         })
 }
 
-/// A dlopen'ed copy of the FMU library; dlclose on drop.
+/// The FMI 3.0-only library of scripts/build_fmus.sh for this machine
+/// (cargo features `fmi3` alone), if it has been built.
+pub fn fmi3_only_path() -> Option<std::path::PathBuf> {
+    let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("target/fmu-libs/fmi3/x86_64-linux/libeha_fmu.so");
+    (cfg!(all(target_os = "linux", target_arch = "x86_64")) && p.exists()).then_some(p)
+}
+
+/// A dlopen'ed copy of the FMU library, used through one face; dlclose on drop.
 pub struct Library {
     pub handle: *mut c_void,
     pub api: Api,
@@ -119,8 +201,12 @@ unsafe impl Send for Library {}
 unsafe impl Sync for Library {}
 
 impl Library {
-    pub fn open() -> Library {
-        let path = so_path();
+    /// The library built with the tests (`so_path`), through `face`.
+    pub fn open(face: Face) -> Library {
+        Library::open_path(&so_path(), face)
+    }
+
+    pub fn open_path(path: &std::path::Path, face: Face) -> Library {
         assert!(
             path.exists(),
             "{} does not exist: run scripts/build_fmus.sh (cargo build --release --lib) before these tests",
@@ -135,10 +221,19 @@ impl Library {
                     .into_owned();
                 panic!("dlopen {}: {err}", path.display());
             }
-            let api =
-                Api::from_handle(handle).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+            let api = match face {
+                Face::Fmi2 => Api2::from_handle(handle).map(Api::Fmi2),
+                Face::Fmi3 => Api3::from_handle(handle).map(Api::Fmi3),
+            }
+            .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
             Library { handle, api }
         }
+    }
+
+    /// Whether the library exports `symbol`.
+    pub fn exports(&self, symbol: &str) -> bool {
+        let s = CString::new(symbol).unwrap();
+        !unsafe { libc::dlsym(self.handle, s.as_ptr()) }.is_null()
     }
 }
 
@@ -227,7 +322,7 @@ impl Which {
 #[derive(Clone, Debug)]
 pub struct Message {
     pub instance: String,
-    pub status: fmi2Status,
+    pub status: Status,
     pub category: String,
     pub text: String,
 }
@@ -259,7 +354,7 @@ impl Log {
     pub fn errors(&self) -> Vec<String> {
         self.snapshot()
             .into_iter()
-            .filter(|m| m.status == fmi2Error)
+            .filter(|m| m.status == Status::Error)
             .map(|m| m.text)
             .collect()
     }
@@ -304,7 +399,7 @@ unsafe extern "C" fn collect(
 type PlainLogger =
     unsafe extern "C" fn(fmi2ComponentEnvironment, fmi2String, fmi2Status, fmi2String, fmi2String);
 
-/// Callbacks that collect into `log`. The logger is C-variadic in the
+/// FMI 2.0 callbacks that collect into `log`. The logger is C-variadic in the
 /// standard; our messages never carry arguments, and on x86-64 SysV a
 /// non-variadic callee reads the same registers.
 pub fn callbacks(log: &Log) -> fmi2CallbackFunctions {
@@ -330,19 +425,189 @@ pub fn callbacks(log: &Log) -> fmi2CallbackFunctions {
     }
 }
 
+/// FMI 3.0's logMessage: plain text, no instance name (the environment
+/// points to the instance's `Log`).
+unsafe extern "C" fn collect3(
+    env: fmi3InstanceEnvironment,
+    status: fmi3Status,
+    category: fmi3String,
+    message: fmi3String,
+) {
+    if env.is_null() {
+        return;
+    }
+    let log = &*(env as *const Log);
+    let m = Message {
+        instance: String::new(),
+        status,
+        category: lossy(category),
+        text: lossy(message),
+    };
+    if let Ok(mut v) = log.messages.lock() {
+        v.push(m);
+    }
+}
+
+/// The logMessage callback of FMI 3.0 that collects into the `Log` its
+/// instanceEnvironment points to.
+pub const LOG_MESSAGE: fmi3LogMessageCallback = Some(collect3);
+
+// ----- states -------------------------------------------------------------------
+
+/// The states an instance can be brought to through either API, with FMI
+/// 2.0's names (`Face::state_name` gives FMI 3.0's: StepComplete is Step
+/// Mode, StepFailed Step Mode after a discarded step). StartAndEnd has no
+/// instance and StepInProgress/StepCanceled cannot be reached: the step is
+/// always synchronous.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum St {
+    Instantiated,
+    InitializationMode,
+    StepComplete,
+    StepFailed,
+    Terminated,
+    Error,
+}
+
+pub const STATES: [St; 6] = [
+    St::Instantiated,
+    St::InitializationMode,
+    St::StepComplete,
+    St::StepFailed,
+    St::Terminated,
+    St::Error,
+];
+
+/// Parameters with which the first step diverges (Discard).
+pub fn diverging(w: Which) -> &'static [(&'static str, f64)] {
+    match w {
+        // a12 x2^2 overflows at once.
+        Which::Plant => &[("x0_vel", 1e200)],
+        // The EKF's first prediction overflows: u = NaN.
+        Which::Controller => &[("algorithm", 4.0), ("xhat0_vel", 1e300)],
+    }
+}
+
+pub fn ok(s: Status, f: &Fmu) {
+    assert!(
+        matches!(s, Status::OK | Status::Warning),
+        "{s:?}: {}",
+        f.log.text()
+    );
+}
+
+/// A fresh instance brought to `st`, with an empty log.
+pub fn reach(api: Api, w: Which, st: St) -> Fmu {
+    let mut f = Fmu::new(api, w);
+    match st {
+        St::Instantiated => {}
+        St::InitializationMode => {
+            ok(f.setup(None), &f);
+            ok(f.enter(), &f);
+        }
+        St::StepComplete => {
+            f.init();
+            ok(f.step(), &f);
+        }
+        St::StepFailed => {
+            f.init_with(diverging(w));
+            assert_eq!(f.step(), Status::Discard, "{}", f.log.text());
+        }
+        St::Terminated => {
+            f.init();
+            ok(f.step(), &f);
+            ok(f.terminate(), &f);
+        }
+        St::Error => {
+            f.init();
+            ok(f.step(), &f);
+            // A step from the wrong communication point.
+            assert_eq!(f.step_at(99.0), Status::Error, "{}", f.log.text());
+        }
+    }
+    f.log.clear();
+    f
+}
+
+/// Check that `r` is Error and an error message starts with `func` and
+/// contains every one of `words`, and that nothing was Fatal.
+pub fn refused(f: &Fmu, r: Status, func: &str, words: &[&str]) {
+    assert_eq!(r, Status::Error, "{func}: {}", f.log.text());
+    let hit = f
+        .log
+        .errors()
+        .into_iter()
+        .any(|m| m.starts_with(&format!("{func}: ")) && words.iter().all(|w| m.contains(w)));
+    assert!(
+        hit,
+        "{func}: no error message with {words:?}: {}",
+        f.log.text()
+    );
+    assert!(
+        f.log.snapshot().iter().all(|m| m.status != Status::Fatal),
+        "{}",
+        f.log.text()
+    );
+}
+
 // ----- an instance --------------------------------------------------------------
 
-/// One instance; freed on drop. Time is tracked as start + n h like a careful
-/// master.
+/// The value types of Get/Set that both faces have (String: no variables).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Ty {
+    Real,
+    Integer,
+    Boolean,
+    String,
+}
+
+impl Ty {
+    pub const ALL: [Ty; 4] = [Ty::Real, Ty::Integer, Ty::Boolean, Ty::String];
+
+    pub fn of(t: VarType) -> Ty {
+        match t {
+            VarType::Real => Ty::Real,
+            VarType::Integer => Ty::Integer,
+            VarType::Boolean => Ty::Boolean,
+        }
+    }
+
+    /// The FMI 2.0 name, as in `Face::func` ("Real", "Integer", ...).
+    pub fn op(self) -> &'static str {
+        match self {
+            Ty::Real => "Real",
+            Ty::Integer => "Integer",
+            Ty::Boolean => "Boolean",
+            Ty::String => "String",
+        }
+    }
+
+    /// The standard's name of the type in `face`'s messages.
+    pub fn name(self, face: Face) -> &'static str {
+        match self {
+            Ty::Real => face.type_name(VarType::Real),
+            Ty::Integer => face.type_name(VarType::Integer),
+            Ty::Boolean => face.type_name(VarType::Boolean),
+            Ty::String => "String",
+        }
+    }
+}
+
+/// One instance of either face; freed on drop. Time is tracked as start +
+/// n h like a careful master.
 pub struct Fmu {
     pub api: Api,
     pub which: Which,
-    pub c: fmi2Component,
+    pub c: *mut c_void,
     pub log: Box<Log>,
     /// Kept alive for the whole instance (the FMU copies it anyway).
     callbacks: Box<fmi2CallbackFunctions>,
     pub steps: u64,
     pub h: f64,
+    /// FMI 3.0: the stop time `setup` recorded for fmi3EnterInitializationMode.
+    stop: Cell<Option<f64>>,
+    /// FMI 3.0: terminateSimulation and lastSuccessfulTime of the last fmi3DoStep.
+    flags: Cell<(bool, f64)>,
 }
 
 unsafe impl Send for Fmu {}
@@ -357,21 +622,39 @@ impl Fmu {
         let callbacks = Box::new(callbacks(&log));
         let name = CString::new(name).unwrap();
         let guid = CString::new(which.guid()).unwrap();
+        let env = &*log as *const Log as *mut c_void;
         let c = unsafe {
-            (api.fmi2Instantiate)(
-                name.as_ptr(),
-                fmi2CoSimulation,
-                guid.as_ptr(),
-                c"file:///tmp".as_ptr(),
-                &*callbacks,
-                fmi2False,
-                logging_on as fmi2Boolean,
-            )
+            match api {
+                Api::Fmi2(a) => (a.fmi2Instantiate)(
+                    name.as_ptr(),
+                    fmi2CoSimulation,
+                    guid.as_ptr(),
+                    c"file:///tmp".as_ptr(),
+                    &*callbacks,
+                    fmi2False,
+                    logging_on as fmi2Boolean,
+                ),
+                Api::Fmi3(a) => (a.fmi3InstantiateCoSimulation)(
+                    name.as_ptr(),
+                    guid.as_ptr(),
+                    c"/tmp".as_ptr(),
+                    fmi3False,
+                    logging_on as fmi3Boolean,
+                    fmi3False,
+                    fmi3False,
+                    null(),
+                    0,
+                    env,
+                    LOG_MESSAGE,
+                    None,
+                ),
+            }
         };
         assert!(
             !c.is_null(),
-            "fmi2Instantiate({}) failed: {}",
+            "instantiating {} through FMI {} failed: {}",
             which.name(),
+            api.face().version(),
             log.text()
         );
         Fmu {
@@ -382,58 +665,140 @@ impl Fmu {
             callbacks,
             steps: 0,
             h: 1e-3,
+            stop: Cell::new(None),
+            flags: Cell::new((false, 0.0)),
         }
+    }
+
+    pub fn face(&self) -> Face {
+        self.api.face()
+    }
+
+    /// The exported name of an operation of this face (`Face::func`).
+    pub fn func(&self, op: &str) -> String {
+        self.face().func(op)
     }
 
     pub fn vr(&self, name: &str) -> u32 {
         self.which.vr(name)
     }
 
-    pub fn set(&self, name: &str, value: f64) -> fmi2Status {
+    // ----- Get and Set, raw -----------------------------------------------------
+
+    /// Get `n` values of type `ty` into `out` (NULL, or room for `n` values
+    /// of the face's C type: a `[u64]` buffer fits every type).
+    pub unsafe fn get_raw(&self, ty: Ty, vr: *const u32, n: usize, out: *mut c_void) -> Status {
+        let c = self.c;
+        match self.api {
+            Api::Fmi2(a) => match ty {
+                Ty::Real => (a.fmi2GetReal)(c, vr, n, out.cast()),
+                Ty::Integer => (a.fmi2GetInteger)(c, vr, n, out.cast()),
+                Ty::Boolean => (a.fmi2GetBoolean)(c, vr, n, out.cast()),
+                Ty::String => (a.fmi2GetString)(c, vr, n, out.cast()),
+            },
+            Api::Fmi3(a) => match ty {
+                Ty::Real => (a.fmi3GetFloat64)(c, vr, n, out.cast(), n),
+                Ty::Integer => (a.fmi3GetInt32)(c, vr, n, out.cast(), n),
+                Ty::Boolean => (a.fmi3GetBoolean)(c, vr, n, out.cast(), n),
+                Ty::String => (a.fmi3GetString)(c, vr, n, out.cast(), n),
+            },
+        }
+    }
+
+    /// Set `n` values of type `ty` from `values` (as `get_raw`).
+    pub unsafe fn set_raw(
+        &self,
+        ty: Ty,
+        vr: *const u32,
+        n: usize,
+        values: *const c_void,
+    ) -> Status {
+        let c = self.c;
+        match self.api {
+            Api::Fmi2(a) => match ty {
+                Ty::Real => (a.fmi2SetReal)(c, vr, n, values.cast()),
+                Ty::Integer => (a.fmi2SetInteger)(c, vr, n, values.cast()),
+                Ty::Boolean => (a.fmi2SetBoolean)(c, vr, n, values.cast()),
+                Ty::String => (a.fmi2SetString)(c, vr, n, values.cast()),
+            },
+            Api::Fmi3(a) => match ty {
+                Ty::Real => (a.fmi3SetFloat64)(c, vr, n, values.cast(), n),
+                Ty::Integer => (a.fmi3SetInt32)(c, vr, n, values.cast(), n),
+                Ty::Boolean => (a.fmi3SetBoolean)(c, vr, n, values.cast(), n),
+                Ty::String => (a.fmi3SetString)(c, vr, n, values.cast(), n),
+            },
+        }
+    }
+
+    /// Get one value of `vr` as type `ty`, as bits (Real) or the integer
+    /// value (Integer, Boolean 0/1); String reads the pointer.
+    pub fn get_any(&self, ty: Ty, vr: u32) -> (Status, u64) {
+        let mut buf = [0u64; 1];
+        let s = unsafe { self.get_raw(ty, &vr, 1, buf.as_mut_ptr().cast()) };
+        let v = match (ty, self.face()) {
+            (Ty::Real, _) | (Ty::String, _) => buf[0],
+            (Ty::Integer, _) | (Ty::Boolean, Face::Fmi2) => buf[0] as u32 as i32 as i64 as u64,
+            (Ty::Boolean, Face::Fmi3) => buf[0] as u8 as u64,
+        };
+        (s, v)
+    }
+
+    /// Set one value of `vr` as type `ty`: `x` as a Real, or truncated to
+    /// an Integer, or != 0 as a Boolean; String sets "1".
+    pub fn set_any(&self, ty: Ty, vr: u32, x: f64) -> Status {
+        let one: *const c_char = c"1".as_ptr();
+        let (b2, b3) = ((x != 0.0) as fmi2Boolean, (x != 0.0) as fmi3Boolean);
+        let i = x as i32;
+        unsafe {
+            let p: *const c_void = match (ty, self.face()) {
+                (Ty::Real, _) => (&x as *const f64).cast(),
+                (Ty::Integer, _) => (&i as *const i32).cast(),
+                (Ty::Boolean, Face::Fmi2) => (&b2 as *const c_int).cast(),
+                (Ty::Boolean, Face::Fmi3) => (&b3 as *const u8).cast(),
+                (Ty::String, _) => (&one as *const *const c_char).cast(),
+            };
+            self.set_raw(ty, &vr, 1, p)
+        }
+    }
+
+    // ----- Get and Set by name ---------------------------------------------------
+
+    pub fn set(&self, name: &str, value: f64) -> Status {
         self.set_real_vr(self.vr(name), value)
     }
 
-    pub fn set_real_vr(&self, vr: u32, value: f64) -> fmi2Status {
-        unsafe { (self.api.fmi2SetReal)(self.c, &vr, 1, &value) }
+    pub fn set_real_vr(&self, vr: u32, value: f64) -> Status {
+        self.set_any(Ty::Real, vr, value)
     }
 
-    pub fn set_int(&self, name: &str, value: i32) -> fmi2Status {
-        let vr = self.vr(name);
-        unsafe { (self.api.fmi2SetInteger)(self.c, &vr, 1, &value) }
+    pub fn set_int(&self, name: &str, value: i32) -> Status {
+        self.set_any(Ty::Integer, self.vr(name), value as f64)
     }
 
-    pub fn set_bool(&self, name: &str, value: bool) -> fmi2Status {
-        let vr = self.vr(name);
-        let v = value as fmi2Boolean;
-        unsafe { (self.api.fmi2SetBoolean)(self.c, &vr, 1, &v) }
+    pub fn set_bool(&self, name: &str, value: bool) -> Status {
+        self.set_any(Ty::Boolean, self.vr(name), value as u8 as f64)
     }
 
     /// Set a parameter by name with the type of its table row.
-    pub fn set_param(&self, name: &str, value: f64) -> fmi2Status {
-        match self.which.var(name).ty {
-            VarType::Real => self.set(name, value),
-            VarType::Integer => self.set_int(name, value as i32),
-            VarType::Boolean => self.set_bool(name, value != 0.0),
-        }
+    pub fn set_param(&self, name: &str, value: f64) -> Status {
+        self.set_any(Ty::of(self.which.var(name).ty), self.vr(name), value)
     }
 
     pub fn get(&self, name: &str) -> f64 {
         let (s, v) = self.get_vr(self.vr(name));
-        assert_eq!(s, fmi2OK, "fmi2GetReal({name}): {}", self.log.text());
+        assert_eq!(s, Status::OK, "get {name}: {}", self.log.text());
         v
     }
 
-    pub fn get_vr(&self, vr: u32) -> (fmi2Status, f64) {
-        let mut v = f64::NAN;
-        let s = unsafe { (self.api.fmi2GetReal)(self.c, &vr, 1, &mut v) };
-        (s, v)
+    pub fn get_vr(&self, vr: u32) -> (Status, f64) {
+        let (s, bits) = self.get_any(Ty::Real, vr);
+        (s, f64::from_bits(bits))
     }
 
     pub fn get_many(&self, vrs: &[u32]) -> Vec<f64> {
         let mut out = vec![f64::NAN; vrs.len()];
-        let s =
-            unsafe { (self.api.fmi2GetReal)(self.c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) };
-        assert_eq!(s, fmi2OK, "fmi2GetReal: {}", self.log.text());
+        let s = unsafe { self.get_raw(Ty::Real, vrs.as_ptr(), vrs.len(), out.as_mut_ptr().cast()) };
+        assert_eq!(s, Status::OK, "get: {}", self.log.text());
         out
     }
 
@@ -445,42 +810,70 @@ impl Fmu {
             .collect()
     }
 
-    pub fn setup(&self, stop: Option<f64>) -> fmi2Status {
-        unsafe {
-            (self.api.fmi2SetupExperiment)(
-                self.c,
-                fmi2False,
-                0.0,
-                0.0,
-                stop.is_some() as fmi2Boolean,
-                stop.unwrap_or(0.0),
-            )
+    // ----- life cycle ------------------------------------------------------------
+
+    /// fmi2SetupExperiment; FMI 3.0 passes the experiment to
+    /// fmi3EnterInitializationMode, so there it is recorded for `enter`.
+    pub fn setup(&self, stop: Option<f64>) -> Status {
+        match self.api {
+            Api::Fmi2(a) => unsafe {
+                (a.fmi2SetupExperiment)(
+                    self.c,
+                    fmi2False,
+                    0.0,
+                    0.0,
+                    stop.is_some() as fmi2Boolean,
+                    stop.unwrap_or(0.0),
+                )
+            },
+            Api::Fmi3(_) => {
+                self.stop.set(stop);
+                Status::OK
+            }
         }
     }
 
-    pub fn enter(&self) -> fmi2Status {
-        unsafe { (self.api.fmi2EnterInitializationMode)(self.c) }
+    pub fn enter(&self) -> Status {
+        let stop = self.stop.get();
+        unsafe {
+            match self.api {
+                Api::Fmi2(a) => (a.fmi2EnterInitializationMode)(self.c),
+                Api::Fmi3(a) => (a.fmi3EnterInitializationMode)(
+                    self.c,
+                    fmi3False,
+                    0.0,
+                    0.0,
+                    stop.is_some() as fmi3Boolean,
+                    stop.unwrap_or(0.0),
+                ),
+            }
+        }
     }
 
-    pub fn exit(&self) -> fmi2Status {
-        unsafe { (self.api.fmi2ExitInitializationMode)(self.c) }
+    pub fn exit(&self) -> Status {
+        unsafe {
+            match self.api {
+                Api::Fmi2(a) => (a.fmi2ExitInitializationMode)(self.c),
+                Api::Fmi3(a) => (a.fmi3ExitInitializationMode)(self.c),
+            }
+        }
     }
 
     /// Setup, enter, set `params`, exit; asserts every call succeeds.
     pub fn init_with(&mut self, params: &[(&str, f64)]) {
-        assert_eq!(self.setup(None), fmi2OK, "{}", self.log.text());
-        assert_eq!(self.enter(), fmi2OK, "{}", self.log.text());
+        assert_eq!(self.setup(None), Status::OK, "{}", self.log.text());
+        assert_eq!(self.enter(), Status::OK, "{}", self.log.text());
         for &(n, v) in params {
             assert_eq!(
                 self.set_param(n, v),
-                fmi2OK,
+                Status::OK,
                 "{n} = {v}: {}",
                 self.log.text()
             );
         }
         let s = self.exit();
         assert!(
-            matches!(s, fmi2OK | fmi2Warning),
+            matches!(s, Status::OK | Status::Warning),
             "{s:?}: {}",
             self.log.text()
         );
@@ -497,86 +890,191 @@ impl Fmu {
     }
 
     /// One step of `h` from the tracked time; the time advances on OK.
-    pub fn step(&mut self) -> fmi2Status {
-        let s = unsafe { (self.api.fmi2DoStep)(self.c, self.t(), self.h, fmi2True) };
-        if s == fmi2OK {
+    pub fn step(&mut self) -> Status {
+        let s = self.step_at(self.t());
+        if s == Status::OK {
             self.steps += 1;
         }
         s
     }
 
     /// One step of `h` from `t`, whatever the tracked time.
-    pub fn step_at(&self, t: f64) -> fmi2Status {
-        unsafe { (self.api.fmi2DoStep)(self.c, t, self.h, fmi2True) }
+    pub fn step_at(&self, t: f64) -> Status {
+        self.do_step(t, self.h)
     }
 
-    pub fn terminate(&self) -> fmi2Status {
-        unsafe { (self.api.fmi2Terminate)(self.c) }
+    /// One step of `h` from `t`. FMI 3.0: the output flags are checked
+    /// (never an event or an early return) and kept for `terminated` and
+    /// `last_successful_time`.
+    pub fn do_step(&self, t: f64, h: f64) -> Status {
+        unsafe {
+            match self.api {
+                Api::Fmi2(a) => (a.fmi2DoStep)(self.c, t, h, fmi2True),
+                Api::Fmi3(a) => {
+                    let (mut event, mut term, mut early, mut last) = (7u8, 7u8, 7u8, f64::NAN);
+                    let s = (a.fmi3DoStep)(
+                        self.c, t, h, fmi3False, &mut event, &mut term, &mut early, &mut last,
+                    );
+                    if matches!(s, Status::OK | Status::Warning | Status::Discard) {
+                        assert_eq!(
+                            (event, early),
+                            (0, 0),
+                            "fmi3DoStep: no events, no early return"
+                        );
+                        assert!(term <= 1, "terminateSimulation = {term}");
+                        self.flags.set((term == 1, last));
+                    }
+                    s
+                }
+            }
+        }
     }
 
-    pub fn reset(&mut self) -> fmi2Status {
+    pub fn terminate(&self) -> Status {
+        unsafe {
+            match self.api {
+                Api::Fmi2(a) => (a.fmi2Terminate)(self.c),
+                Api::Fmi3(a) => (a.fmi3Terminate)(self.c),
+            }
+        }
+    }
+
+    pub fn reset(&mut self) -> Status {
         self.steps = 0;
-        unsafe { (self.api.fmi2Reset)(self.c) }
+        self.flags.set((false, 0.0));
+        unsafe {
+            match self.api {
+                Api::Fmi2(a) => (a.fmi2Reset)(self.c),
+                Api::Fmi3(a) => (a.fmi3Reset)(self.c),
+            }
+        }
     }
 
-    pub fn get_state(&self) -> fmi2FMUstate {
-        let mut s: fmi2FMUstate = std::ptr::null_mut();
-        let st = unsafe { (self.api.fmi2GetFMUstate)(self.c, &mut s) };
-        assert_eq!(st, fmi2OK, "fmi2GetFMUstate: {}", self.log.text());
+    pub unsafe fn set_debug_logging_raw(
+        &self,
+        on: bool,
+        n: usize,
+        categories: *const *const c_char,
+    ) -> Status {
+        match self.api {
+            Api::Fmi2(a) => (a.fmi2SetDebugLogging)(self.c, on as fmi2Boolean, n, categories),
+            Api::Fmi3(a) => (a.fmi3SetDebugLogging)(self.c, on as fmi3Boolean, n, categories),
+        }
+    }
+
+    // ----- FMU state -------------------------------------------------------------
+
+    pub unsafe fn get_state_raw(&self, s: *mut *mut c_void) -> Status {
+        match self.api {
+            Api::Fmi2(a) => (a.fmi2GetFMUstate)(self.c, s),
+            Api::Fmi3(a) => (a.fmi3GetFMUState)(self.c, s),
+        }
+    }
+
+    pub fn get_state(&self) -> *mut c_void {
+        let mut s = null_mut();
+        let st = unsafe { self.get_state_raw(&mut s) };
+        assert_eq!(st, Status::OK, "get FMU state: {}", self.log.text());
         s
     }
 
-    pub fn set_state(&self, s: fmi2FMUstate) -> fmi2Status {
-        unsafe { (self.api.fmi2SetFMUstate)(self.c, s) }
+    pub fn set_state(&self, s: *mut c_void) -> Status {
+        unsafe {
+            match self.api {
+                Api::Fmi2(a) => (a.fmi2SetFMUstate)(self.c, s),
+                Api::Fmi3(a) => (a.fmi3SetFMUState)(self.c, s),
+            }
+        }
     }
 
-    pub fn free_state(&self, mut s: fmi2FMUstate) {
-        let st = unsafe { (self.api.fmi2FreeFMUstate)(self.c, &mut s) };
-        assert_eq!(st, fmi2OK, "fmi2FreeFMUstate: {}", self.log.text());
+    pub unsafe fn free_state_raw(&self, s: *mut *mut c_void) -> Status {
+        match self.api {
+            Api::Fmi2(a) => (a.fmi2FreeFMUstate)(self.c, s),
+            Api::Fmi3(a) => (a.fmi3FreeFMUState)(self.c, s),
+        }
     }
 
-    pub fn serialize(&self, s: fmi2FMUstate) -> Vec<u8> {
+    pub fn free_state(&self, mut s: *mut c_void) {
+        let st = unsafe { self.free_state_raw(&mut s) };
+        assert_eq!(st, Status::OK, "free FMU state: {}", self.log.text());
+        assert!(s.is_null(), "a freed FMU state is set to NULL");
+    }
+
+    pub unsafe fn serialized_size_raw(&self, s: *mut c_void, n: *mut usize) -> Status {
+        match self.api {
+            Api::Fmi2(a) => (a.fmi2SerializedFMUstateSize)(self.c, s, n),
+            Api::Fmi3(a) => (a.fmi3SerializedFMUStateSize)(self.c, s, n),
+        }
+    }
+
+    pub unsafe fn serialize_raw(&self, s: *mut c_void, buf: *mut u8, n: usize) -> Status {
+        match self.api {
+            Api::Fmi2(a) => (a.fmi2SerializeFMUstate)(self.c, s, buf.cast(), n),
+            Api::Fmi3(a) => (a.fmi3SerializeFMUState)(self.c, s, buf, n),
+        }
+    }
+
+    pub unsafe fn deserialize_raw(
+        &self,
+        bytes: *const u8,
+        n: usize,
+        s: *mut *mut c_void,
+    ) -> Status {
+        match self.api {
+            Api::Fmi2(a) => (a.fmi2DeSerializeFMUstate)(self.c, bytes.cast(), n, s),
+            Api::Fmi3(a) => (a.fmi3DeserializeFMUState)(self.c, bytes, n, s),
+        }
+    }
+
+    pub fn serialize(&self, s: *mut c_void) -> Vec<u8> {
         let mut n = 0usize;
-        let st = unsafe { (self.api.fmi2SerializedFMUstateSize)(self.c, s, &mut n) };
-        assert_eq!(st, fmi2OK, "{}", self.log.text());
+        let st = unsafe { self.serialized_size_raw(s, &mut n) };
+        assert_eq!(st, Status::OK, "{}", self.log.text());
         let mut buf = vec![0u8; n];
-        let st = unsafe {
-            (self.api.fmi2SerializeFMUstate)(self.c, s, buf.as_mut_ptr() as *mut fmi2Byte, n)
-        };
-        assert_eq!(st, fmi2OK, "{}", self.log.text());
+        let st = unsafe { self.serialize_raw(s, buf.as_mut_ptr(), n) };
+        assert_eq!(st, Status::OK, "{}", self.log.text());
         buf
     }
 
-    /// fmi2DeSerializeFMUstate into a new state.
-    pub fn deserialize(&self, bytes: &[u8]) -> (fmi2Status, fmi2FMUstate) {
-        let mut s: fmi2FMUstate = std::ptr::null_mut();
-        let st = unsafe {
-            (self.api.fmi2DeSerializeFMUstate)(
-                self.c,
-                bytes.as_ptr() as *const fmi2Byte,
-                bytes.len(),
-                &mut s,
-            )
-        };
+    /// Deserialize into a new state.
+    pub fn deserialize(&self, bytes: &[u8]) -> (Status, *mut c_void) {
+        let mut s = null_mut();
+        let st = unsafe { self.deserialize_raw(bytes.as_ptr(), bytes.len(), &mut s) };
         (st, s)
     }
 
-    pub fn last_successful_time(&self) -> (fmi2Status, f64) {
-        let mut t = f64::NAN;
-        let s = unsafe { (self.api.fmi2GetRealStatus)(self.c, fmi2LastSuccessfulTime, &mut t) };
-        (s, t)
+    // ----- after a step ------------------------------------------------------------
+
+    /// fmi2GetRealStatus(fmi2LastSuccessfulTime); FMI 3.0: the
+    /// lastSuccessfulTime of the last fmi3DoStep.
+    pub fn last_successful_time(&self) -> (Status, f64) {
+        match self.api {
+            Api::Fmi2(a) => {
+                let mut t = f64::NAN;
+                let s = unsafe { (a.fmi2GetRealStatus)(self.c, fmi2LastSuccessfulTime, &mut t) };
+                (s, t)
+            }
+            Api::Fmi3(_) => (Status::OK, self.flags.get().1),
+        }
     }
 
-    pub fn terminated(&self) -> (fmi2Status, bool) {
-        let mut b: c_int = -1;
-        let s = unsafe { (self.api.fmi2GetBooleanStatus)(self.c, fmi2Terminated, &mut b) };
-        (s, b != 0)
+    /// fmi2GetBooleanStatus(fmi2Terminated); FMI 3.0: the
+    /// terminateSimulation of the last fmi3DoStep.
+    pub fn terminated(&self) -> (Status, bool) {
+        match self.api {
+            Api::Fmi2(a) => {
+                let mut b: c_int = -1;
+                let s = unsafe { (a.fmi2GetBooleanStatus)(self.c, fmi2Terminated, &mut b) };
+                (s, b != 0)
+            }
+            Api::Fmi3(_) => (Status::OK, self.flags.get().0),
+        }
     }
 }
 
 impl Drop for Fmu {
     fn drop(&mut self) {
-        unsafe { (self.api.fmi2FreeInstance)(self.c) }
+        unsafe { self.api.free_instance(self.c) }
     }
 }
 
@@ -590,3 +1088,22 @@ pub fn rss_bytes() -> usize {
         .unwrap_or(0);
     pages * 4096
 }
+
+/// For each `fn name(face: Face)` given, a module `name` with the tests
+/// `fmi2` and `fmi3`: one body, run on both faces.
+macro_rules! on_both_faces {
+    ($($name:ident),* $(,)?) => {$(
+        mod $name {
+            #[test]
+            fn fmi2() {
+                super::$name(super::Face::Fmi2)
+            }
+            #[test]
+            fn fmi3() {
+                super::$name(super::Face::Fmi3)
+            }
+        }
+    )*};
+}
+#[allow(unused_imports)]
+pub(crate) use on_both_faces;
