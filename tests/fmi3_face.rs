@@ -1,397 +1,617 @@
-//! The FMI 3.0 face through its C ABI (the rlib's exports and the
-//! dlopen'ed FMI 3.0-only library of scripts/build_fmus.sh): the
-//! function x state table of FMI 3.0 Co-Simulation, foreign pointers (an
-//! FMI 2.0 instance passed to FMI 3.0 functions), nValues, wrong types,
-//! unknown references, the output flags of a discarded step, FMU-state
-//! rollback, bad serialized bytes, and every not-provided function
-//! returning fmi3Error with a message.
-#![allow(non_snake_case)]
+//! What only FMI 3.0 has, through its C ABI (the rlib's exports, the
+//! dlopen'ed library built with the tests, and the FMI 3.0-only library of
+//! scripts/build_fmus.sh when it has been built): the function x state
+//! table of FMI 3.0 Co-Simulation over every function, NULL and foreign
+//! instances (an FMI 2.0 instance passed to FMI 3.0 functions) for every
+//! function, instantiation, nValues, the independent variable, the output
+//! flags of a discarded step, and every not-provided function returning
+//! fmi3Error with a message.
+//!
+//! Everything FMI 3.0 shares with FMI 2.0 (NULL arguments, unknown
+//! references, wrong types, values, FMU states, instances, threads, reset,
+//! loading) is in fmi_robustness.rs, run on both faces.
+#![allow(non_snake_case, clippy::type_complexity)]
+
+mod fmi_support;
 
 use std::collections::HashMap;
-use std::ffi::{c_void, CStr, CString};
+use std::ffi::{c_void, CString};
 use std::ptr::{null, null_mut};
-use std::sync::Mutex;
 
-use eha_fmu::fmi::fmi3::exports::*;
+use eha_fmu::fmi::fmi3::exports::TIME_VR;
 use eha_fmu::fmi::fmi3::types::*;
-use eha_fmu::fmi::model::{Causality, ModelInfo, VarType};
+use eha_fmu::fmi::model::{Causality, VarType};
+use fmi_support::*;
 
-static LOGS: Mutex<Vec<(usize, fmi3Status, String, String)>> = Mutex::new(Vec::new());
-
-unsafe extern "C" fn log_message(
-    env: *mut c_void,
-    status: fmi3Status,
-    cat: fmi3String,
-    msg: fmi3String,
-) {
-    let s = |p: fmi3String| CStr::from_ptr(p).to_string_lossy().into_owned();
-    LOGS.lock()
-        .unwrap()
-        .push((env as usize, status, s(cat), s(msg)));
+fn rlib3() -> Api {
+    Api::rlib(Face::Fmi3)
 }
 
-/// One instance with its own log (keyed by the environment pointer).
-struct Fmu {
-    c: fmi3Instance,
-    env: Box<u8>,
-    info: &'static ModelInfo,
-    t: f64,
+fn a3(f: &Fmu) -> Api3 {
+    *f.api.v3()
 }
 
-const H: f64 = 1e-3;
+// ----- the function x state table ---------------------------------------------
 
-fn models() -> [&'static ModelInfo; 2] {
-    [
-        &eha_fmu::fmus::controller::INFO,
-        &eha_fmu::fmus::plant::INFO,
-    ]
-}
-
-impl Fmu {
-    fn new(info: &'static ModelInfo) -> Fmu {
-        let env = Box::new(0u8);
-        let name = CString::new(info.model_identifier).unwrap();
-        let token = CString::new(eha_fmu::fmi::guid(info)).unwrap();
-        let c = unsafe {
-            fmi3InstantiateCoSimulation(
-                name.as_ptr(),
-                token.as_ptr(),
-                null(),
-                fmi3False,
-                fmi3False,
-                fmi3False,
-                fmi3False,
-                null(),
-                0,
-                &*env as *const u8 as *mut c_void,
-                Some(log_message),
-                None,
-            )
-        };
-        assert!(!c.is_null());
-        Fmu {
-            c,
-            env,
-            info,
-            t: 0.0,
-        }
-    }
-    fn key(&self) -> usize {
-        &*self.env as *const u8 as usize
-    }
-    fn log(&self) -> Vec<(fmi3Status, String, String)> {
-        LOGS.lock()
-            .unwrap()
-            .iter()
-            .filter(|m| m.0 == self.key())
-            .map(|m| (m.1, m.2.clone(), m.3.clone()))
-            .collect()
-    }
-    fn text(&self) -> String {
-        self.log()
-            .iter()
-            .map(|m| m.2.clone())
-            .collect::<Vec<_>>()
-            .join("\n")
-    }
-    fn enter(&mut self) -> fmi3Status {
-        unsafe { fmi3EnterInitializationMode(self.c, fmi3False, 0.0, 0.0, fmi3False, 0.0) }
-    }
-    fn init_with(&mut self, params: &[(&str, f64)]) {
-        assert_eq!(self.enter(), fmi3OK, "{}", self.text());
-        for &(n, x) in params {
-            let v = (self.info.variables)()
-                .iter()
-                .find(|v| v.name == n)
-                .unwrap();
-            let s = unsafe {
-                match v.ty {
-                    VarType::Real => fmi3SetFloat64(self.c, &v.vr, 1, &x, 1),
-                    VarType::Integer => fmi3SetInt32(self.c, &v.vr, 1, &(x as i32), 1),
-                    VarType::Boolean => fmi3SetBoolean(self.c, &v.vr, 1, &((x != 0.0) as u8), 1),
-                }
-            };
-            assert_eq!(s, fmi3OK, "{}", self.text());
-        }
-        let s = unsafe { fmi3ExitInitializationMode(self.c) };
-        assert!(matches!(s, fmi3OK | fmi3Warning), "{}", self.text());
-    }
-    /// One fmi3DoStep: (status, terminateSimulation, lastSuccessfulTime).
-    fn step(&mut self) -> (fmi3Status, bool, f64) {
-        let (mut e, mut term, mut early, mut last) = (9u8, 9u8, 9u8, f64::NAN);
-        let s = unsafe {
-            fmi3DoStep(
-                self.c, self.t, H, fmi3False, &mut e, &mut term, &mut early, &mut last,
-            )
-        };
-        if s == fmi3OK {
-            assert_eq!((e, early), (0, 0));
-            self.t += H;
-        }
-        (s, term == 1, last)
-    }
-    fn outputs(&self) -> Vec<u64> {
-        let vrs: Vec<u32> = (self.info.variables)()
-            .iter()
-            .filter(|v| v.causality == Causality::Output)
-            .map(|v| v.vr)
-            .collect();
-        let mut out = vec![0.0; vrs.len()];
-        let s =
-            unsafe { fmi3GetFloat64(self.c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr(), out.len()) };
-        assert_eq!(s, fmi3OK, "{}", self.text());
-        out.iter().map(|x| x.to_bits()).collect()
-    }
-}
-
-impl Drop for Fmu {
-    fn drop(&mut self) {
-        unsafe { fmi3FreeInstance(self.c) }
-    }
-}
-
-/// Parameters with which the first step diverges (fmi3Discard).
-fn diverging(info: &ModelInfo) -> &'static [(&'static str, f64)] {
-    if info.model_identifier == "EhaPlant" {
-        &[("x0_vel", 1e200)]
-    } else {
-        &[("algorithm", 4.0), ("xhat0_vel", 1e300)]
-    }
-}
-
-#[derive(Clone, Copy, Debug, PartialEq)]
-enum St {
-    Instantiated,
-    InitializationMode,
-    StepMode,
-    Discarded,
-    Terminated,
-    Error,
-}
-
-fn reach(info: &'static ModelInfo, st: St) -> Fmu {
-    let mut f = Fmu::new(info);
-    match st {
-        St::Instantiated => {}
-        St::InitializationMode => assert_eq!(f.enter(), fmi3OK),
-        St::StepMode => {
-            f.init_with(&[]);
-            assert_eq!(f.step().0, fmi3OK);
-        }
-        St::Discarded => {
-            f.init_with(diverging(info));
-            assert_eq!(f.step(), (fmi3Discard, true, 0.0), "{}", f.text());
-        }
-        St::Terminated => {
-            f.init_with(&[]);
-            assert_eq!(f.step().0, fmi3OK);
-            assert_eq!(unsafe { fmi3Terminate(f.c) }, fmi3OK);
-        }
-        St::Error => {
-            f.init_with(&[]);
-            let mut b = [0u8; 3];
-            let mut l = 0.0;
-            let s = unsafe { fmi3DoStep(f.c, 99.0, H, 0, &mut b[0], &mut b[1], &mut b[2], &mut l) };
-            assert_eq!(s, fmi3Error);
-        }
-    }
-    f
-}
-
-const STATES: [St; 6] = [
-    St::Instantiated,
-    St::InitializationMode,
-    St::StepMode,
-    St::Discarded,
-    St::Terminated,
-    St::Error,
-];
-
-/// The FMI 3.0 Co-Simulation table (section 4.2, no Event Mode) for the
-/// operations this FMU provides; in Error only FMU-state operations, Reset,
-/// SetDebugLogging and FreeInstance.
-fn allowed(op: &str, s: St) -> bool {
+/// The FMI 3.0 Co-Simulation table (section 4.2, no Event Mode, no
+/// Configuration Mode), written out here independently of the
+/// implementation: per function, whether a call is legal in a state. In
+/// Error only FMU-state operations, fmi3Reset, fmi3SetDebugLogging and
+/// fmi3FreeInstance (section 2.2.3).
+fn standard_allows(op: &str, s: St) -> bool {
     use St::*;
+    let get = matches!(
+        s,
+        InitializationMode | StepComplete | StepFailed | Terminated
+    );
+    let set = matches!(s, Instantiated | InitializationMode | StepComplete);
     match op {
-        "EnterInitializationMode" => s == Instantiated,
-        "ExitInitializationMode" => s == InitializationMode,
-        "DoStep" => s == StepMode,
-        "Terminate" => matches!(s, StepMode | Discarded),
-        "GetFloat64" => matches!(s, InitializationMode | StepMode | Discarded | Terminated),
-        "SetFloat64(input)" => matches!(s, Instantiated | InitializationMode | StepMode),
-        "GetFMUState" | "Reset" | "SetDebugLogging" => true,
-        "GetNumberOfVariableDependencies" => s != Error,
+        "fmi3SetDebugLogging" | "fmi3Reset" => true,
+        "fmi3GetFMUState" | "fmi3SetFMUState" | "fmi3FreeFMUState" => true,
+        "fmi3SerializedFMUStateSize" | "fmi3SerializeFMUState" | "fmi3DeserializeFMUState" => true,
+        "fmi3EnterInitializationMode" => s == Instantiated,
+        "fmi3ExitInitializationMode" => s == InitializationMode,
+        "fmi3DoStep" => s == StepComplete,
+        "fmi3Terminate" => matches!(s, StepComplete | StepFailed),
+        "fmi3GetNumberOfVariableDependencies" | "fmi3GetVariableDependencies" => s != Error,
+        "fmi3GetDirectionalDerivative" | "fmi3GetAdjointDerivative" => get,
+        "fmi3GetOutputDerivatives" => matches!(s, StepComplete | StepFailed | Terminated),
+        op if op.starts_with("fmi3Get") => get,
+        op if op.starts_with("fmi3Set") => set,
         _ => unreachable!("{op}"),
     }
 }
 
-#[test]
-fn every_operation_in_every_state_follows_the_fmi3_table() {
-    let mut cells = 0;
-    for info in models() {
-        let out_vr = (info.variables)()
-            .iter()
-            .find(|v| v.causality == Causality::Output)
-            .unwrap()
-            .vr;
-        let in_vr = (info.variables)()
-            .iter()
-            .find(|v| v.causality == Causality::Input && v.ty == VarType::Real)
-            .unwrap()
-            .vr;
-        for st in STATES {
-            for op in [
-                "EnterInitializationMode",
-                "ExitInitializationMode",
-                "DoStep",
-                "Terminate",
-                "GetFloat64",
-                "SetFloat64(input)",
-                "GetFMUState",
-                "Reset",
-                "SetDebugLogging",
-                "GetNumberOfVariableDependencies",
-            ] {
-                let mut f = reach(info, st);
-                let t0 = f.t;
-                let s = unsafe {
-                    match op {
-                        "EnterInitializationMode" => f.enter(),
-                        "ExitInitializationMode" => fmi3ExitInitializationMode(f.c),
-                        "DoStep" => {
-                            let mut b = [0u8; 3];
-                            let mut l = 0.0;
-                            fmi3DoStep(f.c, t0, H, 0, &mut b[0], &mut b[1], &mut b[2], &mut l)
-                        }
-                        "Terminate" => fmi3Terminate(f.c),
-                        "GetFloat64" => {
-                            let mut x = 0.0;
-                            fmi3GetFloat64(f.c, &out_vr, 1, &mut x, 1)
-                        }
-                        "SetFloat64(input)" => fmi3SetFloat64(f.c, &in_vr, 1, &0.0, 1),
-                        "GetFMUState" => {
-                            let mut p: fmi3FMUState = null_mut();
-                            let s = fmi3GetFMUState(f.c, &mut p);
-                            if !p.is_null() {
-                                fmi3FreeFMUState(f.c, &mut p);
-                            }
-                            s
-                        }
-                        "Reset" => fmi3Reset(f.c),
-                        "SetDebugLogging" => fmi3SetDebugLogging(f.c, fmi3True, 0, null()),
-                        "GetNumberOfVariableDependencies" => {
-                            let mut n = 7usize;
-                            let s = fmi3GetNumberOfVariableDependencies(f.c, out_vr, &mut n);
-                            if s == fmi3OK {
-                                assert_eq!(n, 0, "outputs have no direct feedthrough");
-                            }
-                            s
-                        }
-                        _ => unreachable!(),
-                    }
-                };
-                let cell = format!("{} {op} in {st:?}", info.model_identifier);
-                if allowed(op, st) {
-                    assert!(
-                        matches!(s, fmi3OK | fmi3Warning),
-                        "{cell}: {s:?}\n{}",
-                        f.text()
-                    );
-                } else {
-                    assert_eq!(s, fmi3Error, "{cell}");
-                    assert!(
-                        f.text().contains("illegal call sequence in state"),
-                        "{cell}: {}",
-                        f.text()
-                    );
+/// Exported, not provided: fmi3Error with the reason wherever the call is
+/// legal (everywhere for the functions of other interfaces and modes).
+const NOT_PROVIDED_IN_CS: [&str; 3] = [
+    "fmi3GetDirectionalDerivative",
+    "fmi3GetAdjointDerivative",
+    "fmi3GetOutputDerivatives",
+];
+
+/// One call with valid arguments: (instance, API, helper, state, time).
+type Call = Box<dyn Fn(fmi3Instance, Api3, &Helper, St, f64) -> fmi3Status>;
+
+fn call(f: impl Fn(fmi3Instance, Api3, &Helper, St, f64) -> fmi3Status + 'static) -> Call {
+    Box::new(f)
+}
+
+/// Every FMI 3.0 function that takes an instance (fmi3FreeInstance is
+/// tested from every state in fmi_robustness.rs), with valid arguments for
+/// the states where it is legal: the functions this FMU provides, then
+/// those it does not.
+fn calls(w: Which) -> (Vec<(&'static str, Call)>, Vec<(&'static str, Call)>) {
+    let out = w.outputs()[0];
+    let input = w.vr(w.an_input());
+    let int_vr = w.first_of_type(VarType::Integer).vr;
+    let bool_vr = w.first_of_type(VarType::Boolean).vr;
+    // Fixed parameters may be set before initialization only: none after.
+    let n_param = |st: St| matches!(st, St::Instantiated | St::InitializationMode) as usize;
+    let (int0, bool0) = (start_int(w, int_vr), start_bool(w, bool_vr) as u8);
+    let provided: Vec<(&'static str, Call)> = vec![
+        (
+            "fmi3SetDebugLogging",
+            call(|c, a, _, _, _| unsafe { (a.fmi3SetDebugLogging)(c, fmi3True, 0, null()) }),
+        ),
+        (
+            "fmi3EnterInitializationMode",
+            call(|c, a, _, _, _| unsafe {
+                (a.fmi3EnterInitializationMode)(c, fmi3False, 0.0, 0.0, fmi3False, 0.0)
+            }),
+        ),
+        (
+            "fmi3ExitInitializationMode",
+            call(|c, a, _, _, _| unsafe { (a.fmi3ExitInitializationMode)(c) }),
+        ),
+        (
+            "fmi3Terminate",
+            call(|c, a, _, _, _| unsafe { (a.fmi3Terminate)(c) }),
+        ),
+        (
+            "fmi3Reset",
+            call(|c, a, _, _, _| unsafe { (a.fmi3Reset)(c) }),
+        ),
+        (
+            "fmi3GetFloat64",
+            call(move |c, a, _, _, _| unsafe { (a.fmi3GetFloat64)(c, &out, 1, &mut 0.0, 1) }),
+        ),
+        (
+            "fmi3GetInt32",
+            call(move |c, a, _, _, _| unsafe { (a.fmi3GetInt32)(c, &int_vr, 1, &mut 0, 1) }),
+        ),
+        (
+            "fmi3GetBoolean",
+            call(move |c, a, _, _, _| unsafe { (a.fmi3GetBoolean)(c, &bool_vr, 1, &mut 0, 1) }),
+        ),
+        (
+            "fmi3SetFloat64",
+            call(move |c, a, _, _, _| unsafe { (a.fmi3SetFloat64)(c, &input, 1, &0.0, 1) }),
+        ),
+        (
+            "fmi3SetInt32",
+            call(move |c, a, _, st, _| unsafe {
+                (a.fmi3SetInt32)(c, &int_vr, n_param(st), &int0, n_param(st))
+            }),
+        ),
+        (
+            "fmi3SetBoolean",
+            call(move |c, a, _, st, _| unsafe {
+                (a.fmi3SetBoolean)(c, &bool_vr, n_param(st), &bool0, n_param(st))
+            }),
+        ),
+        // The types without variables: no references, only the state check.
+        (
+            "fmi3GetFloat32",
+            call(|c, a, _, _, _| unsafe { (a.fmi3GetFloat32)(c, null(), 0, null_mut(), 0) }),
+        ),
+        (
+            "fmi3GetInt8",
+            call(|c, a, _, _, _| unsafe { (a.fmi3GetInt8)(c, null(), 0, null_mut(), 0) }),
+        ),
+        (
+            "fmi3GetUInt8",
+            call(|c, a, _, _, _| unsafe { (a.fmi3GetUInt8)(c, null(), 0, null_mut(), 0) }),
+        ),
+        (
+            "fmi3GetInt16",
+            call(|c, a, _, _, _| unsafe { (a.fmi3GetInt16)(c, null(), 0, null_mut(), 0) }),
+        ),
+        (
+            "fmi3GetUInt16",
+            call(|c, a, _, _, _| unsafe { (a.fmi3GetUInt16)(c, null(), 0, null_mut(), 0) }),
+        ),
+        (
+            "fmi3GetUInt32",
+            call(|c, a, _, _, _| unsafe { (a.fmi3GetUInt32)(c, null(), 0, null_mut(), 0) }),
+        ),
+        (
+            "fmi3GetInt64",
+            call(|c, a, _, _, _| unsafe { (a.fmi3GetInt64)(c, null(), 0, null_mut(), 0) }),
+        ),
+        (
+            "fmi3GetUInt64",
+            call(|c, a, _, _, _| unsafe { (a.fmi3GetUInt64)(c, null(), 0, null_mut(), 0) }),
+        ),
+        (
+            "fmi3GetString",
+            call(|c, a, _, _, _| unsafe { (a.fmi3GetString)(c, null(), 0, null_mut(), 0) }),
+        ),
+        (
+            "fmi3GetBinary",
+            call(|c, a, _, _, _| unsafe {
+                (a.fmi3GetBinary)(c, null(), 0, null_mut(), null_mut(), 0)
+            }),
+        ),
+        (
+            "fmi3GetClock",
+            call(|c, a, _, _, _| unsafe { (a.fmi3GetClock)(c, null(), 0, null_mut()) }),
+        ),
+        (
+            "fmi3SetFloat32",
+            call(|c, a, _, _, _| unsafe { (a.fmi3SetFloat32)(c, null(), 0, null(), 0) }),
+        ),
+        (
+            "fmi3SetInt8",
+            call(|c, a, _, _, _| unsafe { (a.fmi3SetInt8)(c, null(), 0, null(), 0) }),
+        ),
+        (
+            "fmi3SetUInt8",
+            call(|c, a, _, _, _| unsafe { (a.fmi3SetUInt8)(c, null(), 0, null(), 0) }),
+        ),
+        (
+            "fmi3SetInt16",
+            call(|c, a, _, _, _| unsafe { (a.fmi3SetInt16)(c, null(), 0, null(), 0) }),
+        ),
+        (
+            "fmi3SetUInt16",
+            call(|c, a, _, _, _| unsafe { (a.fmi3SetUInt16)(c, null(), 0, null(), 0) }),
+        ),
+        (
+            "fmi3SetUInt32",
+            call(|c, a, _, _, _| unsafe { (a.fmi3SetUInt32)(c, null(), 0, null(), 0) }),
+        ),
+        (
+            "fmi3SetInt64",
+            call(|c, a, _, _, _| unsafe { (a.fmi3SetInt64)(c, null(), 0, null(), 0) }),
+        ),
+        (
+            "fmi3SetUInt64",
+            call(|c, a, _, _, _| unsafe { (a.fmi3SetUInt64)(c, null(), 0, null(), 0) }),
+        ),
+        (
+            "fmi3SetString",
+            call(|c, a, _, _, _| unsafe { (a.fmi3SetString)(c, null(), 0, null(), 0) }),
+        ),
+        (
+            "fmi3SetBinary",
+            call(|c, a, _, _, _| unsafe { (a.fmi3SetBinary)(c, null(), 0, null(), null(), 0) }),
+        ),
+        (
+            "fmi3SetClock",
+            call(|c, a, _, _, _| unsafe { (a.fmi3SetClock)(c, null(), 0, null()) }),
+        ),
+        (
+            "fmi3GetNumberOfVariableDependencies",
+            call(move |c, a, _, _, _| unsafe {
+                let mut n = 7usize;
+                let s = (a.fmi3GetNumberOfVariableDependencies)(c, out, &mut n);
+                if s == fmi3OK {
+                    assert_eq!(n, 0, "outputs have no direct feedthrough");
                 }
+                s
+            }),
+        ),
+        (
+            "fmi3GetVariableDependencies",
+            call(move |c, a, _, _, _| unsafe {
+                (a.fmi3GetVariableDependencies)(
+                    c,
+                    out,
+                    null_mut(),
+                    null_mut(),
+                    null_mut(),
+                    null_mut(),
+                    0,
+                )
+            }),
+        ),
+        (
+            "fmi3GetFMUState",
+            call(|c, a, _, _, _| unsafe {
+                let mut s = null_mut();
+                let r = (a.fmi3GetFMUState)(c, &mut s);
+                if !s.is_null() {
+                    assert_eq!((a.fmi3FreeFMUState)(c, &mut s), fmi3OK);
+                }
+                r
+            }),
+        ),
+        (
+            "fmi3SetFMUState",
+            call(|c, a, h, _, _| unsafe { (a.fmi3SetFMUState)(c, h.state) }),
+        ),
+        (
+            "fmi3FreeFMUState",
+            call(|c, a, h, _, _| unsafe {
+                let mut s = h.fmu.get_state();
+                let r = (a.fmi3FreeFMUState)(c, &mut s);
+                if !s.is_null() {
+                    h.fmu.free_state(s);
+                }
+                r
+            }),
+        ),
+        (
+            "fmi3SerializedFMUStateSize",
+            call(|c, a, h, _, _| unsafe { (a.fmi3SerializedFMUStateSize)(c, h.state, &mut 0) }),
+        ),
+        (
+            "fmi3SerializeFMUState",
+            call(|c, a, h, _, _| unsafe {
+                let mut buf = vec![0u8; h.bytes.len()];
+                (a.fmi3SerializeFMUState)(c, h.state, buf.as_mut_ptr(), buf.len())
+            }),
+        ),
+        (
+            "fmi3DeserializeFMUState",
+            call(|c, a, h, _, _| unsafe {
+                let mut s = null_mut();
+                let r = (a.fmi3DeserializeFMUState)(c, h.bytes.as_ptr(), h.bytes.len(), &mut s);
+                if !s.is_null() {
+                    h.fmu.free_state(s);
+                }
+                r
+            }),
+        ),
+        (
+            "fmi3DoStep",
+            call(|c, a, _, _, t| unsafe {
+                let (mut b, mut l) = ([0u8; 3], 0.0);
+                let [e, x, r] = &mut b;
+                (a.fmi3DoStep)(c, t, 1e-3, fmi3False, e, x, r, &mut l)
+            }),
+        ),
+        (
+            "fmi3GetDirectionalDerivative",
+            call(move |c, a, _, _, _| unsafe {
+                (a.fmi3GetDirectionalDerivative)(c, &out, 1, &input, 1, &1.0, 1, &mut 0.0, 1)
+            }),
+        ),
+        (
+            "fmi3GetAdjointDerivative",
+            call(move |c, a, _, _, _| unsafe {
+                (a.fmi3GetAdjointDerivative)(c, &input, 1, &out, 1, &1.0, 1, &mut 0.0, 1)
+            }),
+        ),
+        (
+            "fmi3GetOutputDerivatives",
+            call(move |c, a, _, _, _| unsafe {
+                (a.fmi3GetOutputDerivatives)(c, &out, 1, &1, &mut 0.0, 1)
+            }),
+        ),
+    ];
+    let not_provided: Vec<(&'static str, Call)> = vec![
+        (
+            "fmi3EnterEventMode",
+            call(|c, a, _, _, _| unsafe { (a.fmi3EnterEventMode)(c) }),
+        ),
+        (
+            "fmi3EnterStepMode",
+            call(|c, a, _, _, _| unsafe { (a.fmi3EnterStepMode)(c) }),
+        ),
+        (
+            "fmi3EvaluateDiscreteStates",
+            call(|c, a, _, _, _| unsafe { (a.fmi3EvaluateDiscreteStates)(c) }),
+        ),
+        (
+            "fmi3UpdateDiscreteStates",
+            call(|c, a, _, _, _| unsafe {
+                let mut b = [0u8; 5];
+                let [p, q, r, s, u] = &mut b;
+                (a.fmi3UpdateDiscreteStates)(c, p, q, r, s, u, &mut 0.0)
+            }),
+        ),
+        (
+            "fmi3EnterConfigurationMode",
+            call(|c, a, _, _, _| unsafe { (a.fmi3EnterConfigurationMode)(c) }),
+        ),
+        (
+            "fmi3ExitConfigurationMode",
+            call(|c, a, _, _, _| unsafe { (a.fmi3ExitConfigurationMode)(c) }),
+        ),
+        (
+            "fmi3GetIntervalDecimal",
+            call(|c, a, _, _, _| unsafe { (a.fmi3GetIntervalDecimal)(c, &1, 1, &mut 0.0, &mut 0) }),
+        ),
+        (
+            "fmi3GetIntervalFraction",
+            call(|c, a, _, _, _| unsafe {
+                (a.fmi3GetIntervalFraction)(c, &1, 1, &mut 0, &mut 0, &mut 0)
+            }),
+        ),
+        (
+            "fmi3GetShiftDecimal",
+            call(|c, a, _, _, _| unsafe { (a.fmi3GetShiftDecimal)(c, &1, 1, &mut 0.0) }),
+        ),
+        (
+            "fmi3GetShiftFraction",
+            call(|c, a, _, _, _| unsafe { (a.fmi3GetShiftFraction)(c, &1, 1, &mut 0, &mut 0) }),
+        ),
+        (
+            "fmi3SetIntervalDecimal",
+            call(|c, a, _, _, _| unsafe { (a.fmi3SetIntervalDecimal)(c, &1, 1, &0.0) }),
+        ),
+        (
+            "fmi3SetIntervalFraction",
+            call(|c, a, _, _, _| unsafe { (a.fmi3SetIntervalFraction)(c, &1, 1, &0, &1) }),
+        ),
+        (
+            "fmi3SetShiftDecimal",
+            call(|c, a, _, _, _| unsafe { (a.fmi3SetShiftDecimal)(c, &1, 1, &0.0) }),
+        ),
+        (
+            "fmi3SetShiftFraction",
+            call(|c, a, _, _, _| unsafe { (a.fmi3SetShiftFraction)(c, &1, 1, &0, &1) }),
+        ),
+        (
+            "fmi3ActivateModelPartition",
+            call(|c, a, _, _, _| unsafe { (a.fmi3ActivateModelPartition)(c, 1, 0.0) }),
+        ),
+        (
+            "fmi3EnterContinuousTimeMode",
+            call(|c, a, _, _, _| unsafe { (a.fmi3EnterContinuousTimeMode)(c) }),
+        ),
+        (
+            "fmi3CompletedIntegratorStep",
+            call(|c, a, _, _, _| unsafe {
+                (a.fmi3CompletedIntegratorStep)(c, fmi3True, &mut 0, &mut 0)
+            }),
+        ),
+        (
+            "fmi3SetTime",
+            call(|c, a, _, _, _| unsafe { (a.fmi3SetTime)(c, 0.0) }),
+        ),
+        (
+            "fmi3SetContinuousStates",
+            call(|c, a, _, _, _| unsafe { (a.fmi3SetContinuousStates)(c, &0.0, 1) }),
+        ),
+        (
+            "fmi3GetContinuousStateDerivatives",
+            call(|c, a, _, _, _| unsafe { (a.fmi3GetContinuousStateDerivatives)(c, &mut 0.0, 1) }),
+        ),
+        (
+            "fmi3GetEventIndicators",
+            call(|c, a, _, _, _| unsafe { (a.fmi3GetEventIndicators)(c, &mut 0.0, 1) }),
+        ),
+        (
+            "fmi3GetContinuousStates",
+            call(|c, a, _, _, _| unsafe { (a.fmi3GetContinuousStates)(c, &mut 0.0, 1) }),
+        ),
+        (
+            "fmi3GetNominalsOfContinuousStates",
+            call(|c, a, _, _, _| unsafe { (a.fmi3GetNominalsOfContinuousStates)(c, &mut 0.0, 1) }),
+        ),
+        (
+            "fmi3GetNumberOfEventIndicators",
+            call(|c, a, _, _, _| unsafe { (a.fmi3GetNumberOfEventIndicators)(c, &mut 0) }),
+        ),
+        (
+            "fmi3GetNumberOfContinuousStates",
+            call(|c, a, _, _, _| unsafe { (a.fmi3GetNumberOfContinuousStates)(c, &mut 0) }),
+        ),
+    ];
+    (provided, not_provided)
+}
+
+/// Run every function in every reachable state of both FMUs; return the
+/// number of cells checked.
+fn check_call_sequence_table(api: Api) -> usize {
+    let face = Face::Fmi3;
+    let mut failures = Vec::new();
+    let mut cells = 0;
+    for w in BOTH {
+        let helper = Helper::new(api, w);
+        let (provided, not_provided) = calls(w);
+        let all = provided
+            .iter()
+            .map(|(n, c)| (*n, c, NOT_PROVIDED_IN_CS.contains(n)))
+            .chain(not_provided.iter().map(|(n, c)| (*n, c, true)));
+        for (func, call, unsupported) in all {
+            for st in STATES {
                 cells += 1;
+                let f = reach(api, w, st);
+                let r = call(f.c, a3(&f), &helper, st, f.t());
+                let msgs = f.log.snapshot();
+                let cell = format!("{} {func} in {st:?}", w.name());
+                let log = f.log.text();
+                if r == fmi3Fatal || msgs.iter().any(|m| m.status == fmi3Fatal) {
+                    failures.push(format!("{cell}: fatal: {log}"));
+                    continue;
+                }
+                let errors: Vec<&Message> = msgs.iter().filter(|m| m.status == fmi3Error).collect();
+                if r == fmi3Error && errors.is_empty() {
+                    failures.push(format!("{cell}: fmi3Error without a logged message"));
+                }
+                let illegal = |m: &&Message| {
+                    m.text.starts_with(&format!("{func}: "))
+                        && m.text.contains(&format!(
+                            "illegal call sequence in state {}",
+                            face.state_name(st)
+                        ))
+                };
+                // The not-provided functions of other interfaces and modes
+                // give their reason in every state.
+                let everywhere = unsupported && !NOT_PROVIDED_IN_CS.contains(&func);
+                if everywhere || standard_allows(func, st) {
+                    if unsupported {
+                        let told = errors.iter().any(|m| {
+                            m.text.starts_with(&format!("{func}: "))
+                                && !m.text.contains("illegal call sequence")
+                        });
+                        if r != fmi3Error || !told {
+                            failures.push(format!(
+                                "{cell}: a function not provided must say why with fmi3Error, got {r:?}: {log}"
+                            ));
+                        }
+                    } else if r == fmi3Error {
+                        failures.push(format!("{cell}: allowed, but fmi3Error: {log}"));
+                    }
+                } else if r != fmi3Error || !errors.iter().any(illegal) {
+                    failures.push(format!(
+                        "{cell}: forbidden by the standard, expected fmi3Error naming the function and the state, got {r:?}: {log}"
+                    ));
+                } else if st != St::Error {
+                    // ... and the instance is now in the Error state.
+                    f.log.clear();
+                    if f.step_at(f.t()) != fmi3Error || !f.log.text().contains("in state Error") {
+                        failures.push(format!(
+                            "{cell}: not in the Error state afterwards: {}",
+                            f.log.text()
+                        ));
+                    }
+                }
             }
         }
     }
-    assert_eq!(cells, 2 * 6 * 10);
+    assert!(
+        failures.is_empty(),
+        "{} of {cells} cells failed:\n{}",
+        failures.len(),
+        failures.join("\n")
+    );
+    cells
 }
 
 #[test]
-fn foreign_and_null_instances_are_refused() {
-    unsafe {
-        let mut x = 0.0;
-        assert_eq!(fmi3GetFloat64(null_mut(), &10, 1, &mut x, 1), fmi3Error);
-        assert_eq!(fmi3Reset(null_mut()), fmi3Error);
-        fmi3FreeInstance(null_mut());
-        // An FMI 2.0 instance of the same library is foreign to FMI 3.0.
-        use eha_fmu::fmi::fmi2::exports as f2;
-        use eha_fmu::fmi::fmi2::types as t2;
-        unsafe extern "C" fn lg(
-            _: *mut c_void,
-            _: t2::fmi2String,
-            _: t2::fmi2Status,
-            _: t2::fmi2String,
-            _: t2::fmi2String,
-        ) {
+fn every_function_in_every_state_follows_the_fmi3_table() {
+    let cells = check_call_sequence_table(rlib3());
+    let (p, n) = calls(Which::Controller);
+    assert_eq!(cells, 2 * STATES.len() * (p.len() + n.len()));
+    // Every function with an instance but fmi3FreeInstance.
+    let instantiate = SYMBOLS3
+        .iter()
+        .filter(|s| s.starts_with("fmi3Instantiate"))
+        .count();
+    assert_eq!(p.len() + n.len(), SYMBOLS3.len() - 2 - instantiate);
+}
+
+#[test]
+fn the_built_library_follows_the_fmi3_table() {
+    let lib = Library::open(Face::Fmi3);
+    check_call_sequence_table(lib.api);
+}
+
+// ----- instances ----------------------------------------------------------------
+
+/// Every function that takes an instance refuses NULL, a pointer to
+/// something else and an FMI 2.0 instance of the same library with
+/// fmi3Error (fmi3FreeInstance ignores them), and writes to none of them.
+#[test]
+fn null_and_foreign_instances_are_refused_by_every_function() {
+    let lib = Library::open(Face::Fmi3);
+    for api in [rlib3(), lib.api] {
+        let a = *api.v3();
+        let helper = Helper::new(api, Which::Controller);
+        let (provided, not_provided) = calls(Which::Controller);
+        let junk = [0u64; 64];
+        let fmi2 = Fmu::new(Api::rlib(Face::Fmi2), Which::Controller);
+        for c in [null_mut(), junk.as_ptr() as fmi3Instance, fmi2.c] {
+            for (func, call) in provided.iter().chain(&not_provided) {
+                assert_eq!(
+                    call(c, a, &helper, St::StepComplete, 0.0),
+                    fmi3Error,
+                    "{func}"
+                );
+            }
+            unsafe { (a.fmi3FreeInstance)(c) };
         }
-        let cb = t2::fmi2CallbackFunctions {
-            logger: Some(std::mem::transmute::<
-                _,
-                unsafe extern "C" fn(
-                    *mut c_void,
-                    t2::fmi2String,
-                    t2::fmi2Status,
-                    t2::fmi2String,
-                    t2::fmi2String,
-                    ...
-                ),
-            >(lg as unsafe extern "C" fn(_, _, _, _, _))),
-            allocateMemory: None,
-            freeMemory: None,
-            stepFinished: None,
-            componentEnvironment: null_mut(),
-        };
-        let name = CString::new("c2").unwrap();
-        let guid = CString::new(eha_fmu::fmi::guid(models()[0])).unwrap();
-        let c2 = f2::fmi2Instantiate(
-            name.as_ptr(),
-            t2::fmi2CoSimulation,
-            guid.as_ptr(),
-            null(),
-            &cb,
-            0,
-            0,
+        assert!(
+            junk.iter().all(|&x| x == 0),
+            "a foreign object must not be written to"
         );
-        assert!(!c2.is_null());
-        assert_eq!(
-            fmi3EnterInitializationMode(c2, 0, 0.0, 0.0, 0, 0.0),
-            fmi3Error
-        );
-        fmi3FreeInstance(c2); // ignored: not an FMI 3.0 instance
-        assert_eq!(
-            f2::fmi2SetupExperiment(c2, 0, 0.0, 0.0, 0, 0.0),
-            t2::fmi2OK,
-            "still alive"
-        );
-        f2::fmi2FreeInstance(c2);
+        // The FMI 2.0 instance is untouched and alive.
+        assert_eq!(fmi2.setup(None), fmi3OK, "{}", fmi2.log.text());
+        assert!(fmi2.log.errors().is_empty(), "{}", fmi2.log.text());
     }
 }
 
 #[test]
 fn instantiation_refuses_what_the_fmu_cannot_do_and_says_why() {
-    let info = models()[0];
-    let name = CString::new("x").unwrap();
-    let token = CString::new(eha_fmu::fmi::guid(info)).unwrap();
-    let bad = CString::new("{00000000-0000-0000-0000-000000000000}").unwrap();
-    let mut env = 1u8;
-    let envp = &mut env as *mut u8 as *mut c_void;
+    let a = Api3::rlib();
+    let info = Which::Controller;
+    let token = CString::new(info.guid()).unwrap();
+    let bad = c"{00000000-0000-0000-0000-000000000000}";
+    let log = Log::default();
+    let env = &log as *const Log as *mut c_void;
     let vr = 1u32;
-    let cases: [(&CString, u8, usize, &str); 3] = [
-        (&bad, 0, 0, "unknown instantiationToken"),
-        (&token, 1, 0, "eventModeUsed"),
-        (&token, 0, 1, "requiredIntermediateVariables"),
+    let name = c"x".as_ptr();
+    let cases: [(fmi3String, fmi3String, u8, usize, &str); 6] = [
+        (
+            null(),
+            token.as_ptr(),
+            0,
+            0,
+            "instanceName must not be NULL or empty",
+        ),
+        (
+            c"".as_ptr(),
+            token.as_ptr(),
+            0,
+            0,
+            "instanceName must not be NULL or empty",
+        ),
+        (name, null(), 0, 0, "instantiationToken must not be NULL"),
+        (name, bad.as_ptr(), 0, 0, "unknown instantiationToken"),
+        (name, token.as_ptr(), 1, 0, "eventModeUsed"),
+        (name, token.as_ptr(), 0, 1, "requiredIntermediateVariables"),
     ];
-    for (tok, event, n_req, words) in cases {
+    for (name, tok, event, n_req, words) in cases {
+        log.clear();
         let c = unsafe {
-            fmi3InstantiateCoSimulation(
-                name.as_ptr(),
-                tok.as_ptr(),
+            (a.fmi3InstantiateCoSimulation)(
+                name,
+                tok,
                 null(),
                 0,
                 0,
@@ -399,36 +619,65 @@ fn instantiation_refuses_what_the_fmu_cannot_do_and_says_why() {
                 0,
                 &vr,
                 n_req,
-                envp,
-                Some(log_message),
+                env,
+                LOG_MESSAGE,
                 None,
             )
         };
         assert!(c.is_null(), "{words}");
-        let logs = LOGS.lock().unwrap();
         assert!(
-            logs.iter()
-                .any(|m| m.0 == envp as usize && m.1 == fmi3Error && m.3.contains(words)),
-            "{words}"
+            log.errors()
+                .iter()
+                .any(|m| m.starts_with("fmi3InstantiateCoSimulation: ") && m.contains(words)),
+            "{words}: {}",
+            log.text()
         );
     }
-    let me = unsafe {
-        fmi3InstantiateModelExchange(
-            name.as_ptr(),
+    unsafe {
+        log.clear();
+        let me =
+            (a.fmi3InstantiateModelExchange)(name, token.as_ptr(), null(), 0, 0, env, LOG_MESSAGE);
+        assert!(me.is_null());
+        let se = (a.fmi3InstantiateScheduledExecution)(
+            name,
             token.as_ptr(),
             null(),
             0,
             0,
-            envp,
-            Some(log_message),
+            env,
+            LOG_MESSAGE,
+            None,
+            None,
+            None,
+        );
+        assert!(se.is_null());
+        let errors = log.errors();
+        assert!(
+            errors.len() == 2 && errors.iter().all(|m| m.contains("Co-Simulation only")),
+            "{}",
+            log.text()
+        );
+        // All NULL: nothing to report to, no instance, no crash.
+        assert!(
+            (a.fmi3InstantiateModelExchange)(null(), null(), null(), 0, 0, null_mut(), None)
+                .is_null()
+        );
+        assert!((a.fmi3InstantiateScheduledExecution)(
+            null(),
+            null(),
+            null(),
+            0,
+            0,
+            null_mut(),
+            None,
+            None,
+            None,
+            None
         )
-    };
-    assert!(me.is_null());
-    // A NULL logMessage is accepted.
-    let c = unsafe {
-        fmi3InstantiateCoSimulation(
-            name.as_ptr(),
-            token.as_ptr(),
+        .is_null());
+        assert!((a.fmi3InstantiateCoSimulation)(
+            null(),
+            null(),
             null(),
             0,
             0,
@@ -438,271 +687,12 @@ fn instantiation_refuses_what_the_fmu_cannot_do_and_says_why() {
             0,
             null_mut(),
             None,
-            None,
+            None
         )
-    };
-    assert!(!c.is_null());
-    unsafe { fmi3FreeInstance(c) };
-}
-
-#[test]
-fn values_arguments_are_checked_naming_what_is_wrong() {
-    for info in models() {
-        let mut f = reach(info, St::StepMode);
-        let out = (info.variables)()
-            .iter()
-            .find(|v| v.causality == Causality::Output)
-            .unwrap();
-        let int_par = (info.variables)()
-            .iter()
-            .find(|v| v.ty == VarType::Integer)
-            .unwrap();
-        unsafe {
-            let mut x = [0.0; 2];
-            // nValues must equal nValueReferences (all variables are scalars).
-            assert_eq!(
-                fmi3GetFloat64(f.c, &out.vr, 1, x.as_mut_ptr(), 2),
-                fmi3Error
-            );
-            assert!(f.text().contains("nValues = 2"), "{}", f.text());
-            let _ = fmi3Reset(f.c);
-            f = reach(info, St::StepMode);
-            // nValueReferences = 0 is fine even with NULL arrays.
-            assert_eq!(fmi3GetFloat64(f.c, null(), 0, null_mut(), 0), fmi3OK);
-            // Wrong type, named with FMI 3.0's type names.
-            let mut n = 0i32;
-            assert_eq!(fmi3GetInt32(f.c, &out.vr, 1, &mut n, 1), fmi3Error);
-            assert!(
-                f.text().contains(&format!(
-                    "\"{}\" (vr={}) is Float64, not Int32",
-                    out.name, out.vr
-                )),
-                "{}",
-                f.text()
-            );
-            f = reach(info, St::StepMode);
-            let mut y = 0.0f32;
-            assert_eq!(fmi3GetFloat32(f.c, &int_par.vr, 1, &mut y, 1), fmi3Error);
-            assert!(f.text().contains("is Int32, not Float32"), "{}", f.text());
-            f = reach(info, St::StepMode);
-            assert_eq!(fmi3GetFloat64(f.c, &99999, 1, x.as_mut_ptr(), 1), fmi3Error);
-            assert!(
-                f.text().contains("unknown value reference 99999"),
-                "{}",
-                f.text()
-            );
-            f = reach(info, St::StepMode);
-            // Outputs cannot be set.
-            assert_eq!(fmi3SetFloat64(f.c, &out.vr, 1, &1.0, 1), fmi3Error);
-            assert!(f.text().contains("is an output"), "{}", f.text());
-            // The independent variable reads the FMU's time.
-            f = reach(info, St::StepMode);
-            let mut t = f64::NAN;
-            assert_eq!(fmi3GetFloat64(f.c, &TIME_VR, 1, &mut t, 1), fmi3OK);
-            assert_eq!(t, f.t);
-            // Inputs are not unknowns of the model structure.
-            let mut nd = 0usize;
-            let input = (info.variables)()
-                .iter()
-                .find(|v| v.causality == Causality::Input)
-                .unwrap();
-            assert_eq!(
-                fmi3GetNumberOfVariableDependencies(f.c, input.vr, &mut nd),
-                fmi3Error
-            );
-        }
-    }
-}
-
-#[test]
-fn a_discarded_step_sets_terminate_simulation_and_blocks_further_steps() {
-    for info in models() {
-        let mut f = reach(info, St::Discarded);
-        let text = f.text();
-        assert!(
-            text.contains("fmi3DoStep: step from 0.0 discarded")
-                && text.contains("terminateSimulation = true"),
-            "{text}"
-        );
-        assert!(f
-            .log()
-            .iter()
-            .any(|m| m.0 == fmi3Discard && m.1 == "logStatusDiscard"));
-        assert_eq!(f.step().0, fmi3Error);
-        assert!(
-            f.text()
-                .contains("illegal call sequence in state StepMode (after a discarded step"),
-            "{}",
-            f.text()
-        );
-        // That illegal call was an error: FMI 3.0 then allows no fmi3Terminate.
-        assert_eq!(unsafe { fmi3Terminate(f.c) }, fmi3Error);
-        let g = reach(info, St::Discarded);
-        assert_eq!(unsafe { fmi3Terminate(g.c) }, fmi3OK, "{}", g.text());
-    }
-}
-
-#[test]
-fn rollback_and_serialization_are_bitwise_exact_and_bad_bytes_are_refused() {
-    for info in models() {
-        let mut f = reach(info, St::StepMode);
-        unsafe {
-            let mut st: fmi3FMUState = null_mut();
-            assert_eq!(fmi3GetFMUState(f.c, &mut st), fmi3OK);
-            let t_saved = f.t;
-            let mut size = 0usize;
-            assert_eq!(fmi3SerializedFMUStateSize(f.c, st, &mut size), fmi3OK);
-            let mut bytes = vec![0u8; size];
-            assert_eq!(
-                fmi3SerializeFMUState(f.c, st, bytes.as_mut_ptr(), size),
-                fmi3OK
-            );
-            let run = |f: &mut Fmu| {
-                (0..20)
-                    .map(|_| {
-                        assert_eq!(f.step().0, fmi3OK);
-                        f.outputs()
-                    })
-                    .collect::<Vec<_>>()
-            };
-            let first = run(&mut f);
-            assert_eq!(fmi3SetFMUState(f.c, st), fmi3OK);
-            f.t = t_saved;
-            assert_eq!(run(&mut f), first);
-            // Into a fresh instance, from bytes.
-            let mut g = Fmu::new(info);
-            let mut st2: fmi3FMUState = null_mut();
-            assert_eq!(
-                fmi3DeserializeFMUState(g.c, bytes.as_ptr(), size, &mut st2),
-                fmi3OK
-            );
-            assert_eq!(fmi3SetFMUState(g.c, st2), fmi3OK);
-            g.t = t_saved;
-            assert_eq!(run(&mut g), first);
-            // Every single-byte corruption is refused (checksum or a field check).
-            for i in (0..size).step_by(7) {
-                let mut b = bytes.clone();
-                b[i] ^= 0x5a;
-                let mut p: fmi3FMUState = null_mut();
-                let h = Fmu::new(info);
-                assert_eq!(
-                    fmi3DeserializeFMUState(h.c, b.as_ptr(), size, &mut p),
-                    fmi3Error,
-                    "byte {i}"
-                );
-                assert!(p.is_null());
-            }
-            fmi3FreeFMUState(f.c, &mut st);
-            fmi3FreeFMUState(g.c, &mut st2);
-            assert!(st.is_null() && st2.is_null());
-        }
-    }
-}
-
-#[test]
-fn every_function_not_provided_returns_error_with_a_reason() {
-    let mut reasons: HashMap<&str, String> = HashMap::new();
-    unsafe {
-        let calls: Vec<(&str, Box<dyn Fn(fmi3Instance) -> fmi3Status>)> = vec![
-            ("fmi3EnterEventMode", Box::new(|c| fmi3EnterEventMode(c))),
-            ("fmi3EnterStepMode", Box::new(|c| fmi3EnterStepMode(c))),
-            (
-                "fmi3EnterConfigurationMode",
-                Box::new(|c| fmi3EnterConfigurationMode(c)),
-            ),
-            (
-                "fmi3ExitConfigurationMode",
-                Box::new(|c| fmi3ExitConfigurationMode(c)),
-            ),
-            (
-                "fmi3EvaluateDiscreteStates",
-                Box::new(|c| fmi3EvaluateDiscreteStates(c)),
-            ),
-            (
-                "fmi3EnterContinuousTimeMode",
-                Box::new(|c| fmi3EnterContinuousTimeMode(c)),
-            ),
-            ("fmi3SetTime", Box::new(|c| fmi3SetTime(c, 0.0))),
-            (
-                "fmi3GetNumberOfContinuousStates",
-                Box::new(|c| fmi3GetNumberOfContinuousStates(c, &mut 0usize)),
-            ),
-            (
-                "fmi3GetShiftDecimal",
-                Box::new(|c| fmi3GetShiftDecimal(c, &1, 1, &mut 0.0)),
-            ),
-            (
-                "fmi3GetClock",
-                Box::new(|c| fmi3GetClock(c, &1, 1, &mut 0u8)),
-            ),
-            (
-                "fmi3ActivateModelPartition",
-                Box::new(|c| fmi3ActivateModelPartition(c, 1, 0.0)),
-            ),
-        ];
-        for (name, call) in calls {
-            let f = reach(models()[0], St::StepMode);
-            assert_eq!(call(f.c), fmi3Error, "{name}");
-            let text = f.text();
-            assert!(text.contains(name), "{name}: {text}");
-            reasons.insert(name, text);
-        }
-    }
-    assert!(reasons["fmi3EnterEventMode"].contains("hasEventMode"));
-    assert!(reasons["fmi3SetTime"].contains("Co-Simulation only"));
-}
-
-#[test]
-fn the_fmi3_library_exports_every_fmi3_function_and_no_fmi2_one() {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("target/fmi3/libeha_fmu.so");
-    if !path.exists() {
-        eprintln!(
-            "{} missing (scripts/build_fmus.sh): skipped",
-            path.display()
-        );
-        return;
-    }
-    let c = CString::new(path.to_str().unwrap()).unwrap();
-    unsafe {
-        let h = libc::dlopen(c.as_ptr(), libc::RTLD_NOW | libc::RTLD_LOCAL);
-        assert!(!h.is_null());
-        for sym in [
-            "fmi3InstantiateCoSimulation",
-            "fmi3DoStep",
-            "fmi3GetFloat64",
-            "fmi3SerializeFMUState",
-            "fmi3GetVariableDependencies",
-            "fmi3ActivateModelPartition",
-        ] {
-            let s = CString::new(sym).unwrap();
-            assert!(!libc::dlsym(h, s.as_ptr()).is_null(), "{sym}");
-        }
-        let s = CString::new("fmi2Instantiate").unwrap();
-        assert!(
-            libc::dlsym(h, s.as_ptr()).is_null(),
-            "the FMI 3.0 library must not export fmi2 functions"
-        );
-        // A closed step through the loaded library.
-        type Inst = unsafe extern "C" fn(
-            fmi3String,
-            fmi3String,
-            fmi3String,
-            u8,
-            u8,
-            u8,
-            u8,
-            *const u32,
-            usize,
-            *mut c_void,
-            fmi3LogMessageCallback,
-            fmi3IntermediateUpdateCallback,
-        ) -> fmi3Instance;
-        let s = CString::new("fmi3InstantiateCoSimulation").unwrap();
-        let inst: Inst = std::mem::transmute(libc::dlsym(h, s.as_ptr()));
-        let name = CString::new("so").unwrap();
-        let token = CString::new(eha_fmu::fmi::guid(models()[1])).unwrap();
-        let c = inst(
-            name.as_ptr(),
+        .is_null());
+        // A NULL logMessage is accepted.
+        let c = (a.fmi3InstantiateCoSimulation)(
+            name,
             token.as_ptr(),
             null(),
             0,
@@ -716,10 +706,123 @@ fn the_fmi3_library_exports_every_fmi3_function_and_no_fmi2_one() {
             None,
         );
         assert!(!c.is_null());
-        let s = CString::new("fmi3FreeInstance").unwrap();
-        let free: unsafe extern "C" fn(fmi3Instance) =
-            std::mem::transmute(libc::dlsym(h, s.as_ptr()));
-        free(c);
-        libc::dlclose(h);
+        (a.fmi3FreeInstance)(c);
+    }
+}
+
+// ----- values ---------------------------------------------------------------------
+
+#[test]
+fn n_values_the_time_and_the_model_structure_are_checked() {
+    for w in BOTH {
+        let f = reach(rlib3(), w, St::StepComplete);
+        let a = a3(&f);
+        let out = w.outputs()[0];
+        unsafe {
+            let mut x = [0.0; 2];
+            // nValues must equal nValueReferences (all variables are scalars).
+            let r = (a.fmi3GetFloat64)(f.c, &out, 1, x.as_mut_ptr(), 2);
+            refused(&f, r, "fmi3GetFloat64", &["nValues = 2"]);
+            let f = reach(rlib3(), w, St::StepComplete);
+            let r = (a.fmi3SetFloat64)(f.c, &f.vr(w.an_input()), 1, x.as_ptr(), 2);
+            refused(&f, r, "fmi3SetFloat64", &["nValues = 2"]);
+            // The independent variable reads the FMU's time.
+            let f = reach(rlib3(), w, St::StepComplete);
+            let (s, t) = f.get_vr(TIME_VR);
+            assert_eq!((s, t), (fmi3OK, f.t()), "{}", f.log.text());
+            // Inputs are not unknowns of the model structure.
+            let mut nd = 0usize;
+            let input = w
+                .variables()
+                .iter()
+                .find(|v| v.causality == Causality::Input)
+                .unwrap();
+            let r = (a.fmi3GetNumberOfVariableDependencies)(f.c, input.vr, &mut nd);
+            refused(
+                &f,
+                r,
+                "fmi3GetNumberOfVariableDependencies",
+                &["is not an unknown of the model structure"],
+            );
+        }
+    }
+}
+
+#[test]
+fn a_discarded_step_sets_terminate_simulation_and_blocks_further_steps() {
+    for w in BOTH {
+        let mut f = Fmu::new(rlib3(), w);
+        f.init_with(diverging(w));
+        assert_eq!(f.step(), fmi3Discard, "{}", f.log.text());
+        assert_eq!(f.terminated(), (fmi3OK, true));
+        assert_eq!(f.last_successful_time(), (fmi3OK, 0.0));
+        let text = f.log.text();
+        assert!(
+            text.contains("fmi3DoStep: step from 0.0 discarded")
+                && text.contains("terminateSimulation = true"),
+            "{text}"
+        );
+        assert!(f
+            .log
+            .snapshot()
+            .iter()
+            .any(|m| m.status == fmi3Discard && m.category == "logStatusDiscard"));
+        assert_eq!(f.step(), fmi3Error);
+        assert!(
+            f.log
+                .text()
+                .contains("illegal call sequence in state StepMode (after a discarded step"),
+            "{}",
+            f.log.text()
+        );
+        // That illegal call was an error: FMI 3.0 then allows no fmi3Terminate.
+        assert_eq!(f.terminate(), fmi3Error);
+        let g = reach(rlib3(), w, St::StepFailed);
+        assert_eq!(g.terminate(), fmi3OK, "{}", g.log.text());
+    }
+}
+
+#[test]
+fn every_function_not_provided_returns_error_with_a_reason() {
+    let mut reasons: HashMap<&str, String> = HashMap::new();
+    let helper = Helper::new(rlib3(), Which::Controller);
+    for (name, call) in calls(Which::Controller).1 {
+        let f = reach(rlib3(), Which::Controller, St::StepComplete);
+        let r = call(f.c, a3(&f), &helper, St::StepComplete, f.t());
+        assert_eq!(r, fmi3Error, "{name}");
+        let text = f.log.errors().join("\n");
+        assert!(text.starts_with(&format!("{name}: ")), "{name}: {text}");
+        reasons.insert(name, text);
+    }
+    assert!(reasons["fmi3EnterEventMode"].contains("hasEventMode"));
+    assert!(reasons["fmi3SetTime"].contains("Co-Simulation only"));
+    assert!(reasons["fmi3GetShiftDecimal"].contains("no clocks"));
+}
+
+// ----- the FMI 3.0-only library ---------------------------------------------------
+
+#[test]
+fn the_fmi3_library_exports_every_fmi3_function_and_no_fmi2_one() {
+    let Some(path) = fmi3_only_path() else {
+        eprintln!("the FMI 3.0-only library is not built (scripts/build_fmus.sh): skipped");
+        return;
+    };
+    let lib = Library::open_path(&path, Face::Fmi3);
+    for sym in SYMBOLS3 {
+        assert!(lib.exports(sym), "{}: {sym} missing", path.display());
+    }
+    for sym in SYMBOLS2 {
+        assert!(
+            !lib.exports(sym),
+            "{}: the FMI 3.0 library must not export {sym}",
+            path.display()
+        );
+    }
+    // It follows the same table, and runs.
+    check_call_sequence_table(lib.api);
+    let mut f = Fmu::new(lib.api, Which::Plant);
+    f.init();
+    for _ in 0..10 {
+        assert_eq!(f.step(), fmi3OK, "{}", f.log.text());
     }
 }

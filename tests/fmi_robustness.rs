@@ -164,40 +164,6 @@ fn unsupported(f: Func) -> bool {
     )
 }
 
-/// A valid FMU state of the same model, and its serialized bytes, from a
-/// helper instance; freed on drop.
-struct Helper {
-    fmu: Fmu,
-    state: fmi2FMUstate,
-    bytes: Vec<u8>,
-}
-
-impl Helper {
-    fn new(api: Api, w: Which) -> Helper {
-        let mut fmu = Fmu::new(api, w);
-        fmu.init();
-        ok(fmu.step(), &fmu);
-        let state = fmu.get_state();
-        let bytes = fmu.serialize(state);
-        Helper { fmu, state, bytes }
-    }
-}
-
-impl Drop for Helper {
-    fn drop(&mut self) {
-        self.fmu.free_state(self.state);
-    }
-}
-
-/// The start value of an Integer or Boolean parameter.
-fn start_int(w: Which, vr: u32) -> i32 {
-    (w.info().instantiate)().get_integer(vr)
-}
-
-fn start_bool(w: Which, vr: u32) -> bool {
-    (w.info().instantiate)().get_boolean(vr)
-}
-
 /// Call `func` with valid arguments (valid for the state where it is legal).
 unsafe fn call(f: &Fmu, func: Func, st: St, h: &Helper) -> fmi2Status {
     use Func::*;

@@ -550,6 +550,40 @@ pub fn refused(f: &Fmu, r: Status, func: &str, words: &[&str]) {
     );
 }
 
+/// A valid FMU state of the same model, and its serialized bytes, from a
+/// helper instance; freed on drop.
+pub struct Helper {
+    pub fmu: Fmu,
+    pub state: *mut c_void,
+    pub bytes: Vec<u8>,
+}
+
+impl Helper {
+    pub fn new(api: Api, w: Which) -> Helper {
+        let mut fmu = Fmu::new(api, w);
+        fmu.init();
+        ok(fmu.step(), &fmu);
+        let state = fmu.get_state();
+        let bytes = fmu.serialize(state);
+        Helper { fmu, state, bytes }
+    }
+}
+
+impl Drop for Helper {
+    fn drop(&mut self) {
+        self.fmu.free_state(self.state);
+    }
+}
+
+/// The start value of an Integer or Boolean parameter.
+pub fn start_int(w: Which, vr: u32) -> i32 {
+    (w.info().instantiate)().get_integer(vr)
+}
+
+pub fn start_bool(w: Which, vr: u32) -> bool {
+    (w.info().instantiate)().get_boolean(vr)
+}
+
 // ----- an instance --------------------------------------------------------------
 
 /// The value types of Get/Set that both faces have (String: no variables).
@@ -1091,6 +1125,7 @@ pub fn rss_bytes() -> usize {
 
 /// For each `fn name(face: Face)` given, a module `name` with the tests
 /// `fmi2` and `fmi3`: one body, run on both faces.
+#[allow(unused_macros)]
 macro_rules! on_both_faces {
     ($($name:ident),* $(,)?) => {$(
         mod $name {
