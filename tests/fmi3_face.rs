@@ -447,7 +447,6 @@ fn calls(w: Which) -> (Vec<(&'static str, Call)>, Vec<(&'static str, Call)>) {
 /// Run every function in every reachable state of both FMUs; return the
 /// number of cells checked.
 fn check_call_sequence_table(api: Api) -> usize {
-    let face = Face::Fmi3;
     let mut failures = Vec::new();
     let mut cells = 0;
     for w in BOTH {
@@ -462,64 +461,23 @@ fn check_call_sequence_table(api: Api) -> usize {
                 cells += 1;
                 let f = reach(api, w, st);
                 let r = call(f.c, a3(&f), &helper, st, f.t());
-                let msgs = f.log.snapshot();
-                let cell = format!("{} {func} in {st:?}", w.name());
-                let log = f.log.text();
-                if r == fmi3Fatal || msgs.iter().any(|m| m.status == fmi3Fatal) {
-                    failures.push(format!("{cell}: fatal: {log}"));
-                    continue;
-                }
-                let errors: Vec<&Message> = msgs.iter().filter(|m| m.status == fmi3Error).collect();
-                if r == fmi3Error && errors.is_empty() {
-                    failures.push(format!("{cell}: fmi3Error without a logged message"));
-                }
-                let illegal = |m: &&Message| {
-                    m.text.starts_with(&format!("{func}: "))
-                        && m.text.contains(&format!(
-                            "illegal call sequence in state {}",
-                            face.state_name(st)
-                        ))
-                };
-                // The not-provided functions of other interfaces and modes
-                // give their reason in every state.
+                // The functions of other interfaces and modes give their
+                // reason in every state.
                 let everywhere = unsupported && !NOT_PROVIDED_IN_CS.contains(&func);
-                if everywhere || standard_allows(func, st) {
-                    if unsupported {
-                        let told = errors.iter().any(|m| {
-                            m.text.starts_with(&format!("{func}: "))
-                                && !m.text.contains("illegal call sequence")
-                        });
-                        if r != fmi3Error || !told {
-                            failures.push(format!(
-                                "{cell}: a function not provided must say why with fmi3Error, got {r:?}: {log}"
-                            ));
-                        }
-                    } else if r == fmi3Error {
-                        failures.push(format!("{cell}: allowed, but fmi3Error: {log}"));
-                    }
-                } else if r != fmi3Error || !errors.iter().any(illegal) {
-                    failures.push(format!(
-                        "{cell}: forbidden by the standard, expected fmi3Error naming the function and the state, got {r:?}: {log}"
-                    ));
-                } else if st != St::Error {
-                    // ... and the instance is now in the Error state.
-                    f.log.clear();
-                    if f.step_at(f.t()) != fmi3Error || !f.log.text().contains("in state Error") {
-                        failures.push(format!(
-                            "{cell}: not in the Error state afterwards: {}",
-                            f.log.text()
-                        ));
-                    }
+                let expect = if !(everywhere || standard_allows(func, st)) {
+                    Expect::Illegal
+                } else if unsupported {
+                    Expect::NotProvided
+                } else {
+                    Expect::Allowed
+                };
+                if let Some(e) = check_cell(&f, func, st, r, expect) {
+                    failures.push(format!("{} {func} in {st:?}: {e}", w.name()));
                 }
             }
         }
     }
-    assert!(
-        failures.is_empty(),
-        "{} of {cells} cells failed:\n{}",
-        failures.len(),
-        failures.join("\n")
-    );
+    assert_no_failed_cells(&failures, cells);
     cells
 }
 

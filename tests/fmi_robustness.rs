@@ -300,7 +300,6 @@ unsafe fn call(f: &Fmu, func: Func, st: St, h: &Helper) -> fmi2Status {
 /// Run every function in every reachable state of both FMUs; return the
 /// number of cells checked.
 fn check_call_sequence_table(api: Api2) -> usize {
-    let api2 = api;
     let api = Api::Fmi2(api);
     let mut failures = Vec::new();
     let mut cells = 0;
@@ -311,63 +310,20 @@ fn check_call_sequence_table(api: Api2) -> usize {
                 cells += 1;
                 let f = reach(api, w, st);
                 let r = unsafe { call(&f, func, st, &helper) };
-                let msgs = f.log.snapshot();
-                let cell = format!("{} {} in {st:?}", w.name(), func.name());
-                let log = f.log.text();
-                if r == fmi2Fatal || msgs.iter().any(|m| m.status == fmi2Fatal) {
-                    failures.push(format!("{cell}: fatal: {log}"));
-                    continue;
-                }
-                let errors: Vec<&Message> = msgs.iter().filter(|m| m.status == fmi2Error).collect();
-                if r == fmi2Error && errors.is_empty() {
-                    failures.push(format!("{cell}: fmi2Error without a logged message"));
-                }
-                let fname = func.name();
-                if standard_allows(func, st) || lenient(func, st) {
-                    if unsupported(func) {
-                        let told = errors.iter().any(|m| {
-                            m.text.starts_with(&format!("{fname}: "))
-                                && !m.text.contains("illegal call sequence")
-                        });
-                        if r != fmi2Error || !told {
-                            failures.push(format!(
-                                "{cell}: an unsupported function must say why with fmi2Error, got {r:?}: {log}"
-                            ));
-                        }
-                    } else if r == fmi2Error {
-                        failures.push(format!("{cell}: allowed, but fmi2Error: {log}"));
-                    }
+                let expect = if !(standard_allows(func, st) || lenient(func, st)) {
+                    Expect::Illegal
+                } else if unsupported(func) {
+                    Expect::NotProvided
                 } else {
-                    let named = errors.iter().any(|m| {
-                        m.text.starts_with(&format!("{fname}: "))
-                            && m.text.contains("illegal call sequence")
-                            && m.text.contains(&format!("in state {st:?}"))
-                    });
-                    if r != fmi2Error || !named {
-                        failures.push(format!(
-                            "{cell}: forbidden by the standard, expected fmi2Error naming the function and the state, got {r:?}: {log}"
-                        ));
-                    } else if st != St::Error {
-                        // ... and the instance is now in the Error state.
-                        f.log.clear();
-                        let s = unsafe { (api2.fmi2DoStep)(f.c, f.t(), f.h, fmi2True) };
-                        if s != fmi2Error || !f.log.text().contains("in state Error") {
-                            failures.push(format!(
-                                "{cell}: not in the Error state afterwards: {}",
-                                f.log.text()
-                            ));
-                        }
-                    }
+                    Expect::Allowed
+                };
+                if let Some(e) = check_cell(&f, &func.name(), st, r, expect) {
+                    failures.push(format!("{} {} in {st:?}: {e}", w.name(), func.name()));
                 }
             }
         }
     }
-    assert!(
-        failures.is_empty(),
-        "{} of {cells} cells failed:\n{}",
-        failures.len(),
-        failures.join("\n")
-    );
+    assert_no_failed_cells(&failures, cells);
     cells
 }
 
@@ -788,6 +744,17 @@ fn null_cases_fmi3(api: Api3, w: Which) -> Vec<Case<'static>> {
             },
         ));
     }
+    for (func, derivative) in [
+        (
+            "fmi3GetDirectionalDerivative",
+            api.fmi3GetDirectionalDerivative,
+        ),
+        ("fmi3GetAdjointDerivative", api.fmi3GetAdjointDerivative),
+    ] {
+        cases.push(case(func, "not provided", move |f: &Fmu| unsafe {
+            derivative(f.c, null(), 1, null(), 1, null(), 1, null_mut(), 1)
+        }));
+    }
     cases.push(case(
         "fmi3GetNumberOfVariableDependencies",
         "nDependencies must not be NULL",
@@ -899,40 +866,6 @@ fn null_cases_fmi3(api: Api3, w: Which) -> Vec<Case<'static>> {
             case("fmi3SetShiftFraction", "no clocks", move |f: &Fmu| {
                 (api.fmi3SetShiftFraction)(f.c, null(), 1, null(), null())
             }),
-            case(
-                "fmi3GetDirectionalDerivative",
-                "not provided",
-                move |f: &Fmu| {
-                    (api.fmi3GetDirectionalDerivative)(
-                        f.c,
-                        null(),
-                        1,
-                        null(),
-                        1,
-                        null(),
-                        1,
-                        null_mut(),
-                        1,
-                    )
-                },
-            ),
-            case(
-                "fmi3GetAdjointDerivative",
-                "not provided",
-                move |f: &Fmu| {
-                    (api.fmi3GetAdjointDerivative)(
-                        f.c,
-                        null(),
-                        1,
-                        null(),
-                        1,
-                        null(),
-                        1,
-                        null_mut(),
-                        1,
-                    )
-                },
-            ),
             case(
                 "fmi3GetOutputDerivatives",
                 "not provided",

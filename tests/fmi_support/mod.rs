@@ -584,6 +584,76 @@ pub fn start_bool(w: Which, vr: u32) -> bool {
     (w.info().instantiate)().get_boolean(vr)
 }
 
+// ----- function x state tables -----------------------------------------------
+
+/// What a function x state table expects of one cell.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Expect {
+    /// Legal: anything but Error (and never Fatal).
+    Allowed,
+    /// Legal, but the function is not provided: Error with the reason.
+    NotProvided,
+    /// Illegal: Error naming the function and the state, and the instance
+    /// is in the Error state afterwards.
+    Illegal,
+}
+
+/// Check one cell of a table: `func`, called on `f` in state `st`, returned
+/// `r`. None if it did what `expect` says, else what went wrong.
+pub fn check_cell(f: &Fmu, func: &str, st: St, r: Status, expect: Expect) -> Option<String> {
+    let msgs = f.log.snapshot();
+    let log = f.log.text();
+    if r == Status::Fatal || msgs.iter().any(|m| m.status == Status::Fatal) {
+        return Some(format!("fatal: {log}"));
+    }
+    let errors: Vec<&Message> = msgs.iter().filter(|m| m.status == Status::Error).collect();
+    if r == Status::Error && errors.is_empty() {
+        return Some("Error without a logged message".into());
+    }
+    let prefix = format!("{func}: ");
+    let illegal = format!("illegal call sequence in state {}", f.face().state_name(st));
+    match expect {
+        Expect::Allowed if r == Status::Error => Some(format!("allowed, but Error: {log}")),
+        Expect::Allowed => None,
+        Expect::NotProvided => {
+            let told = errors
+                .iter()
+                .any(|m| m.text.starts_with(&prefix) && !m.text.contains("illegal call sequence"));
+            (r != Status::Error || !told).then(|| {
+                format!("a function not provided must say why with Error, got {r:?}: {log}")
+            })
+        }
+        Expect::Illegal => {
+            let named = errors
+                .iter()
+                .any(|m| m.text.starts_with(&prefix) && m.text.contains(&illegal));
+            if r != Status::Error || !named {
+                return Some(format!(
+                    "forbidden by the standard, expected Error naming the function and the state, got {r:?}: {log}"
+                ));
+            }
+            if st == St::Error {
+                return None;
+            }
+            // ... and the instance is now in the Error state.
+            f.log.clear();
+            let s = f.step_at(f.t());
+            (s != Status::Error || !f.log.text().contains("in state Error"))
+                .then(|| format!("not in the Error state afterwards: {}", f.log.text()))
+        }
+    }
+}
+
+/// Fail listing every failed cell of a table of `cells`.
+pub fn assert_no_failed_cells(failures: &[String], cells: usize) {
+    assert!(
+        failures.is_empty(),
+        "{} of {cells} cells failed:\n{}",
+        failures.len(),
+        failures.join("\n")
+    );
+}
+
 // ----- an instance --------------------------------------------------------------
 
 /// The value types of Get/Set that both faces have (String: no variables).
