@@ -100,8 +100,10 @@ impl Face {
     }
 }
 
-/// Either face's function table.
+/// Either face's function table (copied into every instance wrapper; its
+/// size does not matter here).
 #[derive(Clone, Copy)]
+#[allow(clippy::large_enum_variant)]
 pub enum Api {
     Fmi2(Api2),
     Fmi3(Api3),
