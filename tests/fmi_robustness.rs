@@ -560,6 +560,8 @@ fn case<'a>(func: &str, words: &str, run: impl Fn(&Fmu) -> Status + 'a) -> Case<
 /// face's headers name them.
 fn null_cases_common<'a>(face: Face, w: Which, h: &'a Helper) -> Vec<Case<'a>> {
     let (vr_arg, value_arg) = face.array_args();
+    let state_null = format!("{} must not be NULL", face.state_arg());
+    let state_is_null = format!("{} is NULL", face.state_arg());
     let func = |op: &str| face.func(op);
     let nb = h.bytes.len();
     let mut cases = Vec::new();
@@ -602,17 +604,15 @@ fn null_cases_common<'a>(face: Face, w: Which, h: &'a Helper) -> Vec<Case<'a>> {
             "unknown log category \"nope\"",
             |f: &Fmu| unsafe { f.set_debug_logging_raw(true, 1, &c"nope".as_ptr()) },
         ),
-        case(
-            &func("GetFMUstate"),
-            "FMUstate must not be NULL",
-            |f: &Fmu| unsafe { f.get_state_raw(null_mut()) },
-        ),
-        case(&func("SetFMUstate"), "FMUstate is NULL", |f: &Fmu| {
+        case(&func("GetFMUstate"), &state_null, |f: &Fmu| unsafe {
+            f.get_state_raw(null_mut())
+        }),
+        case(&func("SetFMUstate"), &state_is_null, |f: &Fmu| {
             f.set_state(null_mut())
         }),
         case(
             &func("SerializedFMUstateSize"),
-            "FMUstate is NULL",
+            &state_is_null,
             |f: &Fmu| unsafe { f.serialized_size_raw(null_mut(), &mut 0) },
         ),
         case(
@@ -622,7 +622,7 @@ fn null_cases_common<'a>(face: Face, w: Which, h: &'a Helper) -> Vec<Case<'a>> {
         ),
         case(
             &func("SerializeFMUstate"),
-            "FMUstate is NULL",
+            &state_is_null,
             move |f: &Fmu| unsafe { f.serialize_raw(null_mut(), vec![0; nb].as_mut_ptr(), nb) },
         ),
         case(
@@ -642,7 +642,7 @@ fn null_cases_common<'a>(face: Face, w: Which, h: &'a Helper) -> Vec<Case<'a>> {
         ),
         case(
             &func("DeSerializeFMUstate"),
-            "FMUstate must not be NULL",
+            &state_null,
             move |f: &Fmu| unsafe { f.deserialize_raw(h.bytes.as_ptr(), nb, null_mut()) },
         ),
     ]);

@@ -47,6 +47,8 @@ pub struct Face {
     /// The headers' names of the value-reference and value arrays of
     /// Get/Set (vr, value / valueReferences, values), for messages.
     pub array_args: (&'static str, &'static str),
+    /// The headers' name of the FMU-state argument (FMUstate / FMUState).
+    pub fmu_state_arg: &'static str,
     /// How the importer learns, after a discarded step, that the FMU has
     /// terminated and where the last good step ended (`{t}` is replaced).
     pub discard_note: fn(f64) -> String,

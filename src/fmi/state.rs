@@ -234,15 +234,19 @@ impl Instance {
     /// FMU); a dangling pointer cannot be detected.
     unsafe fn own_state<'a>(&self, p: FmuStatePtr) -> Result<&'a mut FmuState, String> {
         if p.is_null() {
-            return Err("FMUstate is NULL".into());
+            return Err(format!("{} is NULL", self.face.fmu_state_arg));
         }
         let s = p as *mut FmuState;
         if !s.is_aligned() || (*s).tag != STATE_TAG {
-            return Err("FMUstate was not created by this FMU".into());
+            return Err(format!(
+                "{} was not created by this FMU",
+                self.face.fmu_state_arg
+            ));
         }
         if (*s).guid != guid_bytes(self.guid) {
             return Err(format!(
-                "FMUstate belongs to the FMU with GUID {}, not to this one ({})",
+                "{} belongs to the FMU with GUID {}, not to this one ({})",
+                self.face.fmu_state_arg,
                 String::from_utf8_lossy(&(*s).guid),
                 self.guid
             ));
@@ -270,7 +274,10 @@ impl Instance {
             return s;
         }
         let Some(slot) = slot else {
-            return self.error(func, "FMUstate must not be NULL");
+            return self.error(
+                func,
+                &format!("{} must not be NULL", self.face.fmu_state_arg),
+            );
         };
         if slot.is_null() {
             *slot = self.new_state_box(self.fields, self.model.clone_box());
@@ -425,7 +432,10 @@ impl Instance {
             return s;
         }
         let Some(slot) = slot else {
-            return self.error(func, "FMUstate must not be NULL");
+            return self.error(
+                func,
+                &format!("{} must not be NULL", self.face.fmu_state_arg),
+            );
         };
         let Some(bytes) = bytes else {
             return self.error(func, "serializedState must not be NULL");

@@ -89,6 +89,14 @@ impl Face {
         }
     }
 
+    /// The name of the FMU-state argument.
+    pub fn state_arg(self) -> &'static str {
+        match self {
+            Face::Fmi2 => "FMUstate",
+            Face::Fmi3 => "FMUState",
+        }
+    }
+
     /// Value references that belong to no variable of `w` (FMI 3.0 gives 0
     /// to the independent variable `time`).
     pub fn unknown_vrs(self, w: Which) -> Vec<u32> {

@@ -49,6 +49,7 @@ pub static FACE: Face = Face {
     free_instance: "fmi2FreeInstance",
     setup_experiment: "fmi2SetupExperiment",
     array_args: ("vr", "value"),
+    fmu_state_arg: "FMUstate",
     discard_note,
 };
 

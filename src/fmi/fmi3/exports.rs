@@ -61,6 +61,7 @@ pub static FACE: Face = Face {
     free_instance: "fmi3FreeInstance",
     setup_experiment: "fmi3EnterInitializationMode",
     array_args: ("valueReferences", "values"),
+    fmu_state_arg: "FMUState",
     discard_note,
 };
 
