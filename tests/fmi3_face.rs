@@ -3,7 +3,7 @@
 //! scripts/build_fmus.sh when it has been built): the function x state
 //! table of FMI 3.0 Co-Simulation over every function, NULL and foreign
 //! instances (an FMI 2.0 instance passed to FMI 3.0 functions) for every
-//! function, instantiation, nValues, the independent variable, the output
+//! function, instantiation, nValues, the independent variable `time`, the output
 //! flags of a discarded step, and every not-provided function returning
 //! fmi3Error with a message.
 //!
@@ -684,10 +684,40 @@ fn n_values_the_time_and_the_model_structure_are_checked() {
             let f = reach(rlib3(), w, St::StepComplete);
             let r = (a.fmi3SetFloat64)(f.c, &f.vr(w.an_input()), 1, x.as_ptr(), 2);
             refused(&f, r, "fmi3SetFloat64", &["nValues = 2"]);
-            // The independent variable reads the FMU's time.
+            // The independent variable reads the FMU's time, as a Float64
+            // only, and cannot be set.
             let f = reach(rlib3(), w, St::StepComplete);
             let (s, t) = f.get_vr(TIME_VR);
             assert_eq!((s, t), (fmi3OK, f.t()), "{}", f.log.text());
+            for ty in [Ty::Integer, Ty::Boolean, Ty::String] {
+                let words = format!(
+                    "variable \"time\" (vr=0) is Float64, not {}",
+                    ty.name(Face::Fmi3)
+                );
+                let f = reach(rlib3(), w, St::StepComplete);
+                let r = f.get_any(ty, TIME_VR).0;
+                refused(&f, r, &f.func(&format!("Get{}", ty.op())), &[&words]);
+                let f = reach(rlib3(), w, St::StepComplete);
+                let r = f.set_any(ty, TIME_VR, 1.0);
+                refused(&f, r, &f.func(&format!("Set{}", ty.op())), &[&words]);
+            }
+            let f = reach(rlib3(), w, St::StepComplete);
+            let r = (a.fmi3GetFloat32)(f.c, &TIME_VR, 1, &mut 0.0, 1);
+            refused(
+                &f,
+                r,
+                "fmi3GetFloat32",
+                &["variable \"time\" (vr=0) is Float64, not Float32"],
+            );
+            let f = reach(rlib3(), w, St::StepComplete);
+            let r = f.set_real_vr(TIME_VR, 1.0);
+            refused(
+                &f,
+                r,
+                "fmi3SetFloat64",
+                &["cannot set \"time\" (vr=0): it is the independent variable"],
+            );
+            let f = reach(rlib3(), w, St::StepComplete);
             // Inputs are not unknowns of the model structure.
             let mut nd = 0usize;
             let input = w

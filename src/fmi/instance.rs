@@ -242,8 +242,34 @@ impl Instance {
                     (self.face.type_name)(ty)
                 ),
             ),
-            None => self.error(func, &format!("unknown value reference {vr}")),
+            None => match self.time_error(func, vr, (self.face.type_name)(ty)) {
+                Some(s) => s,
+                None => self.error(func, &format!("unknown value reference {vr}")),
+            },
         }
+    }
+
+    /// The refusal of `vr` as a `ty` value when it is the face's
+    /// independent variable (FMI 3.0's `time`, outside the variable
+    /// table): only its getter of the face's Real type reads it, nothing
+    /// sets it.
+    #[cold]
+    fn time_error(&self, func: &str, vr: u32, ty: &str) -> Option<Status> {
+        if self.face.time_vr != Some(vr) {
+            return None;
+        }
+        let real = (self.face.type_name)(VarType::Real);
+        Some(if ty == real {
+            self.error(
+                func,
+                &format!("cannot set \"time\" (vr={vr}): it is the independent variable"),
+            )
+        } else {
+            self.error(
+                func,
+                &format!("variable \"time\" (vr={vr}) is {real}, not {ty}"),
+            )
+        })
     }
 
     // ----- life cycle -------------------------------------------------------
@@ -443,10 +469,13 @@ impl Instance {
                     (self.face.type_name)(v.ty)
                 ),
             ),
-            None => self.error(
-                func,
-                &format!("unknown value reference {vr} (this FMU has no {ty} variables)"),
-            ),
+            None => match self.time_error(func, vr, ty) {
+                Some(s) => s,
+                None => self.error(
+                    func,
+                    &format!("unknown value reference {vr} (this FMU has no {ty} variables)"),
+                ),
+            },
         }
     }
 
