@@ -3,9 +3,9 @@
 //! scripts/build_fmus.sh when it has been built): the function x state
 //! table of FMI 3.0 Co-Simulation over every function, NULL and foreign
 //! instances (an FMI 2.0 instance passed to FMI 3.0 functions) for every
-//! function, instantiation, nValues, the independent variable `time`, the output
-//! flags of a discarded step, and every not-provided function returning
-//! fmi3Error with a message.
+//! function, instantiation, nValues, the independent variable `time`, the
+//! output flags of a discarded step, and every not-provided function
+//! returning fmi3Error with a message.
 //!
 //! Everything FMI 3.0 shares with FMI 2.0 (NULL arguments, unknown
 //! references, wrong types, values, FMU states, instances, threads, reset,
