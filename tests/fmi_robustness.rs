@@ -1884,16 +1884,15 @@ fn reset_restores_everything(face: Face) {
 
 // ----- loading and unloading ------------------------------------------------------
 
-fn library_is_mapped() -> bool {
+fn library_is_mapped(path: &std::path::Path) -> bool {
     let maps = std::fs::read_to_string("/proc/self/maps").unwrap_or_default();
-    let path = so_path();
     let p = path.to_string_lossy();
     maps.lines().any(|l| l.ends_with(&*p))
 }
 
-/// One load, use, free, unload cycle of the built library.
-fn load_use_unload(face: Face) {
-    let lib = Library::open(face);
+/// One load, use, free, unload cycle of a library through `face`.
+fn load_use_unload(path: &std::path::Path, face: Face) {
+    let lib = Library::open_path(path, face);
     let mut lp = Loop::new(lib.api, &[], &[]);
     lp.run(20);
     let s = lp.c.get_state();
@@ -1908,31 +1907,48 @@ fn load_use_unload(face: Face) {
 
 const CHILD: &str = "EHA_LOAD_UNLOAD_CHILD";
 
-/// Run by the next test in a child process of its own, so that no other
-/// test's allocations blur the measurement; CHILD names the face.
+/// Run by the next tests in a child process of its own, so that no other
+/// test's allocations blur the measurement; CHILD names the face (2, 3) and
+/// the library (3only: the FMI 3.0-only one, else the one built with the
+/// tests).
 #[test]
 fn load_unload_child() {
-    let face = match std::env::var(CHILD).as_deref() {
-        Ok("2") => Face::Fmi2,
-        Ok("3") => Face::Fmi3,
+    let (path, face) = match std::env::var(CHILD).as_deref() {
+        Ok("2") => (so_path(), Face::Fmi2),
+        Ok("3") => (so_path(), Face::Fmi3),
+        Ok("3only") => (fmi3_only_path().expect("built"), Face::Fmi3),
         _ => return,
     };
     for _ in 0..20 {
-        load_use_unload(face);
+        load_use_unload(&path, face);
     }
     let before = rss_bytes();
     for _ in 0..300 {
-        load_use_unload(face);
+        load_use_unload(&path, face);
     }
     let grown = rss_bytes().saturating_sub(before);
     println!(
         "\nRSS_GROWTH_KB={} MAPPED={}",
         grown >> 10,
-        library_is_mapped()
+        library_is_mapped(&path)
     );
 }
 
 fn load_use_free_unload_many_times_leaks_nothing(face: Face) {
+    check_load_unload_cycles(&face.version()[..1]);
+}
+
+#[test]
+fn the_fmi3_only_library_loads_and_unloads_many_times_leaking_nothing() {
+    if fmi3_only_path().is_none() {
+        eprintln!("the FMI 3.0-only library is not built (scripts/build_fmus.sh): skipped");
+        return;
+    }
+    check_load_unload_cycles("3only");
+}
+
+/// Run `load_unload_child` for `child` (see there) and check its measurement.
+fn check_load_unload_cycles(child: &str) {
     let out = std::process::Command::new(std::env::current_exe().unwrap())
         .args([
             "--exact",
@@ -1940,7 +1956,7 @@ fn load_use_free_unload_many_times_leaks_nothing(face: Face) {
             "--nocapture",
             "--test-threads=1",
         ])
-        .env(CHILD, &face.version()[..1])
+        .env(CHILD, child)
         .output()
         .expect("run the child test");
     let text = String::from_utf8_lossy(&out.stdout);
@@ -1958,7 +1974,7 @@ fn load_use_free_unload_many_times_leaks_nothing(face: Face) {
         .next()
         .and_then(|x| x.parse().ok())
         .unwrap();
-    eprintln!("300 load/use/unload cycles through {face:?}: {line}");
+    eprintln!("300 load/use/unload cycles ({CHILD}={child}): {line}");
     // A leaked pair of variable tables is ~16 kB a cycle (5 MB here); a
     // library copy that is never unmapped is megabytes each.
     assert!(kb < 1500, "RSS grew by {kb} kB over 300 load/unload cycles");
