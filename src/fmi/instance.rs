@@ -45,6 +45,11 @@ pub struct Face {
     pub free_instance: &'static str,
     /// The function that sets the start and stop time (for messages).
     pub setup_experiment: &'static str,
+    /// The headers' names of the value-reference and value arrays of
+    /// Get/Set (vr, value / valueReferences, values), for messages.
+    pub array_args: (&'static str, &'static str),
+    /// The headers' name of the FMU-state argument (FMUstate / FMUState).
+    pub fmu_state_arg: &'static str,
     /// How the importer learns, after a discarded step, that the FMU has
     /// terminated and where the last good step ended (`{t}` is replaced).
     pub discard_note: fn(f64) -> String,
@@ -251,8 +256,34 @@ impl Instance {
                     (self.face.type_name)(ty)
                 ),
             ),
-            None => self.error(func, &format!("unknown value reference {vr}")),
+            None => match self.time_error(func, vr, (self.face.type_name)(ty)) {
+                Some(s) => s,
+                None => self.error(func, &format!("unknown value reference {vr}")),
+            },
         }
+    }
+
+    /// The refusal of `vr` as a `ty` value when it is the face's
+    /// independent variable (FMI 3.0's `time`, outside the variable
+    /// table): only its getter of the face's Real type reads it, nothing
+    /// sets it.
+    #[cold]
+    fn time_error(&self, func: &str, vr: u32, ty: &str) -> Option<Status> {
+        if self.face.time_vr != Some(vr) {
+            return None;
+        }
+        let real = (self.face.type_name)(VarType::Real);
+        Some(if ty == real {
+            self.error(
+                func,
+                &format!("cannot set \"time\" (vr={vr}): it is the independent variable"),
+            )
+        } else {
+            self.error(
+                func,
+                &format!("variable \"time\" (vr={vr}) is {real}, not {ty}"),
+            )
+        })
     }
 
     // ----- life cycle -------------------------------------------------------
@@ -466,10 +497,13 @@ impl Instance {
                     (self.face.type_name)(v.ty)
                 ),
             ),
-            None => self.error(
-                func,
-                &format!("unknown value reference {vr} (this FMU has no {ty} variables)"),
-            ),
+            None => match self.time_error(func, vr, ty) {
+                Some(s) => s,
+                None => self.error(
+                    func,
+                    &format!("unknown value reference {vr} (this FMU has no {ty} variables)"),
+                ),
+            },
         }
     }
 

@@ -36,7 +36,7 @@ pub fn check_step_work(what: &str, needed: f64, period: f64, h: f64) -> Result<(
 fn too_much_work(what: &str, needed: f64, period: f64, h: f64) -> String {
     format!(
         "a communication step of h = {h:?} s needs {needed:.3e} {what} of {period:?} s; \
-         at most {MAX_SAMPLES_PER_STEP:e} per fmi2DoStep: use shorter communication steps"
+         at most {MAX_SAMPLES_PER_STEP:e} per doStep call: use shorter communication steps"
     )
 }
 

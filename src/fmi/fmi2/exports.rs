@@ -48,6 +48,8 @@ pub static FACE: Face = Face {
     time_vr: None,
     free_instance: "fmi2FreeInstance",
     setup_experiment: "fmi2SetupExperiment",
+    array_args: ("vr", "value"),
+    fmu_state_arg: "FMUstate",
     discard_note,
 };
 

@@ -60,6 +60,8 @@ pub static FACE: Face = Face {
     time_vr: Some(TIME_VR),
     free_instance: "fmi3FreeInstance",
     setup_experiment: "fmi3EnterInitializationMode",
+    array_args: ("valueReferences", "values"),
+    fmu_state_arg: "FMUState",
     discard_note,
 };
 
@@ -471,7 +473,7 @@ unsafe fn absent_type(
     allowed: fn(&crate::fmi::state_machine::Table) -> States,
     vr: *const fmi3ValueReference,
     nvr: usize,
-    values_is_null: bool,
+    null_arg: Option<&'static str>,
     ty: &'static str,
 ) -> fmi3Status {
     with_instance(instance, func, |inst| {
@@ -485,10 +487,10 @@ unsafe fn absent_type(
             Ok(v) => v,
             Err(s) => return s,
         };
-        if values_is_null {
+        if let Some(arg) = null_arg {
             return inst.error(
                 func,
-                &format!("values must not be NULL (nValueReferences = {nvr})"),
+                &format!("{arg} must not be NULL (nValueReferences = {nvr})"),
             );
         }
         inst.no_variables_of(func, allowed(&inst.face.table), vrs, ty)
@@ -505,7 +507,7 @@ macro_rules! absent_getters {
             values: *mut $t,
             _nValues: usize,
         ) -> fmi3Status {
-            absent_type(instance, stringify!($name), |t| t.get_values, valueReferences, nValueReferences, values.is_null(), $ty)
+            absent_type(instance, stringify!($name), |t| t.get_values, valueReferences, nValueReferences, values.is_null().then_some("values"), $ty)
         }
     )*};
 }
@@ -520,7 +522,7 @@ macro_rules! absent_setters {
             values: *const $t,
             _nValues: usize,
         ) -> fmi3Status {
-            absent_type(instance, stringify!($name), |t| t.set_values, valueReferences, nValueReferences, values.is_null(), $ty)
+            absent_type(instance, stringify!($name), |t| t.set_values, valueReferences, nValueReferences, values.is_null().then_some("values"), $ty)
         }
     )*};
 }
@@ -549,6 +551,15 @@ absent_setters! {
     fmi3SetString: fmi3String = "String";
 }
 
+/// The NULL array of fmi3GetBinary / fmi3SetBinary, by name.
+fn binary_null(sizes: bool, values: bool) -> Option<&'static str> {
+    if sizes {
+        Some("valueSizes")
+    } else {
+        values.then_some("values")
+    }
+}
+
 #[cfg_attr(feature = "fmi3", no_mangle)]
 pub unsafe extern "C" fn fmi3GetBinary(
     instance: fmi3Instance,
@@ -564,7 +575,7 @@ pub unsafe extern "C" fn fmi3GetBinary(
         |t| t.get_values,
         valueReferences,
         nValueReferences,
-        values.is_null() || valueSizes.is_null(),
+        binary_null(valueSizes.is_null(), values.is_null()),
         "Binary",
     )
 }
@@ -584,7 +595,7 @@ pub unsafe extern "C" fn fmi3SetBinary(
         |t| t.set_values,
         valueReferences,
         nValueReferences,
-        values.is_null() || valueSizes.is_null(),
+        binary_null(valueSizes.is_null(), values.is_null()),
         "Binary",
     )
 }
@@ -602,7 +613,7 @@ pub unsafe extern "C" fn fmi3GetClock(
         |t| t.get_values,
         valueReferences,
         nValueReferences,
-        values.is_null(),
+        values.is_null().then_some("values"),
         "Clock",
     )
 }
@@ -620,7 +631,7 @@ pub unsafe extern "C" fn fmi3SetClock(
         |t| t.set_values,
         valueReferences,
         nValueReferences,
-        values.is_null(),
+        values.is_null().then_some("values"),
         "Clock",
     )
 }
@@ -781,6 +792,24 @@ pub unsafe extern "C" fn fmi3DeserializeFMUState(
 
 // ----- stepping -----------------------------------------------------------------
 
+/// fmi3DoStep refused for its output arguments, naming the NULL ones.
+#[cold]
+fn null_flags(inst: &Instance, null: [bool; 4]) -> fmi3Status {
+    const ARGS: [&str; 4] = [
+        "eventHandlingNeeded",
+        "terminateSimulation",
+        "earlyReturn",
+        "lastSuccessfulTime",
+    ];
+    let named: Vec<&str> = (0..4).filter(|&i| null[i]).map(|i| ARGS[i]).collect();
+    let msg = if named.is_empty() {
+        format!("{} must be aligned pointers", ARGS.join(", "))
+    } else {
+        format!("{} must not be NULL", named.join(", "))
+    };
+    inst.error("fmi3DoStep", &msg)
+}
+
 /// fmi3DoStep: the runtime's step, then the output flags. The flag pointers
 /// are checked before the step, so a refused call changes nothing.
 /// eventHandlingNeeded and earlyReturn are always false (no Event Mode, no
@@ -808,9 +837,14 @@ pub unsafe extern "C" fn fmi3DoStep(
             opt_mut(earlyReturn),
             opt_mut(lastSuccessfulTime),
         ) else {
-            return inst.error(
-                F,
-                "eventHandlingNeeded, terminateSimulation, earlyReturn and lastSuccessfulTime must not be NULL",
+            return null_flags(
+                inst,
+                [
+                    eventHandlingNeeded.is_null(),
+                    terminateSimulation.is_null(),
+                    earlyReturn.is_null(),
+                    lastSuccessfulTime.is_null(),
+                ],
             );
         };
         let s = inst.do_step(F, currentCommunicationPoint, communicationStepSize);
