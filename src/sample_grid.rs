@@ -134,6 +134,26 @@ pub fn count_before(tau: f64, period: f64, scale: f64) -> u64 {
     p.index.saturating_add((p.offset > 0.0) as u64)
 }
 
+/// `count_before`, answered without a division when `tau` lies on grid
+/// instant `near` or `near + 1` (where a step usually ends: `near` is the
+/// number of samples already executed). Always equal to `count_before`:
+/// on instant c (|tau - c period| <= tol, the test `locate` makes, computed
+/// the same way) with tol <= period / 4, tau / period is within 1/4 of c
+/// up to the rounding of c period and of the division, so `locate` rounds
+/// it to c and answers c. Below c = 2^40 those roundings are under 2^-12
+/// (relative to the period); beyond, the general path.
+#[inline]
+pub fn count_before_near(tau: f64, period: f64, scale: f64, near: u64) -> u64 {
+    const EXACT: u64 = 1 << 40;
+    let tol = tolerance(period, scale);
+    for c in [near.saturating_add(1), near] {
+        if c < EXACT && (tau - c as f64 * period).abs() <= tol {
+            return c;
+        }
+    }
+    count_before(tau, period, scale)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -255,6 +275,71 @@ mod tests {
         assert_eq!(count_before(f64::NAN, TS, 0.0), 0);
         assert_eq!(count_before(1e-13, TS, 0.0), 0);
         assert_eq!(count_before(2e-12, TS, 0.0), 1);
+    }
+
+    #[test]
+    fn the_near_grid_answer_is_count_before() {
+        let mut s = 0x5DEE_CE66_D1CE_4E5B_u64;
+        let mut next = move || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            s
+        };
+        let mut checked = 0u64;
+        for period in [1e-3, 2e-4, 0.1, 1.0 / 3.0, 7.0] {
+            for _ in 0..60_000 {
+                let k = next() % 2_000_000;
+                // On an instant, within a few tolerances of it, or anywhere
+                // in the period; clocks as exact, drifted and offset as masters make.
+                let tau = match next() % 4 {
+                    0 => k as f64 * period,
+                    1 => {
+                        let at = k as f64 * period;
+                        let unit = 1e-10 * at.max(period);
+                        at + ((next() % 41) as f64 - 20.0) * unit
+                    }
+                    2 => (k as f64 + (next() % 1000) as f64 / 1000.0) * period,
+                    _ => f64::from_bits(f64::to_bits(k as f64 * period) ^ (next() % 4)),
+                };
+                let scale = if next() % 2 == 0 {
+                    tau.abs()
+                } else {
+                    tau.abs() + 5.0
+                };
+                let truth = count_before(tau, period, scale);
+                for near in [
+                    truth.saturating_sub(2),
+                    truth.saturating_sub(1),
+                    truth,
+                    truth + 1,
+                    k,
+                    next() % 3_000_000,
+                ] {
+                    assert_eq!(
+                        count_before_near(tau, period, scale, near),
+                        truth,
+                        "tau {tau:e} period {period:e} near {near}"
+                    );
+                    checked += 1;
+                }
+            }
+        }
+        for (tau, near) in [
+            (0.0, 0),
+            (-1.0, 0),
+            (f64::NAN, 0),
+            (1e-13, 0),
+            (8.0, 7999),
+            (8.0, u64::MAX),
+            (1e300, 5),
+        ] {
+            assert_eq!(
+                count_before_near(tau, TS, tau.abs(), near),
+                count_before(tau, TS, tau.abs())
+            );
+        }
+        assert!(checked > 1_000_000);
     }
 
     #[test]

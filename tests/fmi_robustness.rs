@@ -1638,7 +1638,11 @@ fn bad_serialized_bytes_are_refused_never_crash(face: Face) {
             assert!(s.is_null(), "{why}: no state on failure");
             refused(&f, r, &face.func("DeSerializeFMUstate"), &[word]);
         };
-        bad(other, "other FMU", "belongs to the FMU with GUID");
+        bad(
+            other,
+            "other FMU",
+            &format!("belongs to the FMU with {}", face.id_name()),
+        );
         let mut v2 = good.clone();
         v2[8..12].copy_from_slice(&2u32.to_le_bytes());
         let n = v2.len() - 8;

@@ -178,9 +178,43 @@ class Misawa:
         return u, s
 
 
+class InputDisturbance:
+    """src/estimators/disturbance.rs: the integral input-disturbance estimate."""
+
+    def __init__(self, gain):
+        self.gain, self.value = gain, 0.0
+
+    def update(self, c_k, ts_cb):
+        if self.gain > 0.0:
+            self.value += self.gain * c_k / ts_cb
+        return self.value
+
+
+class ReversalCompensation:
+    """src/control/friction.rs: the Coulomb impulse at the reference's reversals."""
+
+    def __init__(self, coulomb_acc, samples, b, ts):
+        self.coulomb_acc, self.samples, self.b, self.ts = coulomb_acc, max(samples, 1), b, ts
+        self.last_sign, self.remaining, self.level = 0.0, 0, 0.0
+
+    def update(self, vd_next):
+        s = 1.0 if vd_next > 0.0 else -1.0 if vd_next < 0.0 else 0.0
+        if s != 0.0 and s != self.last_sign:
+            impulse = self.coulomb_acc * (s - self.last_sign) / self.b
+            self.level = impulse / (self.samples * self.ts)
+            self.remaining = self.samples
+            self.last_sign = s
+        if self.remaining > 0:
+            self.remaining -= 1
+            return self.level
+        return 0.0
+
+
 class Controller:
     """ControllerFilter::step for one pipeline: reference, estimator
-    (predict from the second sample on, then correct), control law."""
+    (predict from the second sample on, then correct), control law, then
+    the robustness additions (disturbance estimate, reversal feedforward);
+    the filter runs on the law's command."""
 
     def __init__(self, cfg):
         require(cfg, reference=1, velocity_source=1, input_mode=0, gain_feedforward=0)
@@ -190,17 +224,23 @@ class Controller:
         self.k = np.zeros(3)
         self.u_prev = 0.0
         self.first = True
+        self.dob = InputDisturbance(cfg["dob_gain"])
+        self.friction = ReversalCompensation(cfg["friction_comp"], cfg["friction_comp_samples"],
+                                             NonlinearEuler(cfg).b, cfg["Ts"])
 
     def step(self, z_pos, z_vel):
         xd, xd_next = self.ref.current, self.ref.next
         if not self.first:
             self.predict(self.u_prev)
         self.correct(z_pos, z_vel)
-        u, s = self.control(xd, xd_next)
-        self.u_prev = u
+        u_law, s = self.control(xd, xd_next)
+        c, ts_cb = self.surface()
+        d = self.dob.update(float(c @ self.k), ts_cb)
+        ff = self.friction.update(xd_next[1])
+        self.u_prev = u_law
         self.first = False
         self.ref.advance()
-        return u, s, self.x_post, self.k, xd
+        return u_law - d + ff, s, self.x_post, self.k, xd
 
 
 class Smcf(Controller):
@@ -233,6 +273,9 @@ class Smcf(Controller):
         f = np.abs(self.h_pinv) * (self.y * abs(e)) + self.f_const
         self.k = self.pinv_col * (float(self.abs_h_phi @ f) * sat(e, self.psi_f))
         self.x_post = self.x_prior + self.k
+
+    def surface(self):
+        return self.c, 1.0 / self.cg_inv
 
     def control(self, xd, xd_next):
         x = self.x_post
@@ -276,6 +319,9 @@ class Ssmcf(Controller):
         self.e_post = np.array([z_pos - self.x_post[0], z_vel - self.x_post[1],
                                 0.0 if y is None else y - self.x_post[2]])
         self.z_prev = z
+
+    def surface(self):
+        return self.law.c, self.m.ts * self.law.cb
 
     def control(self, xd, xd_next):
         return self.law.control(self.x_post, xd, xd_next)
@@ -324,6 +370,9 @@ class DsmcEkf(Controller):
     def correct(self, z_pos, z_vel):
         self.ekf.correct(z_pos, z_vel)
         self.x_post, self.k = self.ekf.x_post, self.ekf.k
+
+    def surface(self):
+        return self.law.c, self.m.ts * self.law.cb
 
     def control(self, xd, xd_next):
         return self.law.control(self.x_post, xd, xd_next)
@@ -394,14 +443,21 @@ def check(csv_dir):
             for j, a in enumerate(("pos", "vel", "acc")):
                 got[f"xhat_{a}"][i], got[f"k_{a}"][i], got[f"ref_{a}"][i] = x[j], k[j], xd[j]
         out[name] = summarise_errors(got, col, n)
-    # filterpy's EKF on the DSMC + EKF run: u_{k-1} and z_k from the CSV.
+    # filterpy's EKF on the DSMC + EKF run: z_k from the CSV, and u_{k-1} the
+    # law's command (the filter's input; the CSV's u adds the disturbance
+    # estimate and the reversal feedforward), replayed by our port.
     cfg = load_config("dsmc_ekf")
     col = read_csv(os.path.join(csv_dir, "dsmc_ekf_native.csv"))
     step = filterpy_ekf(cfg)
     n = len(col["z_pos"])
+    port = DsmcEkf(cfg)
+    u_law = np.empty(n)
+    for i in range(n):
+        port.step(float(col["z_pos"][i]), float(col["z_vel"][i]))
+        u_law[i] = port.u_prev
     got = {f"xhat_{a}": np.empty(n) for a in ("pos", "vel", "acc")}
     for i in range(n):
-        x = step(float(col["u"][i - 1]) if i else 0.0, float(col["z_pos"][i]), float(col["z_vel"][i]), first=i == 0)
+        x = step(float(u_law[i - 1]) if i else 0.0, float(col["z_pos"][i]), float(col["z_vel"][i]), first=i == 0)
         for j, a in enumerate(("pos", "vel", "acc")):
             got[f"xhat_{a}"][i] = x[j]
     out["filterpy_ekf"] = summarise_errors(got, col, n)

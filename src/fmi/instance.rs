@@ -50,6 +50,9 @@ pub struct Face {
     pub array_args: (&'static str, &'static str),
     /// The headers' name of the FMU-state argument (FMUstate / FMUState).
     pub fmu_state_arg: &'static str,
+    /// What the standard calls the model's identity string (GUID /
+    /// instantiationToken; the same string in both versions).
+    pub id_name: &'static str,
     /// How the importer learns, after a discarded step, that the FMU has
     /// terminated and where the last good step ended (`{t}` is replaced).
     pub discard_note: fn(f64) -> String,

@@ -140,7 +140,12 @@ impl<'a> Cursor<'a> {
 
 /// Check and parse serialized bytes made for the model with `expected_guid`.
 /// Returns the layer fields and the model payload; never panics.
-pub fn decode<'a>(bytes: &'a [u8], expected_guid: &str) -> Result<(LayerFields, &'a [u8]), String> {
+/// `id_name`: what the face calls `expected_guid` in messages.
+pub fn decode<'a>(
+    bytes: &'a [u8],
+    expected_guid: &str,
+    id_name: &str,
+) -> Result<(LayerFields, &'a [u8]), String> {
     let mut c = Cursor { bytes, pos: 0 };
     if bytes.len() < MAGIC.len() || bytes[..MAGIC.len()] != MAGIC {
         return Err("not a serialized FMU state of this FMU (wrong magic bytes)".into());
@@ -172,7 +177,7 @@ pub fn decode<'a>(bytes: &'a [u8], expected_guid: &str) -> Result<(LayerFields, 
     }
     if guid != expected_guid.as_bytes() {
         return Err(format!(
-            "the serialized FMU state belongs to the FMU with GUID {}, not to this one ({expected_guid})",
+            "the serialized FMU state belongs to the FMU with {id_name} {}, not to this one ({expected_guid})",
             String::from_utf8_lossy(guid)
         ));
     }
@@ -245,8 +250,9 @@ impl Instance {
         }
         if (*s).guid != guid_bytes(self.guid) {
             return Err(format!(
-                "{} belongs to the FMU with GUID {}, not to this one ({})",
+                "{} belongs to the FMU with {} {}, not to this one ({})",
                 self.face.fmu_state_arg,
+                self.face.id_name,
                 String::from_utf8_lossy(&(*s).guid),
                 self.guid
             ));
@@ -440,7 +446,7 @@ impl Instance {
         let Some(bytes) = bytes else {
             return self.error(func, "serializedState must not be NULL");
         };
-        let (fields, model_bytes) = match decode(bytes, self.guid) {
+        let (fields, model_bytes) = match decode(bytes, self.guid, self.face.id_name) {
             Ok(x) => x,
             Err(msg) => return self.error(func, &msg),
         };
@@ -487,7 +493,7 @@ mod tests {
     fn encode_decode_round_trip() {
         let m = Counter::default();
         let bytes = encode("{guid}", &fields(), &m).unwrap();
-        let (f, payload) = decode(&bytes, "{guid}").unwrap();
+        let (f, payload) = decode(&bytes, "{guid}", "GUID").unwrap();
         assert_eq!(f, fields());
         let mut again = Vec::new();
         m.serialize(&mut again).unwrap();
@@ -495,20 +501,23 @@ mod tests {
         // Trailing bytes after the checksum are ignored.
         let mut longer = bytes.clone();
         longer.extend_from_slice(&[0xff; 5]);
-        assert!(decode(&longer, "{guid}").is_ok());
+        assert!(decode(&longer, "{guid}", "GUID").is_ok());
     }
 
     #[test]
     fn every_truncation_and_every_flipped_bit_is_refused() {
         let bytes = encode("{guid}", &fields(), &Counter::default()).unwrap();
         for n in 0..bytes.len() {
-            assert!(decode(&bytes[..n], "{guid}").is_err(), "truncated to {n}");
+            assert!(
+                decode(&bytes[..n], "{guid}", "GUID").is_err(),
+                "truncated to {n}"
+            );
         }
         for i in 0..bytes.len() {
             for bit in 0..8 {
                 let mut b = bytes.clone();
                 b[i] ^= 1 << bit;
-                assert!(decode(&b, "{guid}").is_err(), "byte {i} bit {bit}");
+                assert!(decode(&b, "{guid}", "GUID").is_err(), "byte {i} bit {bit}");
             }
         }
     }
@@ -516,12 +525,14 @@ mod tests {
     #[test]
     fn version_and_guid_are_checked_with_clear_messages() {
         let bytes = encode("{guid}", &fields(), &Counter::default()).unwrap();
-        let err = decode(&bytes, "{other}").unwrap_err();
+        let err = decode(&bytes, "{other}", "GUID").unwrap_err();
         assert!(err.contains("belongs to the FMU with GUID {guid}"), "{err}");
         let mut v2 = bytes.clone();
         v2[8..12].copy_from_slice(&2u32.to_le_bytes());
-        assert!(decode(&v2, "{guid}").unwrap_err().contains("version 2"));
-        assert!(decode(b"PNG\x89....", "{guid}")
+        assert!(decode(&v2, "{guid}", "GUID")
+            .unwrap_err()
+            .contains("version 2"));
+        assert!(decode(b"PNG\x89....", "{guid}", "GUID")
             .unwrap_err()
             .contains("magic"));
     }

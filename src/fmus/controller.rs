@@ -339,7 +339,7 @@ impl Model for EhaController {
         // t += h drift by ~1e-12 s at t = 8 s), so n Ts ~ t + h stays out
         // of this step and n Ts ~ t stays in it.
         let scale = (t + h).abs().max(self.start_time.abs());
-        let due = sample_grid::count_before(end, ts, scale);
+        let due = sample_grid::count_before_near(end, ts, scale, core.samples());
         check_step_work("samples", due.saturating_sub(core.samples()) as f64, ts, h)
             .map_err(StepError::Error)?;
         let mut result = Ok(());

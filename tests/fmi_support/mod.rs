@@ -89,6 +89,14 @@ impl Face {
         }
     }
 
+    /// What the standard calls the model's identity string.
+    pub fn id_name(self) -> &'static str {
+        match self {
+            Face::Fmi2 => "GUID",
+            Face::Fmi3 => "instantiationToken",
+        }
+    }
+
     /// The name of the FMU-state argument.
     pub fn state_arg(self) -> &'static str {
         match self {

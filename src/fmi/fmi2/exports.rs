@@ -50,6 +50,7 @@ pub static FACE: Face = Face {
     setup_experiment: "fmi2SetupExperiment",
     array_args: ("vr", "value"),
     fmu_state_arg: "FMUstate",
+    id_name: "GUID",
     discard_note,
 };
 

@@ -62,6 +62,7 @@ pub static FACE: Face = Face {
     setup_experiment: "fmi3EnterInitializationMode",
     array_args: ("valueReferences", "values"),
     fmu_state_arg: "FMUState",
+    id_name: "instantiationToken",
     discard_note,
 };
 
