@@ -69,7 +69,13 @@ fn vr(info: &ModelInfo, name: &str) -> u32 {
 }
 
 fn record(fmu: &str, check: &str, outcome: &str, detail: &str) {
-    let platform = format!("{}-{}", std::env::consts::ARCH, std::env::consts::OS);
+    // The FMI 2.0 binary folder of this host, as the other records name it.
+    let platform = match (std::env::consts::ARCH, std::env::consts::OS) {
+        ("x86_64", "linux") => "linux64".to_string(),
+        ("x86_64", "windows") => "win64".to_string(),
+        ("x86_64", "macos") => "darwin64".to_string(),
+        (arch, os) => format!("{arch}-{os}"),
+    };
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("target/compat");
     let _ = std::fs::create_dir_all(&dir);
     if let Ok(mut f) = std::fs::OpenOptions::new()
