@@ -9,22 +9,33 @@
 # only errors and definite leaks with a frame in our library (its symbols
 # are kept after dlclose with --keep-debuginfo=yes). Exit status 1 if any.
 #
-#   scripts/valgrind.sh [--rust] [--stop-time SECONDS]
+#   scripts/valgrind.sh [--rust] [--stop-time SECONDS] [--no-build]
+#
+# --no-build checks the FMUs scripts/build_fmus.sh has already built (the
+# test suite builds them before it runs this) instead of building them again.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 stop=0.1
 rust=0
+build=1
 while [ $# -gt 0 ]; do
   case "$1" in
     --rust) rust=1 ;;
     --stop-time) stop="$2"; shift ;;
-    *) echo "usage: $0 [--rust] [--stop-time SECONDS]" >&2; exit 2 ;;
+    --no-build) build=0 ;;
+    *) echo "usage: $0 [--rust] [--stop-time SECONDS] [--no-build]" >&2; exit 2 ;;
   esac
   shift
 done
 command -v valgrind >/dev/null || { echo "valgrind is not installed (apt-get install valgrind)" >&2; exit 2; }
 [ -x venv/bin/python ] || scripts/venv.sh
-scripts/build_fmus.sh >/dev/null 2>&1 || scripts/build_fmus.sh
+if [ "$build" = 1 ]; then
+  scripts/build_fmus.sh >/dev/null 2>&1 || scripts/build_fmus.sh
+else
+  for m in EhaController EhaPlant; do
+    [ -f "fmu/$m.fmu" ] || { echo "fmu/$m.fmu is missing: run scripts/build_fmus.sh (or drop --no-build)" >&2; exit 2; }
+  done
+fi
 
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
