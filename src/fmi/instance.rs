@@ -604,6 +604,8 @@ impl Instance {
         self.after_set(func, tunable)
     }
 
+    /// The rest of a Set from the first value the fast path could not take:
+    /// one by one through the model, which validates each.
     #[inline(never)]
     fn set_real_checked(
         &mut self,
