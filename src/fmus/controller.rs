@@ -321,10 +321,7 @@ impl Model for EhaController {
         };
         let ts = self.cfg.ts;
         let end = t + h - self.start_time;
-        let [z_pos, z_vel, xd_pos, xd_vel, xd_acc, z_acc, u_ext] = *self
-            .io
-            .first_chunk::<N_INPUTS>()
-            .expect("io starts with the inputs");
+        let [z_pos, z_vel, xd_pos, xd_vel, xd_acc, z_acc, u_ext, ..] = self.io;
         let inputs = ControllerInputs {
             z_pos,
             z_vel,
