@@ -76,22 +76,128 @@ pub unsafe fn with_instance(
             }
             status
         }
-        Err(payload) => {
-            inst.fields.state = FmiState::Fatal;
-            let msg = panic_message(payload.as_ref());
-            let _ = catch_unwind(AssertUnwindSafe(|| {
-                inst.log.log(
-                    Status::Fatal,
-                    &format!(
-                        "{func}: internal error (Rust panic: {msg}); the instance is unusable, only {} is allowed",
-                        inst.face.free_instance
-                    ),
-                );
-                drop(payload);
-            }));
-            Status::Fatal
+        Err(payload) => panicked(inst, func, payload),
+    }
+}
+
+/// A caught panic: the instance goes to Fatal, with a logged message.
+#[cold]
+#[inline(never)]
+fn panicked(inst: &mut Instance, func: &str, payload: Box<dyn Any + Send>) -> Status {
+    inst.fields.state = FmiState::Fatal;
+    let msg = panic_message(payload.as_ref());
+    let _ = catch_unwind(AssertUnwindSafe(|| {
+        inst.log.log(
+            Status::Fatal,
+            &format!(
+                "{func}: internal error (Rust panic: {msg}); the instance is unusable, only {} is allowed",
+                inst.face.free_instance
+            ),
+        );
+        drop(payload);
+    }));
+    Status::Fatal
+}
+
+/// True when `p` and `q` can be read as C arrays of `n > 0` elements of
+/// `T` and `U`: not NULL, aligned, and not longer than a Rust slice may
+/// be. Exactly the tests `slice_in` makes, as one expression.
+#[inline(always)]
+fn arrays_fit<T, U>(p: *const T, q: *const U, n: usize) -> bool {
+    let limit = isize::MAX as usize
+        / std::mem::size_of::<T>()
+            .max(std::mem::size_of::<U>())
+            .max(1);
+    n != 0 && n <= limit && !p.is_null() && !q.is_null() && p.is_aligned() && q.is_aligned()
+}
+
+// ----- the per-step Get and Set -------------------------------------------------
+//
+// A closed loop's Get and Set touch only inputs and outputs, in a state that
+// allows them, with no trace on. `get_reals` and `set_reals` answer exactly
+// that case in a few loads and tests (`Instance::get_signals`,
+// `Instance::set_inputs`) and send every other call, whole, to the checked
+// path (`get_values`, `set_values`), which finds the same answer or says
+// why. Both run under the same panic guard.
+
+/// fmi2GetReal, fmi3GetFloat64.
+#[inline(always)]
+pub unsafe fn get_reals(
+    face: &'static Face,
+    c: *mut c_void,
+    func: &'static str,
+    vr: *const u32,
+    nvr: usize,
+    value: *mut f64,
+    n_values: usize,
+) -> Status {
+    if let Some(p) = instance_ptr(face, c) {
+        if n_values == nvr && arrays_fit(vr, value, nvr) {
+            let vrs = std::slice::from_raw_parts(vr, nvr);
+            let out = std::slice::from_raw_parts_mut(value, nvr);
+            match catch_unwind(AssertUnwindSafe(|| {
+                (*p).get_signals(face.table.get_values, vrs, out)
+            })) {
+                Ok(true) => return Status::OK,
+                Ok(false) => {}
+                Err(payload) => return panicked(&mut *p, func, payload),
+            }
         }
     }
+    get_reals_checked(face, c, func, vr, nvr, value, n_values)
+}
+
+#[inline(never)]
+unsafe fn get_reals_checked(
+    face: &'static Face,
+    c: *mut c_void,
+    func: &'static str,
+    vr: *const u32,
+    nvr: usize,
+    value: *mut f64,
+    n_values: usize,
+) -> Status {
+    get_values(face, c, func, vr, nvr, value, n_values, Instance::get_real)
+}
+
+/// fmi2SetReal, fmi3SetFloat64.
+#[inline(always)]
+pub unsafe fn set_reals(
+    face: &'static Face,
+    c: *mut c_void,
+    func: &'static str,
+    vr: *const u32,
+    nvr: usize,
+    value: *const f64,
+    n_values: usize,
+) -> Status {
+    if let Some(p) = instance_ptr(face, c) {
+        if n_values == nvr && arrays_fit(vr, value, nvr) {
+            let vrs = std::slice::from_raw_parts(vr, nvr);
+            let values = std::slice::from_raw_parts(value, nvr);
+            match catch_unwind(AssertUnwindSafe(|| {
+                (*p).set_inputs(face.table.set_values, vrs, values)
+            })) {
+                Ok(true) => return Status::OK,
+                Ok(false) => {}
+                Err(payload) => return panicked(&mut *p, func, payload),
+            }
+        }
+    }
+    set_reals_checked(face, c, func, vr, nvr, value, n_values)
+}
+
+#[inline(never)]
+unsafe fn set_reals_checked(
+    face: &'static Face,
+    c: *mut c_void,
+    func: &'static str,
+    vr: *const u32,
+    nvr: usize,
+    value: *const f64,
+    n_values: usize,
+) -> Status {
+    set_values(face, c, func, vr, nvr, value, n_values, Instance::set_real)
 }
 
 /// A C array the importer passes in, as a slice. Inlined into every

@@ -31,6 +31,10 @@ struct Slot {
     settable: States,
     /// Position in `Model::signals` (inputs and outputs only).
     signal: u16,
+    /// How many references from this one on are signals at consecutive
+    /// positions (0 for a variable that is no signal): a Get of such a
+    /// block is one copy (`get_signals`).
+    run: u16,
     input: bool,
 }
 
@@ -39,6 +43,7 @@ const EMPTY: Slot = Slot {
     tunable: false,
     settable: States::of(&[]),
     signal: NO_SIGNAL,
+    run: 0,
     input: false,
 };
 
@@ -98,6 +103,7 @@ impl Access {
                     tunable: v.variability == Variability::Tunable,
                     settable: States::of(&settable),
                     signal,
+                    run: 0,
                     input: v.causality == Causality::Input,
                 };
             }
@@ -106,14 +112,57 @@ impl Access {
         if let Some(slot) = face.time_vr.and_then(|vr| slots.get_mut(vr as usize)) {
             *slot = EMPTY;
         }
+        // Blocks, from the last reference back.
+        for vr in (0..slots.len()).rev() {
+            if slots[vr].signal == NO_SIGNAL {
+                continue;
+            }
+            let next = slots.get(vr + 1).filter(|n| {
+                n.signal != NO_SIGNAL && n.signal == slots[vr].signal + 1 && n.run < u16::MAX
+            });
+            slots[vr].run = next.map_or(1, |n| n.run + 1);
+        }
         Access { slots }
     }
 
     /// Copy the signals `vrs` name from `signals` into `out`. False (with
     /// `out` partly written) when any reference is not a signal: the caller
     /// then answers the whole call by the checked path.
+    ///
+    /// A block (consecutive references of consecutive signals, as a master
+    /// reading all outputs in the order of the modelDescription asks for)
+    /// is checked and copied in one pass without a table lookup per value.
     #[inline]
     pub fn get_signals(&self, vrs: &[u32], signals: &[f64], out: &mut [f64]) -> bool {
+        if let Some(block) = self.block(vrs, signals) {
+            let mut next = vrs[0];
+            for ((&vr, slot), &x) in vrs.iter().zip(out.iter_mut()).zip(block) {
+                if vr != next {
+                    return self.get_each(vrs, signals, out);
+                }
+                *slot = x;
+                next = next.wrapping_add(1);
+            }
+            return true;
+        }
+        self.get_each(vrs, signals, out)
+    }
+
+    /// The signals of the block that starts at `vrs[0]` and is as long as
+    /// `vrs`, if there is one (whether `vrs` is that block is for the
+    /// caller to check).
+    #[inline(always)]
+    fn block<'a>(&self, vrs: &[u32], signals: &'a [f64]) -> Option<&'a [f64]> {
+        let s = self.slots.get(*vrs.first()? as usize)?;
+        if vrs.len() > s.run as usize {
+            return None;
+        }
+        let at = s.signal as usize;
+        signals.get(at..at + vrs.len())
+    }
+
+    #[inline]
+    fn get_each(&self, vrs: &[u32], signals: &[f64], out: &mut [f64]) -> bool {
         for (&vr, slot) in vrs.iter().zip(out.iter_mut()) {
             match self
                 .slots
@@ -148,6 +197,39 @@ impl Access {
             }
         }
         vrs.len().min(values.len())
+    }
+
+    /// Write every value into `signals` when every reference is an input
+    /// that may be set in `state` and every value is finite; otherwise
+    /// write nothing and return false (the checked path then takes the
+    /// call, and an invalid array changes nothing).
+    #[inline]
+    pub fn set_all_inputs(
+        &self,
+        vrs: &[u32],
+        values: &[f64],
+        state: FmiState,
+        signals: &mut [f64],
+    ) -> bool {
+        let n = signals.len();
+        let fits = |vr: u32, x: f64| {
+            self.slots.get(vr as usize).is_some_and(|s| {
+                s.input && (s.signal as usize) < n && s.settable.contains(state) && x.is_finite()
+            })
+        };
+        if !vrs.iter().zip(values).all(|(&vr, &x)| fits(vr, x)) {
+            return false;
+        }
+        for (&vr, &x) in vrs.iter().zip(values) {
+            if let Some(slot) = self
+                .slots
+                .get(vr as usize)
+                .and_then(|s| signals.get_mut(s.signal as usize))
+            {
+                *slot = x;
+            }
+        }
+        true
     }
 
     /// Some(a tunable parameter is among them) when every reference is a
@@ -235,6 +317,89 @@ mod tests {
                     .all_settable(&bad, VarType::Real, FmiState::Instantiated)
                     .is_none());
             }
+            // Blocks: every run of consecutive references answers like the
+            // references one by one, and only when all are signals.
+            let max = vars.iter().map(|v| v.vr).max().unwrap() + 3;
+            let face = faces[0];
+            let access = Access::build(vars, face, signals.len());
+            let is_sig = |vr: u32| index.get(vr).is_some_and(is_signal);
+            for start in 0..max {
+                for len in 1..=24u32 {
+                    let vrs: Vec<u32> = (start..start + len).collect();
+                    let mut out = vec![f64::NAN; vrs.len()];
+                    let fast = access.get_signals(&vrs, signals, &mut out);
+                    assert_eq!(fast, vrs.iter().all(|&v| is_sig(v)), "{name} {start}+{len}");
+                    if fast {
+                        for (&vr, x) in vrs.iter().zip(&out) {
+                            assert_eq!(x.to_bits(), model.get_real(vr).to_bits(), "{name} vr {vr}");
+                        }
+                    }
+                }
+            }
+            // A block start with a longer or broken request.
+            let outs: Vec<u32> = vars
+                .iter()
+                .filter(|v| is_signal(v) && v.causality == Causality::Output)
+                .map(|v| v.vr)
+                .collect();
+            let mut out = vec![0.0; outs.len() + 1];
+            let mut broken = outs.clone();
+            broken.swap(0, 1);
+            assert!(access.get_signals(&broken, signals, &mut out[..broken.len()]));
+            assert_eq!(out[0].to_bits(), model.get_real(outs[1]).to_bits());
+            let mut long = outs.clone();
+            long.push(outs[outs.len() - 1] + 1);
+            assert_eq!(
+                access.get_signals(&long, signals, &mut out),
+                is_sig(outs[outs.len() - 1] + 1)
+            );
+
+            // Set: everything or nothing.
+            let ins: Vec<u32> = vars
+                .iter()
+                .filter(|v| is_signal(v) && v.causality == Causality::Input)
+                .map(|v| v.vr)
+                .collect();
+            let candidates: Vec<u32> = (0..max).collect();
+            for state in ALL_STATES {
+                for (k, &a) in candidates.iter().enumerate() {
+                    for &b in [ins[0], candidates[(k * 7 + 3) % candidates.len()]].iter() {
+                        for bad in [None, Some(0), Some(1)] {
+                            let vrs = [b, a];
+                            let mut values = [1.5 + a as f64, -2.5 - b as f64];
+                            if let Some(i) = bad {
+                                values[i] = f64::NAN;
+                            }
+                            let mut sig = signals.to_vec();
+                            let before = sig.clone();
+                            let ok = access.set_all_inputs(&vrs, &values, state, &mut sig);
+                            let may = |vr: u32, x: f64| {
+                                x.is_finite()
+                                    && index.get(vr).is_some_and(|v| {
+                                        is_signal(v)
+                                            && v.causality == Causality::Input
+                                            && sm::may_set(v, state, face.table.set_values).is_ok()
+                                    })
+                            };
+                            let expect = vrs.iter().zip(&values).all(|(&vr, &x)| may(vr, x));
+                            assert_eq!(ok, expect, "{name} {vrs:?} {values:?} {state:?}");
+                            if ok {
+                                let mut want = before.clone();
+                                for (&vr, &x) in vrs.iter().zip(&values) {
+                                    want[access.input_signal(vr).unwrap()] = x;
+                                }
+                                assert_eq!(sig, want, "{name} {vrs:?}");
+                            } else {
+                                assert_eq!(
+                                    sig, before,
+                                    "{name} {vrs:?}: a refused Set changed nothing"
+                                );
+                            }
+                        }
+                    }
+                }
+            }
+
             // A model without signals keeps the checked path.
             let none = Access::build(vars, faces[0], 0);
             let vr = vars.iter().find(|v| is_signal(v)).unwrap().vr;

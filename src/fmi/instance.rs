@@ -405,6 +405,34 @@ impl Instance {
 
     // ----- values -----------------------------------------------------------
 
+    /// The per-step Get (`abi::get_reals`): true when it has answered the
+    /// whole call, because the state allows a Get (`allowed`, the face's
+    /// table), no trace is on and every reference is an input or output.
+    /// False leaves the call to `get_real`.
+    #[inline(always)]
+    pub fn get_signals(&self, allowed: States, vrs: &[u32], out: &mut [f64]) -> bool {
+        let state = self.fields.state;
+        state != FmiState::Fatal
+            && allowed.contains(state)
+            && !self.log.tracing()
+            && self.access.get_signals(vrs, self.model.signals(), out)
+    }
+
+    /// The per-step Set (`abi::set_reals`): true when it has set every
+    /// value, because the state allows a Set, no trace is on, every
+    /// reference is an input that may be set now and every value is
+    /// finite. False changes nothing and leaves the call to `set_real`.
+    #[inline(always)]
+    pub fn set_inputs(&mut self, allowed: States, vrs: &[u32], values: &[f64]) -> bool {
+        let state = self.fields.state;
+        state != FmiState::Fatal
+            && allowed.contains(state)
+            && !self.log.tracing()
+            && self
+                .access
+                .set_all_inputs(vrs, values, state, self.model.signals_mut())
+    }
+
     /// Inlined into the face's Get: the per-step path is the state test
     /// and `Access::get_signals`; anything else is `get_real_checked`.
     #[inline]
@@ -664,20 +692,22 @@ impl Instance {
     /// StepFailed, as the standard's state machine prescribes: from there the
     /// importer may read values and statuses, terminate, reset, restore an
     /// FMU state, or free; another fmi2DoStep is an illegal call (Status::Error).
-    #[inline]
+    #[inline(always)]
     pub fn do_step(&mut self, func: &str, t: f64, h: f64) -> Status {
         if let Err(s) = self.check(func, self.face.table.do_step) {
             return s;
         }
-        self.log.trace(|| {
-            format!("{func}(currentCommunicationPoint={t:?}, communicationStepSize={h:?})")
-        });
+        if self.log.tracing() {
+            self.trace_step(func, t, h);
+        }
         // Every argument check in one expression on the legal path; the
         // first one that fails is named by `refuse_step`, out of line.
         let end = t + h;
-        let legal = t.is_finite()
+        // Finiteness as float comparisons (`is_finite` compiles to integer
+        // classification here); NaN fails every one of them.
+        let legal = t.abs() < f64::INFINITY
             && h > 0.0
-            && h.is_finite()
+            && h < f64::INFINITY
             && times_match(t, self.fields.time, h)
             && end != t
             && self
@@ -695,6 +725,14 @@ impl Instance {
             }
             Err(e) => self.step_failed(func, t, e),
         }
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn trace_step(&self, func: &str, t: f64, h: f64) {
+        self.log.trace(|| {
+            format!("{func}(currentCommunicationPoint={t:?}, communicationStepSize={h:?})")
+        });
     }
 
     /// Why `do_step`'s arguments are illegal, in the order it checks them.

@@ -240,6 +240,12 @@ impl Logger {
         }
     }
 
+    /// Whether per-call traces are on (the per-step fast paths are off then).
+    #[inline]
+    pub fn tracing(&self) -> bool {
+        self.is_enabled(Category::All)
+    }
+
     /// A call trace, formatted only when logAll is on. The formatting is
     /// out of line: every Get, Set and doStep carries one of these.
     #[inline]

@@ -268,6 +268,16 @@ impl EhaController {
     }
 }
 
+#[cold]
+fn not_initialized() -> StepError {
+    StepError::Error("not initialized".into())
+}
+
+#[cold]
+fn diverged(msg: &str) -> StepError {
+    StepError::Discard(format!("controller diverged: {msg}"))
+}
+
 impl Model for EhaController {
     fn get_real(&self, vr: u32) -> f64 {
         match vr {
@@ -317,10 +327,29 @@ impl Model for EhaController {
 
     fn do_step(&mut self, t: f64, h: f64) -> Result<(), StepError> {
         let Some(core) = &mut self.core else {
-            return Err(StepError::Error("not initialized".into()));
+            return Err(not_initialized());
         };
-        let ts = self.cfg.ts;
-        let end = t + h - self.start_time;
+        let (ts, start) = (self.cfg.ts, self.start_time);
+        let end = t + h;
+        // Sample n lies at start + n Ts; every sample before t + h is due
+        // (those in [t, t + h), and none earlier is ever left pending).
+        // Membership by the nearest grid instant with a tolerance that
+        // scales with |t| and Ts (sample_grid: masters that accumulate
+        // t += h drift by ~1e-12 s at t = 8 s), so n Ts ~ t + h stays out
+        // of this step and n Ts ~ t stays in it. (A plain comparison for
+        // the larger magnitude: t and h are finite here.)
+        let scale = if end.abs() > start.abs() {
+            end.abs()
+        } else {
+            start.abs()
+        };
+        let done = core.samples();
+        let due = sample_grid::count_before_near(end - start, ts, scale, done);
+        if due <= done {
+            // No sample in this step: the outputs hold.
+            return Ok(());
+        }
+        check_step_work("samples", (due - done) as f64, ts, h).map_err(StepError::Error)?;
         let [z_pos, z_vel, xd_pos, xd_vel, xd_acc, z_acc, u_ext, ..] = self.io;
         let inputs = ControllerInputs {
             z_pos,
@@ -329,20 +358,10 @@ impl Model for EhaController {
             xd: State::new(xd_pos, xd_vel, xd_acc),
             u_ext,
         };
-        // Sample n lies at start + n Ts; every sample before t + h is due
-        // (those in [t, t + h), and none earlier is ever left pending).
-        // Membership by the nearest grid instant with a tolerance that
-        // scales with |t| and Ts (sample_grid: masters that accumulate
-        // t += h drift by ~1e-12 s at t = 8 s), so n Ts ~ t + h stays out
-        // of this step and n Ts ~ t stays in it.
-        let scale = (t + h).abs().max(self.start_time.abs());
-        let due = sample_grid::count_before_near(end, ts, scale, core.samples());
-        check_step_work("samples", due.saturating_sub(core.samples()) as f64, ts, h)
-            .map_err(StepError::Error)?;
         let mut result = Ok(());
-        while core.samples() < due {
+        for _ in done..due {
             if let Err(StepFault::Diverged(msg)) = core.step_with(&inputs) {
-                result = Err(StepError::Discard(format!("controller diverged: {msg}")));
+                result = Err(diverged(&msg));
                 break;
             }
         }

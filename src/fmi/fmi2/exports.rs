@@ -26,8 +26,9 @@ use std::ptr;
 use super::state_table::{self as sm, state_name, TABLE};
 use super::types::*;
 use crate::fmi::abi::{
-    category_names, create_instance, find_model, get_values, instance_ptr, opt_mut, panic_message,
-    set_values, slice_in, slice_out, string_values, with_instance as with_face_instance,
+    category_names, create_instance, find_model, get_reals, get_values, instance_ptr, opt_mut,
+    panic_message, set_reals, set_values, slice_in, slice_out, string_values,
+    with_instance as with_face_instance,
 };
 use crate::fmi::instance::{Face, Instance};
 use crate::fmi::logging::{Logger, Sink};
@@ -291,16 +292,7 @@ pub unsafe extern "C" fn fmi2GetReal(
     nvr: usize,
     value: *mut fmi2Real,
 ) -> fmi2Status {
-    get_values(
-        &FACE,
-        c,
-        "fmi2GetReal",
-        vr,
-        nvr,
-        value,
-        nvr,
-        Instance::get_real,
-    )
+    get_reals(&FACE, c, "fmi2GetReal", vr, nvr, value, nvr)
 }
 
 #[cfg_attr(feature = "fmi2", no_mangle)]
@@ -367,16 +359,7 @@ pub unsafe extern "C" fn fmi2SetReal(
     nvr: usize,
     value: *const fmi2Real,
 ) -> fmi2Status {
-    set_values(
-        &FACE,
-        c,
-        "fmi2SetReal",
-        vr,
-        nvr,
-        value,
-        nvr,
-        Instance::set_real,
-    )
+    set_reals(&FACE, c, "fmi2SetReal", vr, nvr, value, nvr)
 }
 
 #[cfg_attr(feature = "fmi2", no_mangle)]

@@ -24,8 +24,8 @@ use std::ptr;
 use super::state_table::{self as sm, state_name, TABLE};
 use super::types::*;
 use crate::fmi::abi::{
-    category_names, create_instance, find_model, get_values, instance_ptr, opt_mut, panic_message,
-    set_values, slice_in, slice_out, with_instance as with_face_instance,
+    category_names, create_instance, find_model, get_reals, get_values, instance_ptr, opt_mut,
+    panic_message, set_reals, set_values, slice_in, slice_out, with_instance as with_face_instance,
 };
 use crate::fmi::instance::{Face, Instance};
 use crate::fmi::logging::{Logger, Sink};
@@ -353,7 +353,7 @@ pub unsafe extern "C" fn fmi3GetFloat64(
     values: *mut fmi3Float64,
     nValues: usize,
 ) -> fmi3Status {
-    get_values(
+    get_reals(
         &FACE,
         instance,
         "fmi3GetFloat64",
@@ -361,7 +361,6 @@ pub unsafe extern "C" fn fmi3GetFloat64(
         nValueReferences,
         values,
         nValues,
-        Instance::get_real,
     )
 }
 
@@ -413,7 +412,7 @@ pub unsafe extern "C" fn fmi3SetFloat64(
     values: *const fmi3Float64,
     nValues: usize,
 ) -> fmi3Status {
-    set_values(
+    set_reals(
         &FACE,
         instance,
         "fmi3SetFloat64",
@@ -421,7 +420,6 @@ pub unsafe extern "C" fn fmi3SetFloat64(
         nValueReferences,
         values,
         nValues,
-        Instance::set_real,
     )
 }
 
