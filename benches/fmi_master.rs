@@ -444,11 +444,42 @@ fn all(p: &Paths, json: &Path, reps: usize, loops: bool) {
     let mut fnull = Fmu::new(&null, "null", "{null}", &[]);
     let (mut kc, mut ko, mut kn) = (0usize, 0u64, 0u64);
     let (mut t_core, mut t_ours, mut t_null) = (Vec::new(), Vec::new(), Vec::new());
+    // The triple's calls one at a time, on the same instances (a Get or
+    // Set alone changes nothing a later step depends on but the inputs,
+    // which are the recorded ones): where the overhead is.
+    let mut t_calls: [Vec<(f64, f64)>; 4] = Default::default();
     let mut identical = true;
     let mut buf = [0.0; 11];
     for rep in 0..=reps {
-        for which in 0..3 {
-            match (rep + which) % 3 {
+        for which in 0..7 {
+            match (rep + which) % 7 {
+                3 | 4 => {
+                    let f = if (rep + which) % 7 == 3 {
+                        &mut fc
+                    } else {
+                        &mut fnull
+                    };
+                    let mut b = [0.0; 11];
+                    let t = Stamp::now();
+                    for _ in 0..N {
+                        f.get_real(&w.c_out, &mut b);
+                        black_box(&b);
+                    }
+                    t_calls[(rep + which) % 7 - 3].push(t.per(N));
+                }
+                5 | 6 => {
+                    let f = if (rep + which) % 7 == 5 {
+                        &mut fc
+                    } else {
+                        &mut fnull
+                    };
+                    let t = Stamp::now();
+                    for k in 0..N {
+                        let i = k % n_z;
+                        f.set_real(&w.z_in, &black_box([zp[i], zv[i], za[i]])[..nz]);
+                    }
+                    t_calls[(rep + which) % 7 - 3].push(t.per(N));
+                }
                 0 => {
                     let t = Stamp::now();
                     for _ in 0..N {
@@ -497,15 +528,22 @@ fn all(p: &Paths, json: &Path, reps: usize, loops: bool) {
         identical &= o.u == buf[0] && o.xhat[0] == buf[1] && o.xhat[2] == buf[3];
     }
     // Repetition 0 was the warm-up.
-    for v in [&mut t_core, &mut t_ours, &mut t_null] {
+    for v in [&mut t_core, &mut t_ours, &mut t_null]
+        .into_iter()
+        .chain(t_calls.iter_mut())
+    {
         v.remove(0);
     }
     drop((fc, fnull));
     out.push(format!(
-        "\"triple\": {{\"steps_per_rep\": {N}, {}, {}, {}, \"fmu_equals_core\": {identical}}}",
+        "\"triple\": {{\"steps_per_rep\": {N}, {}, {}, {}, {}, {}, {}, {}, \"fmu_equals_core\": {identical}}}",
         json_times("core", &t_core),
         json_times("ours", &t_ours),
-        json_times("null", &t_null)
+        json_times("null", &t_null),
+        json_times("ours_get", &t_calls[0]),
+        json_times("null_get", &t_calls[1]),
+        json_times("ours_set", &t_calls[2]),
+        json_times("null_set", &t_calls[3])
     ));
 
     // 2. Closed loop: native loop, this master over our FMUs, over null FMUs.

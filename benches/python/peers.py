@@ -928,6 +928,18 @@ def report(d, out_md):
     w(f"| fmpy, thread CPU time | {cell(ft['ours_cpu_ns'])} | {fmt_ns(cc)} (native) | {fmt_ns(fc_o - cc)} | "
       f"{cell(ft['null_cpu_ns'])} | {fc_o / fc_n:.2f}× | {(fc_o - cc) / fc_n:.2f}× |")
     w("")
+    if "ours_get_ns" in t:
+        og, ng, os_, ns_ = (med(t[k]) for k in ("ours_get_ns", "null_get_ns", "ours_set_ns", "null_set_ns"))
+        w("The triple's calls one at a time, on the same instances and in the same repetitions (each alone")
+        w(f"{t['steps_per_rep']} times; the doStep row is the triple's overhead minus our Get and Set alone):")
+        w("")
+        w("| call | ours | null FMU | ours − null |")
+        w("|---|---|---|---|")
+        w(f"| `fmi2GetReal`, 11 outputs | {cell(t['ours_get_ns'])} | {cell(t['null_get_ns'])} | {fmt_ns(og - ng)} |")
+        w(f"| `fmi2SetReal` (z_pos, z_vel, z_acc) | {cell(t['ours_set_ns'])} | {cell(t['null_set_ns'])} | {fmt_ns(os_ - ns_)} |")
+        w(f"| `fmi2DoStep` above the pure core step | {fmt_ns(over - og - os_)} | "
+          f"{fmt_ns(null - ng - ns_)} (whole call) | {fmt_ns(over - og - os_ - (null - ng - ns_))} |")
+        w("")
     w(f"The FMU computes exactly what the core computes (outputs compared after every repetition: "
       f"{'identical' if t['fmu_equals_core'] else '**different**'}).")
     w("")
