@@ -65,7 +65,18 @@ const DENSE_LIMIT: usize = 1 << 16;
 
 pub struct Access {
     slots: Box<[Slot]>,
+    /// Per reference, the signal position of an input that may be set in
+    /// every state in which the face allows a Set (`NO_INPUT` otherwise):
+    /// the per-step Set's one lookup per value.
+    inputs: Box<[u8]>,
+    /// The length of the signal array the positions index.
+    n_signals: usize,
+    /// The states in which the face allows a Set.
+    set_states: States,
 }
+
+/// `Access::inputs` of a reference that is no such input.
+const NO_INPUT: u8 = u8::MAX;
 
 fn is_signal(v: &Variable) -> bool {
     v.ty == VarType::Real && matches!(v.causality, Causality::Input | Causality::Output)
@@ -122,7 +133,26 @@ impl Access {
             });
             slots[vr].run = next.map_or(1, |n| n.run + 1);
         }
-        Access { slots }
+        let inputs = slots
+            .iter()
+            .map(|s| {
+                let everywhere = ALL_STATES
+                    .into_iter()
+                    .filter(|&state| face.table.set_values.contains(state))
+                    .all(|state| s.settable.contains(state));
+                if s.input && s.signal < NO_INPUT as u16 && everywhere {
+                    s.signal as u8
+                } else {
+                    NO_INPUT
+                }
+            })
+            .collect();
+        Access {
+            slots,
+            inputs,
+            n_signals: if with_signals { n_signals } else { 0 },
+            set_states: face.table.set_values,
+        }
     }
 
     /// Copy the signals `vrs` name from `signals` into `out`. False (with
@@ -200,7 +230,9 @@ impl Access {
     }
 
     /// Write every value into `signals` when every reference is an input
-    /// that may be set in `state` and every value is finite; otherwise
+    /// that may be set in `state` and every value is finite (only inputs
+    /// that may be set wherever the face allows a Set are taken here;
+    /// any other goes to the checked path too); otherwise
     /// write nothing and return false (the checked path then takes the
     /// call, and an invalid array changes nothing).
     #[inline]
@@ -211,22 +243,24 @@ impl Access {
         state: FmiState,
         signals: &mut [f64],
     ) -> bool {
-        let n = signals.len();
-        let fits = |vr: u32, x: f64| {
-            self.slots.get(vr as usize).is_some_and(|s| {
-                s.input && (s.signal as usize) < n && s.settable.contains(state) && x.is_finite()
-            })
-        };
-        if !vrs.iter().zip(values).all(|(&vr, &x)| fits(vr, x)) {
+        // `inputs` holds only inputs settable wherever a Set is allowed.
+        if signals.len() != self.n_signals || !self.set_states.contains(state) {
             return false;
         }
-        for (&vr, &x) in vrs.iter().zip(values) {
-            if let Some(slot) = self
-                .slots
+        let position = |vr: u32| {
+            self.inputs
                 .get(vr as usize)
-                .and_then(|s| signals.get_mut(s.signal as usize))
-            {
-                *slot = x;
+                .copied()
+                .filter(|&at| at != NO_INPUT)
+        };
+        for (&vr, &x) in vrs.iter().zip(values) {
+            if position(vr).is_none() || !x.is_finite() {
+                return false;
+            }
+        }
+        for (&vr, &x) in vrs.iter().zip(values) {
+            if let Some(to) = position(vr).and_then(|at| signals.get_mut(at as usize)) {
+                *to = x;
             }
         }
         true
