@@ -970,7 +970,8 @@ def report(d, out_md):
             w(f"Of the samples in libeha_fmu.so ({total:.1f} % of the run): FMI layer (`eha_fmu::fmi2`, the")
             w(f"`fmi2*` exports) {100 * layer / total:.0f} %, adapter (`eha_fmu::fmus`) {100 * adapter / total:.0f} %,")
             w(f"numerical core {100 * (total - layer - adapter) / total:.0f} % (libm, called by the core, is listed apart).")
-            top = max((r for r in lib if "fmi::" in r[1] or "fmus::" in r[1]), default=None)
+            top = max((r for r in lib if "fmi::" in r[1] or "fmus::" in r[1] or r[1].startswith("fmi2")),
+                      default=None)
             if top:
                 w(f"The largest FMI-side item is `{top[1]}` ({top[0]:.1f} % of the run).")
     w("")
