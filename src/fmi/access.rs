@@ -4,7 +4,11 @@
 //! and, for an input or output, its position in the model's signal array
 //! (`Model::signals`). Built once per instance from the table, the face
 //! and the model, so one reference of the per-step Get is a bounds-checked
-//! load of four facts and of its value, with no call into the model.
+//! load of four facts and of its value, with no call into the model. Two
+//! derived tables make the closed loop's calls cheaper still: the length
+//! of the block of consecutive signals each reference starts (a Get of the
+//! outputs in modelDescription order is one checked copy), and one byte per
+//! reference for the inputs that may be set wherever the face allows a Set.
 //!
 //! It only ever answers "every reference of this call is fine": when any
 //! is not, the caller takes the checked path (`Instance::lookup`,
@@ -353,87 +357,93 @@ mod tests {
             }
             // Blocks: every run of consecutive references answers like the
             // references one by one, and only when all are signals.
-            let max = vars.iter().map(|v| v.vr).max().unwrap() + 3;
-            let face = faces[0];
-            let access = Access::build(vars, face, signals.len());
-            let is_sig = |vr: u32| index.get(vr).is_some_and(is_signal);
-            for start in 0..max {
-                for len in 1..=24u32 {
-                    let vrs: Vec<u32> = (start..start + len).collect();
-                    let mut out = vec![f64::NAN; vrs.len()];
-                    let fast = access.get_signals(&vrs, signals, &mut out);
-                    assert_eq!(fast, vrs.iter().all(|&v| is_sig(v)), "{name} {start}+{len}");
-                    if fast {
-                        for (&vr, x) in vrs.iter().zip(&out) {
-                            assert_eq!(x.to_bits(), model.get_real(vr).to_bits(), "{name} vr {vr}");
-                        }
-                    }
-                }
-            }
-            // A block start with a longer or broken request.
-            let outs: Vec<u32> = vars
-                .iter()
-                .filter(|v| is_signal(v) && v.causality == Causality::Output)
-                .map(|v| v.vr)
-                .collect();
-            let mut out = vec![0.0; outs.len() + 1];
-            let mut broken = outs.clone();
-            broken.swap(0, 1);
-            assert!(access.get_signals(&broken, signals, &mut out[..broken.len()]));
-            assert_eq!(out[0].to_bits(), model.get_real(outs[1]).to_bits());
-            let mut long = outs.clone();
-            long.push(outs[outs.len() - 1] + 1);
-            assert_eq!(
-                access.get_signals(&long, signals, &mut out),
-                is_sig(outs[outs.len() - 1] + 1)
-            );
-
-            // Set: everything or nothing.
-            let ins: Vec<u32> = vars
-                .iter()
-                .filter(|v| is_signal(v) && v.causality == Causality::Input)
-                .map(|v| v.vr)
-                .collect();
-            let candidates: Vec<u32> = (0..max).collect();
-            for state in ALL_STATES {
-                for (k, &a) in candidates.iter().enumerate() {
-                    for &b in [ins[0], candidates[(k * 7 + 3) % candidates.len()]].iter() {
-                        for bad in [None, Some(0), Some(1)] {
-                            let vrs = [b, a];
-                            let mut values = [1.5 + a as f64, -2.5 - b as f64];
-                            if let Some(i) = bad {
-                                values[i] = f64::NAN;
-                            }
-                            let mut sig = signals.to_vec();
-                            let before = sig.clone();
-                            let ok = access.set_all_inputs(&vrs, &values, state, &mut sig);
-                            let may = |vr: u32, x: f64| {
-                                x.is_finite()
-                                    && index.get(vr).is_some_and(|v| {
-                                        is_signal(v)
-                                            && v.causality == Causality::Input
-                                            && sm::may_set(v, state, face.table.set_values).is_ok()
-                                    })
-                            };
-                            let expect = vrs.iter().zip(&values).all(|(&vr, &x)| may(vr, x));
-                            assert_eq!(ok, expect, "{name} {vrs:?} {values:?} {state:?}");
-                            if ok {
-                                let mut want = before.clone();
-                                for (&vr, &x) in vrs.iter().zip(&values) {
-                                    want[access.input_signal(vr).unwrap()] = x;
-                                }
-                                assert_eq!(sig, want, "{name} {vrs:?}");
-                            } else {
+            for face in faces {
+                let max = vars.iter().map(|v| v.vr).max().unwrap() + 3;
+                let access = Access::build(vars, face, signals.len());
+                let is_sig =
+                    |vr: u32| face.time_vr != Some(vr) && index.get(vr).is_some_and(is_signal);
+                for start in 0..max {
+                    for len in 1..=24u32 {
+                        let vrs: Vec<u32> = (start..start + len).collect();
+                        let mut out = vec![f64::NAN; vrs.len()];
+                        let fast = access.get_signals(&vrs, signals, &mut out);
+                        assert_eq!(fast, vrs.iter().all(|&v| is_sig(v)), "{name} {start}+{len}");
+                        if fast {
+                            for (&vr, x) in vrs.iter().zip(&out) {
                                 assert_eq!(
-                                    sig, before,
-                                    "{name} {vrs:?}: a refused Set changed nothing"
+                                    x.to_bits(),
+                                    model.get_real(vr).to_bits(),
+                                    "{name} vr {vr}"
                                 );
                             }
                         }
                     }
                 }
-            }
+                // A block start with a longer or broken request.
+                let outs: Vec<u32> = vars
+                    .iter()
+                    .filter(|v| is_signal(v) && v.causality == Causality::Output)
+                    .map(|v| v.vr)
+                    .collect();
+                let mut out = vec![0.0; outs.len() + 1];
+                let mut broken = outs.clone();
+                broken.swap(0, 1);
+                assert!(access.get_signals(&broken, signals, &mut out[..broken.len()]));
+                assert_eq!(out[0].to_bits(), model.get_real(outs[1]).to_bits());
+                let mut long = outs.clone();
+                long.push(outs[outs.len() - 1] + 1);
+                assert_eq!(
+                    access.get_signals(&long, signals, &mut out),
+                    is_sig(outs[outs.len() - 1] + 1)
+                );
 
+                // Set: everything or nothing.
+                let ins: Vec<u32> = vars
+                    .iter()
+                    .filter(|v| is_signal(v) && v.causality == Causality::Input)
+                    .map(|v| v.vr)
+                    .collect();
+                let candidates: Vec<u32> = (0..max).collect();
+                for state in ALL_STATES {
+                    for (k, &a) in candidates.iter().enumerate() {
+                        for &b in [ins[0], candidates[(k * 7 + 3) % candidates.len()]].iter() {
+                            for bad in [None, Some(0), Some(1)] {
+                                let vrs = [b, a];
+                                let mut values = [1.5 + a as f64, -2.5 - b as f64];
+                                if let Some(i) = bad {
+                                    values[i] = f64::NAN;
+                                }
+                                let mut sig = signals.to_vec();
+                                let before = sig.clone();
+                                let ok = access.set_all_inputs(&vrs, &values, state, &mut sig);
+                                let may = |vr: u32, x: f64| {
+                                    x.is_finite()
+                                        && index.get(vr).is_some_and(|v| {
+                                            is_signal(v)
+                                                && v.causality == Causality::Input
+                                                && sm::may_set(v, state, face.table.set_values)
+                                                    .is_ok()
+                                        })
+                                };
+                                let expect = vrs.iter().zip(&values).all(|(&vr, &x)| may(vr, x));
+                                assert_eq!(ok, expect, "{name} {vrs:?} {values:?} {state:?}");
+                                if ok {
+                                    let mut want = before.clone();
+                                    for (&vr, &x) in vrs.iter().zip(&values) {
+                                        want[access.input_signal(vr).unwrap()] = x;
+                                    }
+                                    assert_eq!(sig, want, "{name} {vrs:?}");
+                                } else {
+                                    assert_eq!(
+                                        sig, before,
+                                        "{name} {vrs:?}: a refused Set changed nothing"
+                                    );
+                                }
+                            }
+                        }
+                    }
+                }
+            }
             // A model without signals keeps the checked path.
             let none = Access::build(vars, faces[0], 0);
             let vr = vars.iter().find(|v| is_signal(v)).unwrap().vr;
