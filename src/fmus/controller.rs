@@ -8,7 +8,7 @@
 
 use super::value_references;
 use super::{
-    bool_of, check_params, check_step_work, decode, encode, int_of, param_index, real_of,
+    bool_of, check_params, check_step_work, decode, encode, int_of, load, param_index, real_of,
     variable_table, Signal, Table,
 };
 use crate::controller_filter::config::ControllerConfig;
@@ -237,10 +237,20 @@ impl EhaController {
     fn refresh_outputs(&mut self) {
         let out: [f64; N_SIGNALS - N_INPUTS] = match &self.core {
             Some(core) => {
+                // Written by the core's step just before: value by value (`load`).
                 let o = core.outputs();
                 [
-                    o.u, o.xhat.x, o.xhat.y, o.xhat.z, o.xd.x, o.xd.y, o.xd.z, o.s, o.k.x, o.k.y,
-                    o.k.z,
+                    load(&o.u),
+                    load(&o.xhat.x),
+                    load(&o.xhat.y),
+                    load(&o.xhat.z),
+                    load(&o.xd.x),
+                    load(&o.xd.y),
+                    load(&o.xd.z),
+                    load(&o.s),
+                    load(&o.k.x),
+                    load(&o.k.y),
+                    load(&o.k.z),
                 ]
             }
             None => {
@@ -350,13 +360,14 @@ impl Model for EhaController {
             return Ok(());
         }
         check_step_work("samples", (due - done) as f64, ts, h).map_err(StepError::Error)?;
-        let [z_pos, z_vel, xd_pos, xd_vel, xd_acc, z_acc, u_ext, ..] = self.io;
+        // Set by the master just before: value by value (`load`).
+        let io = &self.io;
         let inputs = ControllerInputs {
-            z_pos,
-            z_vel,
-            z_acc,
-            xd: State::new(xd_pos, xd_vel, xd_acc),
-            u_ext,
+            z_pos: load(&io[0]),
+            z_vel: load(&io[1]),
+            z_acc: load(&io[5]),
+            xd: State::new(load(&io[2]), load(&io[3]), load(&io[4])),
+            u_ext: load(&io[6]),
         };
         let mut result = Ok(());
         for _ in done..due {

@@ -21,6 +21,22 @@ use std::sync::atomic::{AtomicPtr, Ordering};
 /// 1e7 is 10^4 s of a 1 ms controller in one call.
 pub const MAX_SAMPLES_PER_STEP: f64 = 1e7;
 
+/// `*x` by one load of exactly its 8 bytes, for the per-step copies
+/// between a model's signal array and its core: inputs the master has just
+/// set and outputs the core has just written. The compiler would otherwise
+/// merge two neighbouring values into one 16-byte load, and a load that
+/// spans two separate 8-byte stores still in the CPU's store buffer cannot
+/// be forwarded from them: it waits until both have reached the cache.
+/// On the native master (`benches/fmi_master.rs`) the controller's doStep
+/// above its core step took 13 ns with the merged loads and 10 ns without,
+/// in paired runs of the same master. Volatile fixes only the width of the
+/// load; the value is the same.
+#[inline(always)]
+pub fn load(x: &f64) -> f64 {
+    // SAFETY: a reference is valid and aligned for reads.
+    unsafe { std::ptr::read_volatile(x) }
+}
+
 /// Refuse a step that needs `needed` periods of `period` (NaN counts as too many).
 #[inline]
 pub fn check_step_work(what: &str, needed: f64, period: f64, h: f64) -> Result<(), String> {
