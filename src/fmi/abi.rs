@@ -101,7 +101,9 @@ fn panicked(inst: &mut Instance, func: &str, payload: Box<dyn Any + Send>) -> St
 
 /// True when `p` and `q` can be read as C arrays of `n > 0` elements of
 /// `T` and `U`: not NULL, aligned, and not longer than a Rust slice may
-/// be. Exactly the tests `slice_in` makes, as one expression.
+/// be. The tests `slice_in` makes, as one expression (the length bound of
+/// the larger element for both, so at most stricter): a call that fails
+/// here goes to the checked path, which names what is wrong.
 #[inline(always)]
 fn arrays_fit<T, U>(p: *const T, q: *const U, n: usize) -> bool {
     let limit = isize::MAX as usize
