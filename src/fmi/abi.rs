@@ -137,28 +137,13 @@ pub unsafe fn get_reals(
         if n_values == nvr && arrays_fit(vr, value, nvr) {
             let vrs = std::slice::from_raw_parts(vr, nvr);
             let out = std::slice::from_raw_parts_mut(value, nvr);
-            match catch_unwind(AssertUnwindSafe(|| {
-                (*p).get_signals(face.table.get_values, vrs, out)
-            })) {
-                Ok(true) => return Status::OK,
-                Ok(false) => {}
-                Err(payload) => return panicked(&mut *p, func, payload),
+            if let Some(s) = per_step(p, func, |inst| {
+                inst.get_signals(face.table.get_values, vrs, out)
+            }) {
+                return s;
             }
         }
     }
-    get_reals_checked(face, c, func, vr, nvr, value, n_values)
-}
-
-#[inline(never)]
-unsafe fn get_reals_checked(
-    face: &'static Face,
-    c: *mut c_void,
-    func: &'static str,
-    vr: *const u32,
-    nvr: usize,
-    value: *mut f64,
-    n_values: usize,
-) -> Status {
     get_values(face, c, func, vr, nvr, value, n_values, Instance::get_real)
 }
 
@@ -177,29 +162,30 @@ pub unsafe fn set_reals(
         if n_values == nvr && arrays_fit(vr, value, nvr) {
             let vrs = std::slice::from_raw_parts(vr, nvr);
             let values = std::slice::from_raw_parts(value, nvr);
-            match catch_unwind(AssertUnwindSafe(|| {
-                (*p).set_inputs(face.table.set_values, vrs, values)
-            })) {
-                Ok(true) => return Status::OK,
-                Ok(false) => {}
-                Err(payload) => return panicked(&mut *p, func, payload),
+            if let Some(s) = per_step(p, func, |inst| {
+                inst.set_inputs(face.table.set_values, vrs, values)
+            }) {
+                return s;
             }
         }
     }
-    set_reals_checked(face, c, func, vr, nvr, value, n_values)
+    set_values(face, c, func, vr, nvr, value, n_values, Instance::set_real)
 }
 
-#[inline(never)]
-unsafe fn set_reals_checked(
-    face: &'static Face,
-    c: *mut c_void,
-    func: &'static str,
-    vr: *const u32,
-    nvr: usize,
-    value: *const f64,
-    n_values: usize,
-) -> Status {
-    set_values(face, c, func, vr, nvr, value, n_values, Instance::set_real)
+/// Run a per-step fast path under the panic guard: Some(OK) when it
+/// answered the call, None when it declined (the caller takes the checked
+/// path), Some(Fatal) when it panicked.
+#[inline(always)]
+unsafe fn per_step(
+    p: *mut Instance,
+    func: &str,
+    fast: impl FnOnce(&mut Instance) -> bool,
+) -> Option<Status> {
+    match catch_unwind(AssertUnwindSafe(|| fast(&mut *p))) {
+        Ok(true) => Some(Status::OK),
+        Ok(false) => None,
+        Err(payload) => Some(panicked(&mut *p, func, payload)),
+    }
 }
 
 /// A C array the importer passes in, as a slice. Inlined into every
@@ -274,7 +260,8 @@ pub unsafe fn opt_mut<'a, T>(p: *mut T) -> Option<&'a mut T> {
 }
 
 /// A Get of scalars: `n_values` must equal `nvr` (FMI 3.0's nValues; FMI
-/// 2.0 passes nvr).
+/// 2.0 passes nvr). Out of line: the per-step Get (`get_reals`) falls back
+/// to it.
 #[allow(clippy::too_many_arguments)]
 #[inline]
 pub unsafe fn get_values<T>(

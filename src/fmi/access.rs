@@ -210,27 +210,14 @@ impl Access {
         true
     }
 
-    /// The signal position of input `vr`, if it is one.
-    #[inline]
-    pub fn input_signal(&self, vr: u32) -> Option<usize> {
+    /// The signal position of input `vr`, if it is one (what the tests
+    /// hold `set_all_inputs` to).
+    #[cfg(test)]
+    fn input_signal(&self, vr: u32) -> Option<usize> {
         self.slots
             .get(vr as usize)
             .filter(|s| s.input && s.signal != NO_SIGNAL)
             .map(|s| s.signal as usize)
-    }
-
-    /// Write the leading finite values of inputs straight into `signals`;
-    /// how many were written (the caller sets the rest through the model,
-    /// which validates them).
-    #[inline]
-    pub fn set_inputs(&self, vrs: &[u32], values: &[f64], signals: &mut [f64]) -> usize {
-        for (k, (&vr, &x)) in vrs.iter().zip(values).enumerate() {
-            match self.input_signal(vr).and_then(|i| signals.get_mut(i)) {
-                Some(slot) if x.is_finite() => *slot = x,
-                _ => return k,
-            }
-        }
-        vrs.len().min(values.len())
     }
 
     /// Write every value into `signals` when every reference is an input

@@ -433,24 +433,13 @@ impl Instance {
                 .set_all_inputs(vrs, values, state, self.model.signals_mut())
     }
 
-    /// Inlined into the face's Get: the per-step path is the state test
-    /// and `Access::get_signals`; anything else is `get_real_checked`.
-    #[inline]
+    /// The checked Get of Real values (the per-step one is `get_signals`):
+    /// value by value, each reference checked; the FMI 3.0 time answered
+    /// by the layer.
     pub fn get_real(&mut self, func: &str, vrs: &[u32], out: &mut [f64]) -> Status {
         if let Err(s) = self.check(func, self.face.table.get_values) {
             return s;
         }
-        if !self.access.get_signals(vrs, self.model.signals(), out) {
-            return self.get_real_checked(func, vrs, out);
-        }
-        self.log.trace(|| format!("{func}(vr={vrs:?}) -> {out:?}"));
-        Status::OK
-    }
-
-    /// A Get with a reference that is no input or output (a parameter, the
-    /// FMI 3.0 time, an unknown one): value by value, each checked.
-    #[inline(never)]
-    fn get_real_checked(&mut self, func: &str, vrs: &[u32], out: &mut [f64]) -> Status {
         for (&vr, slot) in vrs.iter().zip(out.iter_mut()) {
             if self.index.get(vr).is_none() && self.face.time_vr == Some(vr) {
                 *slot = self.fields.time;
@@ -611,8 +600,9 @@ impl Instance {
         }
     }
 
-    /// Inlined into the face's Set, like `get_real`.
-    #[inline]
+    /// The checked Set of Real values (the per-step one is `set_inputs`):
+    /// every reference checked first, then value by value through the
+    /// model, which validates each.
     pub fn set_real(&mut self, func: &str, vrs: &[u32], values: &[f64]) -> Status {
         let tunable = match self.check_settable(func, vrs, VarType::Real) {
             Ok(t) => t,
@@ -620,28 +610,6 @@ impl Instance {
         };
         self.log
             .trace(|| format!("{func}(vr={vrs:?}, value={values:?})"));
-        // Finite values of inputs straight into the model's signals; from
-        // the first other one on (a parameter, a value the model may
-        // refuse), through the model, which validates them.
-        let k = self
-            .access
-            .set_inputs(vrs, values, self.model.signals_mut());
-        if k < vrs.len() {
-            return self.set_real_checked(func, &vrs[k..], &values[k..], tunable);
-        }
-        self.after_set(func, tunable)
-    }
-
-    /// The rest of a Set from the first value the fast path could not take:
-    /// one by one through the model, which validates each.
-    #[inline(never)]
-    fn set_real_checked(
-        &mut self,
-        func: &str,
-        vrs: &[u32],
-        values: &[f64],
-        tunable: bool,
-    ) -> Status {
         for (&vr, &x) in vrs.iter().zip(values) {
             if let Err(msg) = self.model.set_real(vr, x) {
                 return self.refused_value(func, &msg);
