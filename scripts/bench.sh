@@ -3,7 +3,8 @@
 #   1. one control step natively (criterion, benches/step.rs) vs numpy ports and
 #      filterpy (benches/python/peers.py), after checking they compute the same numbers;
 #   2. the FMI call triple of our controller FMU vs a do-nothing C FMU
-#      (benches/nullfmu/nullfmu.c), from a native master (benches/fmi_master.rs) and fmpy;
+#      (benches/nullfmu/nullfmu.c), from a native master (benches/fmi_master.rs) and fmpy,
+#      and what its overhead is made of (scripts/bench_ablation.sh);
 #   3. closed-loop throughput: native loop, native master, fmpy master (scripts/cosim.py),
 #      with a perf profile of the fmpy master when perf is available;
 #   4. scaling with simulated time (1, 10, 100 s), peak RSS, allocations per step.
@@ -66,6 +67,10 @@ $PEERS steps "$OUT" "$OUT/python_steps.json"
 
 step "2, 3. native master (fmi_master): call triple and closed loops"
 $MASTER --json "$OUT/fmi_master.json" >/dev/null
+
+step "2. what the triple's overhead is made of: scripts/bench_ablation.sh"
+scripts/bench_ablation.sh 8 >"$OUT/ablation.txt"
+cat "$OUT/ablation.txt" >&2
 
 step "2, 3. fmpy: call triple and cosim.run"
 $PEERS fmpy "$OUT/null" "$OUT/fmpy.json"

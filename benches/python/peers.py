@@ -940,6 +940,32 @@ def report(d, out_md):
         w(f"| `fmi2DoStep` above the pure core step | {fmt_ns(over - og - os_)} | "
           f"{fmt_ns(null - ng - ns_)} (whole call) | {fmt_ns(over - og - os_ - (null - ng - ns_))} |")
         w("")
+    abl = os.path.join(d, "ablation", "ablation.json")
+    if os.path.exists(abl):
+        a = json.load(open(abl))
+        rows = a["rows"]
+        base = rows[0]["overhead_ns"]
+        alone = next(r for r in rows if r["switches"] == ["NO_CORE"])
+        in_situ = rows[0]["triple_ns"] - alone["triple_ns"]
+        w("What the overhead is made of *inside the loop* (scripts/bench_ablation.sh: the same triple on a")
+        w("scratch build of this commit with benches/ablation/switches.patch, whose environment switches each")
+        w("remove one part of our path; never in a shipped library). A call's cost alone is not what the loop")
+        w(f"pays for it. Median of {a['runs']} runs of 10 repetitions, one row per switch set:")
+        w("")
+        w("| removed from our path | overhead | × null triple | change |")
+        w("|---|---|---|---|")
+        for r in rows:
+            if r["switches"] == ["NO_CORE"]:
+                continue
+            w(f"| {r['set']} | {fmt_ns(r['overhead_ns'])} | {r['overhead_ns'] / r['null_ns']:.2f}× | "
+              f"{r['overhead_ns'] - base:+.1f} ns |")
+        w("")
+        w(f"Our path without the core step costs {fmt_ns(alone['triple_ns'])} "
+          f"({alone['triple_ns'] / alone['null_ns']:.2f}× the null triple), and the core step inside the loop")
+        w(f"{fmt_ns(in_situ)} against {fmt_ns(rows[0]['core_ns'])} natively. The last row keeps only the three")
+        w("calls, the copy of the inputs and the core step: that floor, with no check and no output read, is")
+        w(f"{rows[-1]['overhead_ns'] / rows[-1]['null_ns']:.2f}× the null triple.")
+        w("")
     w(f"The FMU computes exactly what the core computes (outputs compared after every repetition: "
       f"{'identical' if t['fmu_equals_core'] else '**different**'}).")
     w("")
