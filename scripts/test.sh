@@ -10,6 +10,9 @@ rm -rf target/compat  # the table shows this run only, not records of tests sinc
 trap 'venv/bin/python scripts/compatibility.py || true' EXIT  # docs/compatibility.md from what ran, also after a failure
 # No transcendental function from the platform's maths library (clippy.toml)
 cargo clippy --release --locked --lib --bins -- -A clippy::all -D clippy::disallowed_methods
+# The measurement switches scripts/bench_ablation.sh applies to a scratch copy still fit this tree
+git apply --check benches/ablation/switches.patch ||
+  { echo "benches/ablation/switches.patch no longer applies: bring it up to date" >&2; exit 1; }
 scripts/build_fmus.sh
 cargo test --release --locked
 venv/bin/python -m pytest -q tests/python
