@@ -11,6 +11,10 @@
 //! * [`fmus`] holds the two thin adapters (controller, plant), each with the
 //!   one variable table its modelDescription.xml is generated from.
 
+// `!(x > y)` is how this crate says "not greater, or NaN": every such test
+// is a guard that must also refuse NaN, which `x <= y` would let through.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 pub mod fmi;
 
 /// The models this library exports; fmi2Instantiate picks one by GUID.

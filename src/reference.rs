@@ -8,6 +8,7 @@
 //!   with those rows;
 //! * position-defined references (sine) take x_d at the samples and form v_d
 //!   and a_d as forward differences, which satisfies the rows exactly.
+//!
 //! With an external reference the next sample is extrapolated one step by the
 //! same rows: x_{d,k+1} ~ (x + Ts v, v + Ts a, a).
 

@@ -25,6 +25,7 @@
 //! * 1e-9 period keeps the rule meaningful near t = 0;
 //! * period / 4 keeps communication points half a period off the grid
 //!   (h = period / 2) distinguishable from grid instants at any |t|.
+//!
 //! A communication point within tol of a grid instant is that instant: a
 //! sample due there executes in the step that starts there, never in the
 //! step that ends there. The price: a master that steps deliberately by

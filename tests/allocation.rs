@@ -46,18 +46,20 @@ static GLOBAL: Counting = Counting;
 #[test]
 fn closed_loop_steps_do_not_allocate() {
     for algorithm in 1..=6 {
-        let mut s = Scenario::default();
-        s.controller = ControllerConfig {
-            algorithm,
-            ..ControllerConfig::default()
-        };
-        s.plant = PlantConfig {
-            model: if algorithm == 1 || algorithm == 3 {
-                1
-            } else {
-                2
+        let s = Scenario {
+            controller: ControllerConfig {
+                algorithm,
+                ..ControllerConfig::default()
             },
-            ..PlantConfig::default()
+            plant: PlantConfig {
+                model: if algorithm == 1 || algorithm == 3 {
+                    1
+                } else {
+                    2
+                },
+                ..PlantConfig::default()
+            },
+            ..Scenario::default()
         };
         let mut lp = Loop::new(&s).unwrap();
         lp.step().unwrap();

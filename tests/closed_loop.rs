@@ -110,8 +110,10 @@ fn spc_is_unstable_on_the_seed_euler_map_but_not_on_the_faithful_linear_plant() 
     // the SPC loop that is stable on the continuous actuator grows on it.
     // B's case I gains (the SPC defaults were re-chosen on the robust
     // objective, which does not include the linear plant).
-    let mut s = Scenario::default();
-    s.stop_time = 3.0;
+    let mut s = Scenario {
+        stop_time: 3.0,
+        ..Scenario::default()
+    };
     for kv in [
         "controller.algorithm=6",
         "controller.spc_p_far=6980.0",

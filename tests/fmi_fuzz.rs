@@ -200,7 +200,7 @@ fn edited_model_states_are_refused_or_valid_never_a_panic() {
         let ts = 1e-3;
         for k in 0..20 {
             if info.model_name == "EhaPlant" {
-                m.set_real(1, 30.0 * (k as f64 * 0.3).sin()).unwrap();
+                m.set_real(1, 30.0 * libm::sin(k as f64 * 0.3)).unwrap();
             } else {
                 m.set_real(1, 1e-5 * k as f64).unwrap();
             }

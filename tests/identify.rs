@@ -264,7 +264,7 @@ fn too_little_excitation_is_named() {
     };
     for k in 0..4000 {
         let z = plant.measurement();
-        let u = 200.0 + 20.0 * (k as f64 * 0.05).sin();
+        let u = 200.0 + 20.0 * libm::sin(k as f64 * 0.05);
         one_way.time.push(k as f64 * 1e-3);
         one_way.u.push(u);
         one_way.z_pos.push(z[0]);
@@ -321,7 +321,7 @@ fn design_checks_by_hand() {
     assert!(d.layer_stable && d.layer_factor_min > -1.0);
     // Sliding poles: zeta = 1 at 16 Hz -> a double real pole near
     // exp(-2 pi 16 Ts) (the DARE's discrete counterpart).
-    let z = (-2.0 * std::f64::consts::PI * 16.0 * 1e-3f64).exp();
+    let z = libm::exp(-2.0 * std::f64::consts::PI * 16.0 * 1e-3);
     for m in &d.sliding_pole_modulus {
         assert!((m - z).abs() < 0.01, "{m} vs {z}");
     }

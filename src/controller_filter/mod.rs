@@ -888,7 +888,7 @@ impl ControllerFilter {
                 rng,
                 value,
             } => {
-                if *hold == 0 || self.k % *hold == 0 {
+                if *hold == 0 || self.k.is_multiple_of(*hold) {
                     *value = *amplitude * (2.0 * rng.uniform() - 1.0);
                 }
                 ControlOutput {
@@ -1036,10 +1036,12 @@ mod tests {
 
     #[test]
     fn the_seed_smc_pair_is_kept_with_a_warning() {
-        let mut c = ControllerConfig::default();
-        c.algorithm = 1;
-        c.smc_kc = 10.0;
-        c.smc_psi_c = 5.0;
+        let c = ControllerConfig {
+            algorithm: 1,
+            smc_kc: 10.0,
+            smc_psi_c: 5.0,
+            ..ControllerConfig::default()
+        };
         let mut f = ControllerFilter::new(&c).unwrap();
         assert!(f.take_warnings()[0].contains("stability edge"));
     }
@@ -1047,8 +1049,10 @@ mod tests {
     #[test]
     fn every_algorithm_steps_without_allocating_panicking_or_nan() {
         for a in 1..=7 {
-            let mut c = ControllerConfig::default();
-            c.algorithm = a;
+            let c = ControllerConfig {
+                algorithm: a,
+                ..ControllerConfig::default()
+            };
             let mut f = ControllerFilter::new(&c).unwrap();
             for k in 0..100 {
                 let z = 1e-5 * k as f64;

@@ -6,6 +6,7 @@
 //!   4. u_k by A(37) with u_eq = (C G)^-1 C (x_{d,k+1} - Phi^ x^_{k|k})     A(38)
 //!   5. a posteriori x^_{k|k} = x^_{k|k-1} + K_k                           A(42)
 //!   6. repeat.
+//!
 //! A(34), A(37) and A(38) print x^_{k|k-1} - K_k: a sign typo for the
 //! posterior x^_{k|k-1} + K_k (compare A(27), A(42)); the posterior is used.
 //! The same pipeline with a Kalman filter in place of the VSF is the

@@ -4,6 +4,7 @@
 //!   1. a priori x^_{k|k-1} from the model, E(8)
 //!   2. SVSF gain K_k and posterior x^_{k|k} = x^_{k|k-1} + K_k, E(10)-(11)
 //!   3. S_k = C (x_{d,k} - x^_{k|k}), E(15); p^_k, E(25); phi_k, B(40); u_k, E(24)
+//!
 //! K_{k+1} in E(25) is not known at step k (SPEC 4). `Feedforward::Latest`
 //! uses K_k, `Feedforward::None` uses zero; the default is chosen per
 //! estimator by measurement (see the closing table in docs and the tests).

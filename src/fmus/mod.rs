@@ -303,7 +303,7 @@ mod tests {
             let mut snapshot = Vec::new();
             let mut at_snapshot = Vec::new();
             for k in 0..50 {
-                m.set_real(input, gain * (k as f64 * 0.1).sin()).unwrap();
+                m.set_real(input, gain * libm::sin(k as f64 * 0.1)).unwrap();
                 m.do_step(0.5 + k as f64 * 1e-3, 1e-3).unwrap();
                 if k == 20 {
                     m.serialize(&mut snapshot).unwrap();

@@ -467,8 +467,8 @@ pub fn identify(log: &Log, opt: &Options) -> Result<Identification, FitError> {
         }
     }
     let mut scaled = a.clone();
-    for j in 0..p {
-        scaled.column_mut(j).scale_mut(1.0 / norms[j]);
+    for (j, nj) in norms.iter().enumerate() {
+        scaled.column_mut(j).scale_mut(1.0 / nj);
     }
     let svd = scaled.clone().svd(true, true);
     let smax = svd.singular_values.max();

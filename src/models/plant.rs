@@ -235,7 +235,7 @@ impl Plant {
             self.substep += 1;
             self.offset = 0.0;
             if self.spec.integration == Integration::SeedEuler
-                || self.substep % self.spec.substeps as u64 == 0
+                || self.substep.is_multiple_of(self.spec.substeps as u64)
             {
                 self.sample_instant();
             }

@@ -232,9 +232,11 @@ mod tests {
 
     #[test]
     fn jacobi_applies_the_previous_command() {
-        let mut s = Scenario::default();
-        s.stop_time = 0.3;
-        s.master = MasterOrder::Jacobi;
+        let mut s = Scenario {
+            stop_time: 0.3,
+            master: MasterOrder::Jacobi,
+            ..Scenario::default()
+        };
         let j = run(&s, |_| {}).unwrap();
         s.master = MasterOrder::GaussSeidel;
         let g = run(&s, |_| {}).unwrap();

@@ -6,6 +6,7 @@
 //! * steps to converge: the first sample after which |e_f,pos| stays within
 //!   the envelope (max |.|) of its second half, the steady-state level; the
 //!   same for the acceleration estimate (D's "steps to converge").
+//!
 //! The Python master implements the same definitions; its tests compare.
 
 use super::closed_loop::Trace;
