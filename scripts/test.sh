@@ -8,8 +8,9 @@ scripts/system_deps.sh --tests
 scripts/venv.sh
 rm -rf target/compat  # the table shows this run only, not records of tests since renamed or removed
 trap 'venv/bin/python scripts/compatibility.py || true' EXIT  # docs/compatibility.md from what ran, also after a failure
-# No transcendental function from the platform's maths library (clippy.toml)
-cargo clippy --release --locked --lib --bins -- -A clippy::all -D clippy::disallowed_methods
+# No clippy warning anywhere; among them, no transcendental function from the
+# platform's maths library (clippy.toml)
+cargo clippy --release --locked --all-targets -- -D warnings
 # The measurement switches scripts/bench_ablation.sh applies to a scratch copy still fit this tree
 git apply --check benches/ablation/switches.patch ||
   { echo "benches/ablation/switches.patch no longer applies: bring it up to date" >&2; exit 1; }
