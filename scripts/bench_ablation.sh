@@ -3,13 +3,13 @@
 #
 # The native master's triple (set + doStep + get, benches/fmi_master.rs) on
 # a scratch build of HEAD (the commit, not uncommitted changes) with
-# benches/ablation/switches.patch applied: each
-# environment switch of the patch removes one part of our FMU's path (a check,
-# a copy, the core step), so the triple's overhead over the pure core step
-# shows what that part costs *inside the closed loop*, where a call's cost
-# alone (the per-call table of docs/performance.md) is not what the loop
-# pays. The switches exist only in the scratch copy: never in the shipped
-# libraries, never in CI.
+# benches/ablation/switches.patch applied. Each environment switch of the
+# patch removes one part of our FMU's path (a check, a copy, the core step),
+# so the triple's overhead over the pure core step shows what that part
+# costs *inside the closed loop*, where a call's cost alone (the per-call
+# table of docs/performance.md) is not what the loop pays. The switches are
+# built only in the scratch copy, never into a shipped library; CI only
+# checks that the patch still applies (scripts/test.sh).
 #
 #   scripts/bench_ablation.sh [RUNS]      (default 8 runs of 10 repetitions)
 #
