@@ -63,9 +63,12 @@ SETS=(
   "doStep without all three:RAW_STEP NO_GRID NO_OUTPUTS"
   "all but the calls, the inputs and the core:NO_GET RAW_SET RAW_STEP NO_GRID NO_OUTPUTS"
 )
+# Each run starts at another set, so that no set always runs first (after
+# the build, or after the same neighbour).
 for run in $(seq "$RUNS"); do
   echo "== run $run/$RUNS" >&2
-  for k in "${!SETS[@]}"; do
+  for i in "${!SETS[@]}"; do
+    k=$(((i + run) % ${#SETS[@]}))
     vars=()
     for s in ${SETS[$k]#*:}; do vars+=("EHA_ABLATE_$s=1"); done
     env "${vars[@]}" "${PIN[@]}" "$MASTER" --lib "$CARGO_TARGET_DIR/release/libeha_fmu.so" \
