@@ -90,7 +90,8 @@ for k, s in enumerate(sets):
     m = {key: st.median(v) for key, v in per.items()}
     rows.append({"set": name, "switches": switches.split(), "core_ns": m["core"],
                  "triple_ns": m["ours"], "null_ns": m["null"],
-                 "overhead_ns": m["ours"] - m["core"]})
+                 "overhead_ns": m["ours"] - m["core"],
+                 "overhead_runs_ns": [o - c for o, c in zip(per["ours"], per["core"])]})
 json.dump({"runs": runs, "rows": rows}, open(f"{out}/ablation.json", "w"), indent=1)
 base = rows[0]["overhead_ns"]
 print(f"{'removed':45s} {'overhead':>9s} {'x null':>7s} {'change':>7s}")

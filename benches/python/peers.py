@@ -950,15 +950,17 @@ def report(d, out_md):
         w("What the overhead is made of *inside the loop* (scripts/bench_ablation.sh: the same triple on a")
         w("scratch build of this commit with benches/ablation/switches.patch, whose environment switches each")
         w("remove one part of our path; never in a shipped library). A call's cost alone is not what the loop")
-        w(f"pays for it. Median of {a['runs']} runs of 10 repetitions, one row per switch set:")
+        w(f"pays for it. Median of {a['runs']} runs of 10 repetitions (min – max over the runs: one run's")
+        w("load is not the next one's), one row per switch set, the sets' order rotated from run to run:")
         w("")
         w("| removed from our path | overhead | × null triple | change |")
         w("|---|---|---|---|")
         for r in rows:
             if r["switches"] == ["NO_CORE"]:
                 continue
-            w(f"| {r['set']} | {fmt_ns(r['overhead_ns'])} | {r['overhead_ns'] / r['null_ns']:.2f}× | "
-              f"{r['overhead_ns'] - base:+.1f} ns |")
+            spread = r.get("overhead_runs_ns", [r["overhead_ns"]])
+            w(f"| {r['set']} | {r['overhead_ns']:.1f} ns ({min(spread):.1f} – {max(spread):.1f}) | "
+              f"{r['overhead_ns'] / r['null_ns']:.2f}× | {r['overhead_ns'] - base:+.1f} ns |")
         w("")
         w(f"Our path without the core step costs {fmt_ns(alone['triple_ns'])} "
           f"({alone['triple_ns'] / alone['null_ns']:.2f}× the null triple), and the core step inside the loop")
