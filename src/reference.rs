@@ -99,6 +99,19 @@ impl Reference {
         self.next
     }
 
+    /// (x_{d,k+d}, x_{d,k+d+1}): the reference d samples ahead, for a law
+    /// that acts on the state its input will meet (controller_filter::delay).
+    pub fn ahead(&self, d: usize) -> (State, State) {
+        if d == 0 {
+            return (self.current, self.next);
+        }
+        let mut r = self.clone();
+        for _ in 0..d {
+            r.advance();
+        }
+        (r.current, r.next)
+    }
+
     pub fn advance(&mut self) {
         self.k += 1;
         self.current = self.next;
@@ -172,6 +185,16 @@ impl Reference {
 /// One-step extrapolation of an external reference by the Euler rows.
 pub fn extrapolate(xd: &State, ts: f64) -> State {
     Vector3::new(xd[0] + ts * xd[1], xd[1] + ts * xd[2], xd[2])
+}
+
+/// An external reference d samples ahead and the sample after it, by the
+/// same rows (the documented one-step approximation, applied d + 1 times).
+pub fn extrapolate_ahead(xd: &State, ts: f64, d: usize) -> (State, State) {
+    let mut a = *xd;
+    for _ in 0..d {
+        a = extrapolate(&a, ts);
+    }
+    (a, extrapolate(&a, ts))
 }
 
 #[cfg(test)]

@@ -16,8 +16,11 @@ fn metrics(s: &Scenario) -> Metrics {
     Metrics::of(&run(s, |_| {}).unwrap())
 }
 
+/// The seed's loop (no input delay, Gauss-Seidel) on the controller's own
+/// model, without noise.
 fn noise_free_exact_model(s: &mut Scenario) {
     for (k, v) in [
+        ("controller.input_delay", "0"),
         ("plant.integration", "2"),
         ("plant.process_noise", "0"),
         ("plant.measurement_noise", "0"),
@@ -29,13 +32,15 @@ fn noise_free_exact_model(s: &mut Scenario) {
 
 #[test]
 fn scenarios_track_within_measured_bounds() {
-    // measured max |x_d - x| (position) with the robust defaults: default
-    // (physical plant with stiction) 7.4e-6, smcf_linear 1.3e-6, dsmc_ekf
-    // (reduced plant) 1.6e-5, ssmcf_perturbed_plant 1.6e-5, b2_smc_periodic
-    // 5.1e-5, a_pid_periodic 7.6e-5 m.
+    // measured max |x_d - x| (position) with the robust defaults and the
+    // online input-delay estimate: default (physical plant with stiction)
+    // 6.2e-6, smcf_linear 6.0e-6 (its position-only filter cannot tell the
+    // delays apart, so it keeps the safe d = 1: 1.3e-6 with d = 0),
+    // dsmc_ekf (reduced plant) 1.3e-5, ssmcf_perturbed_plant 1.4e-5,
+    // b2_smc_periodic 5.1e-5, a_pid_periodic 7.6e-5 m.
     for (name, bound) in [
         ("default", 2.2e-5),
-        ("smcf_linear", 4e-6),
+        ("smcf_linear", 1.8e-5),
         ("dsmc_ekf", 4.7e-5),
         ("ssmcf_perturbed_plant", 4.8e-5),
         ("b2_smc_periodic", 1.5e-4),
@@ -76,6 +81,40 @@ fn ssmcf_on_its_own_model_cancels_to_rounding() {
     let m = metrics(&s);
     assert!(m.tracking_max[0] < 1e-7, "{:e}", m.tracking_max[0]);
     assert_eq!(m.estimation_max, [0.0; 3]);
+}
+
+#[test]
+fn the_delay_compensation_cancels_a_jacobi_masters_delay_to_rounding() {
+    // controller_filter/delay.rs: under a Jacobi master the plant applies
+    // u_{k-1}; with d = 1 the filter runs on the applied input and the law
+    // on x^_{k+1|k}, so on its own model the noise-free loop cancels as the
+    // seed's loop does (measured 1.5e-7 m, against 4.4e-8 m above: the
+    // first command reaches the plant one sample late, so the initial S_0
+    // takes one sample longer to remove; estimation error exactly 0);
+    // without the compensation the same loop rings.
+    use eha_fmu::simulation::scenario::MasterOrder;
+    let mut s = Scenario::default();
+    noise_free_exact_model(&mut s);
+    for kv in [
+        "plant.model=2",
+        "plant.friction=1",
+        "controller.beta=1.0",
+        "controller.friction_comp=0.0",
+        "controller.input_delay=1",
+    ] {
+        s.apply_override(kv).unwrap();
+    }
+    s.master = MasterOrder::Jacobi;
+    let m = metrics(&s);
+    assert!(m.tracking_max[0] < 3e-7, "{:e}", m.tracking_max[0]);
+    assert_eq!(m.estimation_max, [0.0; 3]);
+    s.apply_override("controller.input_delay=0").unwrap();
+    let off = match run(&s, |_| {}) {
+        Ok(t) => Metrics::of(&t).tracking_max[0],
+        Err(_) => f64::INFINITY,
+    };
+    eprintln!("uncompensated: {off:e}");
+    assert!(off > 100.0 * m.tracking_max[0], "{off:e}");
 }
 
 #[test]

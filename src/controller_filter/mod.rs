@@ -4,6 +4,7 @@
 //! 7 DSMC on the measured full state (B's simulations).
 
 pub mod config;
+pub mod delay;
 pub mod smcf;
 pub mod ssmcf;
 
@@ -23,9 +24,10 @@ use crate::models::noise::Prng;
 use crate::models::nonlinear::{Friction, NonlinearEha, NonlinearEuler};
 use crate::models::{DiscreteModel, State};
 use crate::params::ConfigError;
-use crate::reference::{extrapolate, Reference, ReferenceKind};
+use crate::reference::{extrapolate_ahead, Reference, ReferenceKind};
 use crate::surface;
 use config::ControllerConfig;
+use delay::{predict_ahead, BankModel, DelayBank, InputHistory, MAX_DELAY};
 use nalgebra::{Matrix3, Vector2};
 use serde::{Deserialize, Serialize};
 use smcf::Smcf;
@@ -41,6 +43,29 @@ enum Pipeline {
     Spc(Spc),
     /// B's simulations: Misawa's DSMC on the measured full state.
     DsmcFullState(Misawa<NonlinearEuler>),
+}
+
+/// The input delay d the pipeline compensates (delay.rs). The bank is kept
+/// inline (no Box: the per-step path allocates nothing, and the pipelines
+/// are larger still).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[allow(clippy::large_enum_variant)]
+enum Delay {
+    /// Set by the user (`input_delay` >= 0), or 0 for the baselines
+    /// without a model (PID, SPC), which have nothing to predict with.
+    Fixed(usize),
+    /// `input_delay` = -1: estimated online.
+    Estimated(DelayBank),
+}
+
+impl Delay {
+    #[inline]
+    fn current(&self) -> usize {
+        match self {
+            Delay::Fixed(d) => *d,
+            Delay::Estimated(b) => b.current(),
+        }
+    }
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -103,6 +128,9 @@ pub struct ControllerFilter {
     reference: Option<Reference>,
     velocity_source: VelocitySource,
     model: NonlinearEuler,
+    /// The linear pipelines' model (algorithms 1, 3), for their prediction
+    /// over the input delay.
+    linear: LinearEuler,
     model_ref: State,
     input: InputMode,
     /// Robustness additions beyond the seed (both off when their gain is 0).
@@ -113,9 +141,15 @@ pub struct ControllerFilter {
     ts: f64,
     xhat0: State,
     k: u64,
-    /// The input the controller's model and filter run on: the law's
-    /// command (before the disturbance and friction compensation).
-    u_prev: f64,
+    /// The inputs the controller's model and filter run on, newest first:
+    /// the law's commands (before the disturbance and friction
+    /// compensation). With no delay the filter predicts from the newest.
+    history: InputHistory,
+    /// The disturbance estimates the same inputs carried (d^, newest first).
+    dob_history: InputHistory,
+    delay: Delay,
+    /// A change of the estimated delay not yet reported (old, new).
+    delay_change: Option<(usize, usize)>,
     z_pos_prev: f64,
     missing: u64,
     out: ControllerOutputs,
@@ -349,17 +383,79 @@ fn spc(cfg: &ControllerConfig) -> Result<Spc, ConfigError> {
     Ok(cfg.spc_law())
 }
 
-/// The robustness additions' parameters (dob_gain, friction_comp).
+/// The input delay the pipeline compensates (delay.rs): the user's, or the
+/// online estimate, started at 0 (the seed's loop).
+fn input_delay(cfg: &ControllerConfig) -> Result<Delay, ConfigError> {
+    check(
+        "input_delay",
+        (-1..=MAX_DELAY as i32).contains(&cfg.input_delay),
+        format!(
+            "{} is not -1 (estimate online) or 0..{MAX_DELAY} samples",
+            cfg.input_delay
+        ),
+    )?;
+    let model_based = !matches!(cfg.algorithm, 5 | 6);
+    if !model_based {
+        check(
+            "input_delay",
+            cfg.input_delay <= 0,
+            format!(
+                "{}: PID and SPC (algorithm {}) have no model to predict over a delay; leave input_delay at -1 or 0",
+                cfg.input_delay, cfg.algorithm
+            ),
+        )?;
+        return Ok(Delay::Fixed(0));
+    }
+    if cfg.input_delay >= 0 {
+        return Ok(Delay::Fixed(cfg.input_delay as usize));
+    }
+    // Algorithm 7 has no filter whose innovations could tell the delays
+    // apart, and its law on the raw measured state is hurt most by a
+    // compensation the loop does not need (measured at its defaults under
+    // Gauss-Seidel: 5.5e-4 m with d = 1 against 1.1e-5 m with d = 0 on the
+    // reduced plant; under Jacobi d = 0 costs 6.2e-5 against 2.3e-5 m):
+    // its default is d = 0, the seed's loop.
+    if cfg.algorithm == 7 {
+        return Ok(Delay::Fixed(0));
+    }
+    // The bank's model is the linear part of the pipeline's own model; it
+    // reads the channels the pipeline's filter reads.
+    let (model, channels) = match cfg.algorithm {
+        1 | 3 => {
+            let [a2, a3, b] = cfg.lin;
+            (BankModel::new(cfg.ts, a2, a3, b), 1)
+        }
+        a => {
+            let m = nonlinear_model(cfg)?;
+            let velocity = a == 7 || cfg.velocity_source == 1;
+            (
+                BankModel::new(cfg.ts, m.a2, m.a3, m.b),
+                if velocity { 2 } else { 1 },
+            )
+        }
+    };
+    Ok(Delay::Estimated(DelayBank::new(model, channels)))
+}
+
+/// The robustness additions' parameters (dob_gain, friction_comp): -1
+/// (their start value) is the algorithm's own default (config.rs), any
+/// other value is used as given.
 fn robust_params(cfg: &ControllerConfig) -> Result<(), ConfigError> {
     check(
         "dob_gain",
-        (0.0..=1.0).contains(&cfg.dob_gain),
-        format!("{} must be in [0, 1] (0: off)", cfg.dob_gain),
+        cfg.dob_gain == -1.0 || (0.0..=1.0).contains(&cfg.dob_gain),
+        format!(
+            "{} must be in [0, 1] (0: off) or -1 (the algorithm's default)",
+            cfg.dob_gain
+        ),
     )?;
     check(
         "friction_comp",
-        cfg.friction_comp >= 0.0,
-        format!("{} must be >= 0 (0: off)", cfg.friction_comp),
+        cfg.friction_comp == -1.0 || cfg.friction_comp >= 0.0,
+        format!(
+            "{} must be >= 0 (0: off) or -1 (the algorithm's default)",
+            cfg.friction_comp
+        ),
     )?;
     check(
         "friction_comp_samples",
@@ -409,14 +505,6 @@ fn reference(cfg: &ControllerConfig) -> Result<Option<Reference>, ConfigError> {
         r => return Err(ConfigError::new("reference", format!("{r} is not 0..4"))),
     };
     Ok(Some(Reference::new(kind, cfg.ts)))
-}
-
-/// A filtered pipeline's sample result with the estimate it used.
-fn estimated(
-    step: (ControlOutput, Correction),
-    e: &impl Estimator,
-) -> (ControlOutput, Correction, State, State) {
-    (step.0, step.1, e.posterior(), e.gain())
 }
 
 impl ControllerFilter {
@@ -559,8 +647,9 @@ impl ControllerFilter {
         };
         let reference = reference(cfg)?;
         robust_params(cfg)?;
+        let delay = input_delay(cfg)?;
         let friction = ReversalCompensation::new(
-            cfg.friction_comp,
+            cfg.friction_comp_in_use(),
             cfg.friction_comp_samples as u32,
             model.model.b,
             ts,
@@ -578,15 +667,19 @@ impl ControllerFilter {
             reference,
             velocity_source,
             input,
-            dob: InputDisturbance::new(cfg.dob_gain),
+            dob: InputDisturbance::new(cfg.dob_gain_in_use()),
             friction,
             x_meas_prev: None,
             model,
+            linear,
             model_ref: xhat0,
             ts,
             xhat0,
             k: 0,
-            u_prev: 0.0,
+            history: InputHistory::default(),
+            dob_history: InputHistory::default(),
+            delay,
+            delay_change: None,
             z_pos_prev: 0.0,
             missing: 0,
             out,
@@ -619,9 +712,9 @@ impl ControllerFilter {
             }
             Pipeline::Spc(p) => *p = spc(cfg)?,
         }
-        self.dob.gain = cfg.dob_gain;
+        self.dob.gain = cfg.dob_gain_in_use();
         self.friction
-            .retune(cfg.friction_comp, cfg.friction_comp_samples as u32);
+            .retune(cfg.friction_comp_in_use(), cfg.friction_comp_samples as u32);
         self.warnings.extend(warnings);
         Ok(())
     }
@@ -711,9 +804,15 @@ impl ControllerFilter {
             finite("previous measured state", x.as_slice())?;
         }
         c.x_meas_prev = from.x_meas_prev;
-        finite("previous input", &[from.u_prev])?;
+        c.history.adopt(&from.history)?;
+        c.dob_history.adopt(&from.dob_history)?;
+        match (&mut c.delay, &from.delay) {
+            (Delay::Fixed(_), Delay::Fixed(_)) => {}
+            (Delay::Estimated(a), Delay::Estimated(b)) => a.adopt(b)?,
+            _ => return Err("the input delay is not the kind the parameters select".into()),
+        }
+        c.delay_change = None;
         finite("previous position measurement", &[from.z_pos_prev])?;
-        c.u_prev = from.u_prev;
         c.z_pos_prev = from.z_pos_prev;
         // The outputs the controller reads back (u_{k-1}, x^_{k-1}) must be
         // finite; S_k is an output only and may be +-inf, as a step with a
@@ -745,6 +844,36 @@ impl ControllerFilter {
         self.missing
     }
 
+    /// The input delay d in use (samples; delay.rs).
+    pub fn input_delay(&self) -> usize {
+        self.delay.current()
+    }
+
+    /// The online delay estimate's innovation score per candidate delay
+    /// 0, 1, ... (smaller fits better); None when d is fixed.
+    pub fn delay_scores(&self) -> Option<&[f64]> {
+        match &self.delay {
+            Delay::Estimated(b) => Some(b.scores()),
+            Delay::Fixed(_) => None,
+        }
+    }
+
+    /// A change of the estimated delay since the last call, as a message
+    /// for the log (allocates only when there is one).
+    pub fn take_delay_notice(&mut self) -> Option<String> {
+        self.delay_change.take().map(|(old, new)| {
+            format!(
+                "input delay estimate changed from {old} to {new} samples at sample {} (the plant applies u_k at sample k + {new}: {})",
+                self.k,
+                match new {
+                    0 => "a Gauss-Seidel master, controller first",
+                    1 => "a Jacobi master",
+                    _ => "a master or target that delays the command further",
+                }
+            )
+        })
+    }
+
     pub fn uses_external_reference(&self) -> bool {
         self.reference.is_none()
     }
@@ -773,12 +902,18 @@ impl ControllerFilter {
         let (z_pos, z_vel, xd_external) = (inputs.z_pos, inputs.z_vel, &inputs.xd);
         let first = self.k == 0;
         let ts = self.ts;
-        let (xd, xd_next) = match &self.reference {
-            Some(r) => (r.current(), r.next()),
-            None => (*xd_external, extrapolate(xd_external, ts)),
+        // The delay d in use at this sample; the plant applied u_{k-1-d}
+        // over the last sample (delay.rs).
+        let d = self.delay.current();
+        let u_applied = self.history.get(d);
+        // x_{d,k} (reported, and what PID and SPC track) and the reference
+        // d samples ahead, which the model-based laws act on.
+        let (xd, (xd_law, xd_law_next)) = match &self.reference {
+            Some(r) => (r.current(), r.ahead(d)),
+            None => (*xd_external, extrapolate_ahead(xd_external, ts, d)),
         };
         if !first && self.velocity_source == VelocitySource::ModelReference {
-            self.model_ref = self.model.step(&self.model_ref, self.u_prev);
+            self.model_ref = self.model.step(&self.model_ref, u_applied);
         }
         let vel = match self.velocity_source {
             VelocitySource::Measured => z_vel,
@@ -787,24 +922,39 @@ impl ControllerFilter {
             VelocitySource::None => (z_pos - self.z_pos_prev) / ts + ts * self.out.xhat[2],
         };
         let z = Vector2::new(z_pos, vel);
+        let (hist, lin, nl) = (&self.history, &self.linear, &self.model);
         let (control, correction, xhat, k) = match &mut self.pipeline {
-            // SMCF / SSMCF and their Kalman-filter pairings: filter, then law.
+            // SMCF / SSMCF and their Kalman-filter pairings: filter on the
+            // applied input, then the law on the state the next input
+            // meets, x^_{k+d|k} (delay.rs; x^_{k|k} for d = 0).
             Pipeline::Smcf(p) => {
-                estimated(p.step(first, self.u_prev, &z, &xd, &xd_next), &p.estimator)
+                let c = p.filter(first, u_applied, &z);
+                let x = p.estimator.posterior();
+                let out = p.control(&predict_ahead(lin, &x, hist, d), &xd_law, &xd_law_next);
+                (out, c, x, p.estimator.gain())
             }
             Pipeline::SmcKf(p) => {
-                estimated(p.step(first, self.u_prev, &z, &xd, &xd_next), &p.estimator)
+                let c = p.filter(first, u_applied, &z);
+                let x = p.estimator.posterior();
+                let out = p.control(&predict_ahead(lin, &x, hist, d), &xd_law, &xd_law_next);
+                (out, c, x, p.estimator.gain())
             }
             Pipeline::Ssmcf(p) => {
-                estimated(p.step(first, self.u_prev, &z, &xd, &xd_next), &p.estimator)
+                let c = p.filter(first, u_applied, &z);
+                let x = p.estimator.posterior();
+                let out = p.control(&predict_ahead(nl, &x, hist, d), &xd_law, &xd_law_next);
+                (out, c, x, p.estimator.gain())
             }
             Pipeline::DsmcEkf(p) => {
-                estimated(p.step(first, self.u_prev, &z, &xd, &xd_next), &p.estimator)
+                let c = p.filter(first, u_applied, &z);
+                let x = p.estimator.posterior();
+                let out = p.control(&predict_ahead(nl, &x, hist, d), &xd_law, &xd_law_next);
+                (out, c, x, p.estimator.gain())
             }
             // Baselines without a filter hold u over a missing measurement.
             _ if !z_pos.is_finite() => (
                 ControlOutput {
-                    u: self.u_prev,
+                    u: self.out.u,
                     s: 0.0,
                 },
                 Correction::MissingMeasurement,
@@ -831,7 +981,8 @@ impl ControllerFilter {
             }
             Pipeline::DsmcFullState(law) => {
                 let x = State::new(z_pos, vel, inputs.z_acc);
-                let c = law.control(&x, &xd, &xd_next, &State::zeros());
+                let xp = predict_ahead(nl, &x, hist, d);
+                let c = law.control(&xp, &xd_law, &xd_law_next, &State::zeros());
                 (c, Correction::Applied, x, State::zeros())
             }
         };
@@ -854,7 +1005,7 @@ impl ControllerFilter {
             Pipeline::DsmcFullState(law) => {
                 let (c, ts_cb) = law.surface();
                 let residual = match self.x_meas_prev {
-                    Some(xp) if z_pos.is_finite() => xhat - self.model.step(&xp, self.u_prev),
+                    Some(xp) if z_pos.is_finite() => xhat - self.model.step(&xp, u_applied),
                     _ => State::zeros(),
                 };
                 if z_pos.is_finite() {
@@ -867,10 +1018,10 @@ impl ControllerFilter {
         let u_law = control.u;
         let control = match (&mut self.input, surface) {
             (InputMode::ControlLaw, Some((c_k, ts_cb))) => {
-                let d = self.dob.update(c_k, ts_cb);
-                let ff = self.friction.update(xd_next[1]);
+                let dh = self.dob.update(c_k, ts_cb, self.dob_history.get(d));
+                let ff = self.friction.update(xd_law_next[1]);
                 ControlOutput {
-                    u: u_law - d + ff,
+                    u: u_law - dh + ff,
                     s: control.s,
                 }
             }
@@ -915,12 +1066,20 @@ impl ControllerFilter {
             s: control.s,
             k,
         };
+        // The delay estimate learns from this sample's measurement and the
+        // inputs before u_k (delay.rs).
+        if let Delay::Estimated(bank) = &mut self.delay {
+            if let Some(change) = bank.update([z_pos, vel], &self.history) {
+                self.delay_change = Some(change);
+            }
+        }
         // The filter and model run on the law's command (the compensation
         // cancels what the model does not contain); without a law, on u.
-        self.u_prev = match self.input {
+        self.history.push(match self.input {
             InputMode::ControlLaw => u_law,
             _ => control.u,
-        };
+        });
+        self.dob_history.push(self.dob.value());
         if z_pos.is_finite() {
             self.z_pos_prev = z_pos;
         }

@@ -26,19 +26,17 @@ pub struct Smcf<E> {
 }
 
 impl<E: Estimator> Smcf<E> {
-    pub fn step(
-        &mut self,
-        first: bool,
-        u_prev: f64,
-        z: &Vector2<f64>,
-        xd: &State,
-        xd_next: &State,
-    ) -> (ControlOutput, Correction) {
+    /// Steps 1, 2 and 5 with the input the plant applied over the last
+    /// sample (u_{k-1}, or u_{k-1-d} with an input delay d: delay.rs).
+    pub fn filter(&mut self, first: bool, u_applied: f64, z: &Vector2<f64>) -> Correction {
         if !first {
-            self.estimator.predict(u_prev); // step 1
+            self.estimator.predict(u_applied); // step 1
         }
-        let correction = self.estimator.correct(z); // steps 2 and 5
-        let out = self.smc.control(&self.estimator.posterior(), xd, xd_next); // steps 3 and 4
-        (out, correction)
+        self.estimator.correct(z) // steps 2 and 5
+    }
+
+    /// Steps 3 and 4 on `x` (the posterior x^_{k|k}, or x^_{k+d|k} with a delay).
+    pub fn control(&self, x: &State, xd: &State, xd_next: &State) -> ControlOutput {
+        self.smc.control(x, xd, xd_next)
     }
 }

@@ -32,25 +32,21 @@ pub struct Ssmcf<E> {
 }
 
 impl<E: Estimator> Ssmcf<E> {
-    pub fn step(
-        &mut self,
-        first: bool,
-        u_prev: f64,
-        z: &Vector2<f64>,
-        xd: &State,
-        xd_next: &State,
-    ) -> (ControlOutput, Correction) {
+    /// Steps 1 and 2 with the input the plant applied over the last sample
+    /// (u_{k-1}, or u_{k-1-d} with an input delay d: delay.rs).
+    pub fn filter(&mut self, first: bool, u_applied: f64, z: &Vector2<f64>) -> Correction {
         if !first {
-            self.estimator.predict(u_prev);
+            self.estimator.predict(u_applied);
         }
-        let correction = self.estimator.correct(z);
+        self.estimator.correct(z)
+    }
+
+    /// Step 3 on `x` (the posterior x^_{k|k}, or x^_{k+d|k} with a delay).
+    pub fn control(&mut self, x: &State, xd: &State, xd_next: &State) -> ControlOutput {
         let k_next = match self.feedforward {
             Feedforward::None => State::zeros(),
             Feedforward::Latest => self.estimator.gain(),
         };
-        let out = self
-            .law
-            .control(&self.estimator.posterior(), xd, xd_next, &k_next);
-        (out, correction)
+        self.law.control(x, xd, xd_next, &k_next)
     }
 }

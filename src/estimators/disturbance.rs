@@ -16,6 +16,17 @@
 //! Every model error of the EHA enters through the acceleration row, the
 //! row the input acts on, so it is matched and an input estimate can
 //! cancel it.
+//!
+//! With an input delay d (controller_filter/delay.rs) the correction K_k
+//! measures the plant's response to the input applied d samples earlier,
+//! u_law,k-1-d - d^_{k-1-d}: it sees the residual against the estimate
+//! applied then, not against the latest. So the observation of the
+//! disturbance is y_k = d^_{k-1-d} + C K_k / (Ts C b^), and the estimate
+//! filters it: d^_k = d^_{k-1} + g (C K_k / (Ts C b^) + (d^_{k-1-d} - d^_{k-1})).
+//! For d = 0 the bracket is 0 and this is the update above, bit for bit;
+//! without the bracket a delay puts the integrator in a loop with d samples
+//! of dead time (z^2 - z + g for d = 1), which rings at the default gain
+//! (measured: SSMCF on the reduced plant under a Jacobi master, 2.5e-4 m).
 
 use serde::{Deserialize, Serialize};
 
@@ -46,10 +57,12 @@ impl InputDisturbance {
         Ok(())
     }
 
-    /// Fold in the filter correction C K_k; `ts_cb` = Ts C b^.
-    pub fn update(&mut self, c_k: f64, ts_cb: f64) -> f64 {
+    /// Fold in the filter correction C K_k; `ts_cb` = Ts C b^; `applied` is
+    /// the estimate the plant's last input carried, d^_{k-1-d} (the latest
+    /// estimate when there is no delay).
+    pub fn update(&mut self, c_k: f64, ts_cb: f64, applied: f64) -> f64 {
         if self.gain > 0.0 {
-            self.value += self.gain * c_k / ts_cb;
+            self.value += self.gain * (c_k / ts_cb + (applied - self.value));
         }
         self.value
     }
@@ -100,7 +113,7 @@ mod tests {
                 f.predict(u_law);
             }
             f.correct(&Vector2::new(x[0], x[1]));
-            let dh = d.update((c * f.gain())[0], ts_cb);
+            let dh = d.update((c * f.gain())[0], ts_cb, d.value());
             // Regulate to a constant 1 mm (the model is open-loop unstable).
             let xd = State::new(1e-3, 0.0, 0.0);
             u_law = law.control(&f.posterior(), &xd, &xd, &State::zeros()).u;
@@ -113,6 +126,6 @@ mod tests {
             d.value()
         );
         let mut off = InputDisturbance::new(0.0);
-        assert_eq!(off.update(1.0, ts_cb), 0.0);
+        assert_eq!(off.update(1.0, ts_cb, 0.0), 0.0);
     }
 }

@@ -689,10 +689,19 @@ impl Instance {
             Ok(()) => {
                 self.fields.time = end;
                 self.fields.last_successful_time = end;
+                if let Some(notice) = self.model.take_notice() {
+                    self.log_notice(func, &notice);
+                }
                 Status::OK
             }
             Err(e) => self.step_failed(func, t, e),
         }
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn log_notice(&self, func: &str, notice: &str) {
+        self.log.log(Status::OK, &format!("{func}: {notice}"));
     }
 
     #[cold]

@@ -99,6 +99,12 @@ pub trait Model: Send {
     fn take_warnings(&mut self) -> Vec<String> {
         Vec::new()
     }
+    /// A notice of a change of the model's mode during the last doStep
+    /// (e.g. an estimate switching), logged by the layer with fmi2OK in
+    /// logEvents. Must not allocate when there is none.
+    fn take_notice(&mut self) -> Option<String> {
+        None
+    }
 }
 
 /// Static description of one exported model.

@@ -168,6 +168,14 @@ const SIGNALS: &[Signal] = &[
         unit: "m/s2",
         description: "Filter correction K_k, acceleration",
     },
+    Signal {
+        name: "input_delay_est",
+        vr: 21,
+        causality: Causality::Output,
+        variability: Variability::Discrete,
+        unit: "",
+        description: "Input delay in use, samples between u_k and the plant applying it (input_delay = -1: estimated online; 0 Gauss-Seidel, 1 Jacobi master)",
+    },
 ];
 
 pub(super) static TABLE: Table = Table::new();
@@ -201,10 +209,10 @@ pub static INFO: ModelInfo = ModelInfo {
     default_stop_time: 8.0,
 };
 
-/// `io` holds the inputs (vr 1..=7), then the outputs (vr 10..=20): the
+/// `io` holds the inputs (vr 1..=7), then the outputs (vr 10..=21): the
 /// order of SIGNALS, which is the variable table's.
 const N_INPUTS: usize = 7;
-const N_SIGNALS: usize = 18;
+const N_SIGNALS: usize = 19;
 
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct EhaController {
@@ -251,11 +259,15 @@ impl EhaController {
                     load(&o.k.x),
                     load(&o.k.y),
                     load(&o.k.z),
+                    core.input_delay() as f64,
                 ]
             }
             None => {
                 let x0 = self.cfg.xhat0;
-                [0.0, x0[0], x0[1], x0[2], 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
+                let d = self.cfg.input_delay.max(0) as f64;
+                [
+                    0.0, x0[0], x0[1], x0[2], 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, d,
+                ]
             }
         };
         self.io[N_INPUTS..].copy_from_slice(&out);
@@ -292,7 +304,7 @@ impl Model for EhaController {
     fn get_real(&self, vr: u32) -> f64 {
         match vr {
             1..=7 => self.io[(vr - 1) as usize],
-            10..=20 => self.io[N_INPUTS + (vr - 10) as usize],
+            10..=21 => self.io[N_INPUTS + (vr - 10) as usize],
             _ => param(vr).map_or(f64::NAN, |i| real_of(self.cfg.get(i))),
         }
     }
@@ -433,5 +445,12 @@ impl Model for EhaController {
         self.core
             .as_mut()
             .map_or_else(Vec::new, ControllerFilter::take_warnings)
+    }
+
+    /// A change of the online input-delay estimate (logEvents).
+    fn take_notice(&mut self) -> Option<String> {
+        self.core
+            .as_mut()
+            .and_then(ControllerFilter::take_delay_notice)
     }
 }

@@ -95,6 +95,7 @@ pub const CONTROLLER: &[(&str, u32)] = &[
     ("dob_gain", 166),
     ("friction_comp", 167),
     ("friction_comp_samples", 168),
+    ("input_delay", 169),
 ];
 
 /// EhaPlant's parameters.
