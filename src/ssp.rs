@@ -363,7 +363,27 @@ pub fn system_structure(variant: &Variant) -> Result<String, String> {
                 ("startTime", "0.0".into()),
                 ("stopTime", format_real(default.stop_time)),
             ];
-            empty(w, "ssd:DefaultExperiment", &exp)
+            // OMSimulator's reader warns ("Wrong/deprecated content
+            // detected") when the experiment carries no org.openmodelica
+            // annotation with its simulation settings: the result file, a
+            // logging interval of 0 (every communication point), and every
+            // signal in the result.
+            nested(w, "ssd:DefaultExperiment", &exp, |w| {
+                nested(w, "ssd:Annotations", &vec![], |w| {
+                    let a: Attrs = vec![("type", "org.openmodelica".into())];
+                    nested(w, "ssc:Annotation", &a, |w| {
+                        nested(w, "oms:Annotations", &vec![], |w| {
+                            let info: Attrs = vec![
+                                ("resultFile", "EhaLoop_res.mat".into()),
+                                ("loggingInterval", "0.0".into()),
+                                ("bufferSize", "10".into()),
+                                ("signalFilter", ".*".into()),
+                            ];
+                            empty(w, "oms:SimulationInformation", &info)
+                        })
+                    })
+                })
+            })
         })
     })
 }
@@ -604,7 +624,8 @@ mod tests {
         ));
         assert!(!xml.contains("endConnector=\"z_acc\""));
         assert!(xml.contains("<oms:FixedStepMaster description=\"oms-ma\" stepSize=\"0.001\"/>"));
-        assert!(xml.contains("<ssd:DefaultExperiment startTime=\"0.0\" stopTime=\"8.0\"/>"));
+        assert!(xml.contains("<ssd:DefaultExperiment startTime=\"0.0\" stopTime=\"8.0\">"));
+        assert!(xml.contains("<oms:SimulationInformation resultFile=\"EhaLoop_res.mat\""));
         // m/s2 in SI base units
         assert!(xml.contains("<ssc:Unit name=\"m/s2\">\n      <ssc:BaseUnit m=\"1\" s=\"-2\"/>"));
     }
