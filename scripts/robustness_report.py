@@ -34,7 +34,10 @@ DOC = os.path.join(ROOT, "docs", "robustness.md")
 FIG = os.path.join(ROOT, "docs", "figures")
 MET = os.path.join(ROOT, "docs", "metrics")
 NAMES = {v: k for k, v in ALGORITHMS.items()}
-LABEL = {"ssmcf": "SSMCF (default)", "dsmc_ekf": "DSMC + EKF", "smcf": "SMCF", "pid": "PID", "spc": "SPC"}
+LABEL = {"ssmcf": "SSMCF (default)", "dsmc_ekf": "DSMC + EKF", "smcf": "SMCF", "smc_kf": "SMC + KF",
+         "dsmc_full_state": "DSMC, full state", "pid": "PID", "spc": "SPC"}
+ALL = ["ssmcf", "dsmc_ekf", "smcf", "smc_kf", "dsmc_full_state", "pid", "spc"]
+MASTERS = ["gauss-seidel", "jacobi"]
 # The reversal transient's "before" and "after" (scenario overrides): the
 # seed's SSMCF (E's gains, Q = diag(1e8, 1, 1), beta = 1, neither the
 # disturbance estimate nor the friction feedforward) against the defaults.
@@ -43,8 +46,10 @@ BEFORE = ["controller.q_pos=1e8", "controller.beta=1", "controller.dsmc_kc=20",
 AFTER = []
 # Part 3's goals for the default SSMCF loop (periodic reference, low noise).
 GOAL_NOMINAL_PHYSICAL = 1e-5
-GOAL_WORST = 1e-4
+GOAL_WORST = 3e-5
 GOAL_MEDIAN = 2e-5
+GOAL_UNTUNED_REFERENCE = 5e-5
+GOAL_TS = 3e-5
 # B Table 1, experiment column (max position error, m)
 B_TABLE1 = [("SPC", "spc", 3.5e-4, "nominal"), ("SMC", "dsmc_ekf", 3e-4, "nominal"),
             ("SMC, 20 % parameter error", "dsmc_ekf", 4e-4, "worst")]
@@ -147,13 +152,31 @@ def transient(overrides_sets, labels, path, tmp):
     return rows, t[k0 + 1]
 
 
-def nominal_campaign(tmp, name, algs, fixed_plant):
+def nominal_campaign(tmp, name, algs, fixed_plant, base=None, masters=None, fixed_controller=None, stop_time=None):
     p = os.path.join(tmp, f"{name}.toml")
+    base = base or os.path.join(ROOT, "scenarios", "default.toml")
     with open(p, "w") as f:
-        f.write(f'name = "{name}"\nbase = "{os.path.join(ROOT, "scenarios", "default.toml")}"\n'
-                f'algorithms = {algs!r}\nreference = "periodic"\n[fixed]\nplant = {fixed_plant}\n'
-                f'[design]\nplan = "nominal"\n'.replace("'", '"'))
+        f.write(f'name = "{name}"\nbase = "{base}"\n'
+                + (f"stop_time = {stop_time!r}\n" if stop_time else "")
+                + f'algorithms = {algs!r}\n'.replace("'", '"')
+                + ('reference = "periodic"\n' if base.endswith("default.toml") else "")
+                + (f"master = {masters!r}\n".replace("'", '"') if masters else "")
+                + f"[fixed]\nplant = {fixed_plant}\n"
+                + (f"controller = {fixed_controller}\n" if fixed_controller else "")
+                + '[design]\nplan = "nominal"\n')
     return p
+
+
+def reference_description(name):
+    import tomllib
+    with open(os.path.join(ROOT, "scenarios", "references", f"{name}.toml"), "rb") as f:
+        return tomllib.load(f)["description"]
+
+
+def by_master(t, alg):
+    """{master: error of the nominal run} of a nominal campaign."""
+    d = t[t.alg == alg]
+    return {m: err(d[d.master == m].reset_index())[0] for m in MASTERS if (d.master == m).any()}
 
 
 def main():
@@ -184,6 +207,27 @@ def main():
         sens_c, sens = results("physical_sensitivity", client, a.out, resume=a.resume)
         _, base = results("b_table1", client, a.out, nominal_campaign(tmp, "b_table1", ["spc", "dsmc_ekf", "ssmcf"],
                                                                     "{ model = 3, stiction = true }"), a.resume)
+        plants = {"linear (model 1)": "{ model = 1 }", "reduced (model 2)": "{ model = 2 }",
+                  "physical + stiction (model 3)": "{ model = 3, stiction = true }"}
+        nominal = {pl: results(f"nominal_{i}", client, a.out, nominal_campaign(tmp, f"nominal_{i}", ALL, fp, masters=MASTERS),
+                               a.resume)[1] for i, (pl, fp) in enumerate(plants.items())}
+        nolimit = results("nominal_no_pump_limit", client, a.out,
+                          nominal_campaign(tmp, "nominal_no_pump_limit", ALL, "{ model = 1, u_max = 1e12 }", masters=MASTERS),
+                          a.resume)[1]
+        delay0 = results("nominal_delay0", client, a.out,
+                         nominal_campaign(tmp, "nominal_delay0", ALL[:5], "{ model = 3, stiction = true }", masters=MASTERS,
+                                          fixed_controller="{ input_delay = 0 }"), a.resume)[1]
+        refs = {}
+        for r in ("multisine", "moves"):
+            path = os.path.join(ROOT, "scenarios", "references", f"{r}.toml")
+            refs[r] = results(f"reference_{r}", client, a.out,
+                              nominal_campaign(tmp, f"reference_{r}", ALL, "{ model = 3, stiction = true }", base=path,
+                                               masters=MASTERS), a.resume)[1]
+        ts_runs = {}
+        for ts in (0.5e-3, 1e-3, 2e-3):
+            ts_runs[ts] = results(f"ts_{ts * 1e3:g}ms", client, a.out,
+                                  nominal_campaign(tmp, f"ts_{ts * 1e3:g}ms", ALL, f"{{ model = 3, stiction = true, Ts = {ts!r} }}",
+                                                   masters=MASTERS, fixed_controller=f"{{ Ts = {ts!r} }}"), a.resume)[1]
         nworkers = len(client.scheduler_info()["workers"])
     finally:
         client.close()
@@ -193,31 +237,75 @@ def main():
     lines = ["# Robustness over the uncertainty set (generated)", "",
              "Generated by `scripts/robustness_report.py` from native campaigns on dask "
              f"({nworkers} workers); do not edit by hand. Campaign files: `scenarios/campaigns/`; "
-             "the metric is the max position tracking error max |x_d - x| of the 8 s periodic run at \"low\" "
+             "the metric is the max position tracking error max |x_d - x| of the 8 s run at \"low\" "
              "noise, every controller at its defaults and keeping its nominal internal model (SPEC 5.2). A run "
              "that diverged or was refused counts as infinite (\"diverged\").", ""]
     # 1. the boxes
     lines += ["## Max |e_pos| over the boxes of SPEC 5.2", "",
               f"* reduced plant (model 2): {red_c.description}",
               f"* physical plant (model 3, stiction): {phy_c.description}", "",
-              "| plant | algorithm | runs | not ok | lost | nominal m | median m | 95th pct m | worst m |",
-              "|---|---|---|---|---|---|---|---|---|"]
+              "Every point runs under both master orders: Gauss-Seidel (controller first, the seed's loop) and "
+              "Jacobi (every FMU steps from the previous communication point's values, so the plant applies each "
+              "command one sample late: OMSimulator, fmpy's SSP runner and container FMU). The controllers are at "
+              "their defaults, so the input delay is estimated online (`input_delay = -1`).", "",
+              "| plant | algorithm | master | runs | not ok | lost | nominal m | median m | 95th pct m | worst m |",
+              "|---|---|---|---|---|---|---|---|---|---|"]
     summary = []
     for plant, t in (("reduced", red), ("physical + stiction", phy)):
         for alg in dict.fromkeys(t.alg):
-            s = stats(t[t.alg == alg], lost_at)
-            summary.append({"plant": plant, "algorithm": alg, **s})
-            lines.append(f"| {plant} | {LABEL.get(alg, alg)} | {s['runs']} | {s['not ok']} | {s['lost']} | {g(s['nominal'])} | "
-                         f"{g(s['median'])} | {g(s['p95'])} | {g(s['worst'])} |")
+            for m in MASTERS:
+                s = stats(t[(t.alg == alg) & (t.master == m)], lost_at)
+                summary.append({"plant": plant, "algorithm": alg, "master": m, **s})
+                lines.append(f"| {plant} | {LABEL.get(alg, alg)} | {m} | {s['runs']} | {s['not ok']} | {s['lost']} | "
+                             f"{g(s['nominal'])} | {g(s['median'])} | {g(s['p95'])} | {g(s['worst'])} |")
     pd.DataFrame(summary).to_csv(os.path.join(MET, "robustness_summary.csv"), index=False)
     # worst points
     lines += ["", "Worst sampled point of each box for the default SSMCF:", ""]
     for plant, t, c in (("reduced", red, red_c), ("physical + stiction", phy, phy_c)):
-        d = t[t.alg == "ssmcf"].copy()
-        d["e"] = err(d)
-        r = d.sort_values("e").iloc[-1]
-        where = ", ".join(f"{p.name} x {r[p.key] / p.nominal:.3f}" for p in c.params)
-        lines.append(f"* {plant}: {g(r['e'])} at {where} (run {int(r.run_id)}, status {r.status})")
+        for m in MASTERS:
+            d = t[(t.alg == "ssmcf") & (t.master == m)].copy()
+            d["e"] = err(d)
+            r = d.sort_values("e").iloc[-1]
+            where = ", ".join(f"{p.name} x {r[p.key] / p.nominal:.3f}" for p in c.params)
+            lines.append(f"* {plant}, {m}: {g(r['e'])} at {where} (run {int(r.run_id)}, status {r.status})")
+    # 1b. every algorithm on every nominal plant model, both orders
+    pid = {pl: by_master(t, "pid") for pl, t in nominal.items()}
+    lines += ["", "## Every algorithm at its defaults on the three nominal plant models", "",
+              "max |e_pos| in m, periodic reference, low noise, under Gauss-Seidel / Jacobi. The model-based "
+              "algorithms are compared with PID in the same setting (bold: worse than PID).", "",
+              "| algorithm | " + " | ".join(nominal) + " | linear, no pump limit |", "|---|" + "---|" * (len(nominal) + 1)]
+    for alg in ALL:
+        cells = []
+        for pl, t in nominal.items():
+            e = by_master(t, alg)
+            cells.append(" / ".join((f"**{g(e[m])}**" if alg not in ("pid", "spc") and e[m] > pid[pl][m] else g(e[m]))
+                                    for m in MASTERS))
+        nl = by_master(nolimit, alg)
+        cells.append(" / ".join(g(nl[m]) for m in MASTERS))
+        lines.append(f"| {LABEL[alg]} | " + " | ".join(cells) + " |")
+    d0 = {alg: by_master(delay0, alg) for alg in ALL[:5]}
+    nph = nominal["physical + stiction (model 3)"]
+    lines += ["", "What the delay compensation (`src/controller_filter/delay.rs`) does on the nominal physical plant: "
+              "max |e_pos| in m, Gauss-Seidel / Jacobi, with the controller told there is no delay "
+              "(`input_delay = 0`, the previous release) and at its defaults (the delay estimated online).", "",
+              "| algorithm | input_delay = 0 | defaults (estimated) |", "|---|---|---|"]
+    for alg in ALL[:5]:
+        e = by_master(nph, alg)
+        lines.append(f"| {LABEL[alg]} | {' / '.join(g(d0[alg][m]) for m in MASTERS)} | {' / '.join(g(e[m]) for m in MASTERS)} |")
+    # 1c. references the defaults were not tuned on, and sample periods
+    lines += ["", "## References and sample periods the defaults were not tuned on", "",
+              "The defaults were tuned on the internal periodic reference at Ts = 1 ms. Here the physical plant with "
+              "stiction, nominal, tracks an external reference fed through `xd_*` (`scenarios/references/`: "
+              + "; ".join(f"{r}: {reference_description(r)}" for r in refs)
+              + "), and the periodic reference at other sample periods (controller and "
+              "plant Ts). max |e_pos| in m, Gauss-Seidel / Jacobi.", "",
+              "| algorithm | " + " | ".join(f"{r} reference" for r in refs) + " | "
+              + " | ".join(f"Ts = {ts * 1e3:g} ms" for ts in ts_runs) + " |",
+              "|---|" + "---|" * (len(refs) + len(ts_runs))]
+    for alg in ALL:
+        cells = [" / ".join(g(by_master(t, alg)[m]) for m in MASTERS) for t in refs.values()]
+        cells += [" / ".join(g(by_master(t, alg)[m]) for m in MASTERS) for t in ts_runs.values()]
+        lines.append(f"| {LABEL[alg]} | " + " | ".join(cells) + " |")
     # 2. heat maps
     nom2 = {"plant.b": 13.1, "plant.a2": 39000.0}
     heat(h2, "plant.b", "plant.a2", "Reduced plant: max |e_pos| over b and a2",
@@ -289,29 +377,36 @@ def main():
     # 6. goals
     def st(t, alg):
         return stats(t[t.alg == alg])
-    rs, ps = st(red, "ssmcf"), st(phy, "ssmcf")
-    nominal_phys = err(b.loc[["ssmcf"]].reset_index())[0]
-    worse = []
-    for plant, t in (("reduced", red), ("physical", phy)):
-        s = t[t.alg == "ssmcf"].set_index("point")
-        p = t[t.alg == "pid"].set_index("point")
-        es, ep = pd.Series(err(s.reset_index()), index=s.index), pd.Series(err(p.reset_index()), index=p.index)
-        worse.append((plant, int((es > ep).sum()), len(es)))
-    div = sum(int((err(t[t.alg == "ssmcf"]) >= lost_at).sum()) for t in (red, phy))
-    goals = [
-        ("physical plant with stiction, nominal max abs e_pos <= 1e-5 m", g(nominal_phys), nominal_phys <= GOAL_NOMINAL_PHYSICAL),
-        ("worst over the reduced box <= 1e-4 m", g(rs["worst"]), rs["worst"] <= GOAL_WORST),
-        ("worst over the physical box <= 1e-4 m", g(ps["worst"]), ps["worst"] <= GOAL_WORST),
-        ("median over the reduced box <= 2e-5 m", g(rs["median"]), rs["median"] <= GOAL_MEDIAN),
-        ("median over the physical box <= 2e-5 m", g(ps["median"]), ps["median"] <= GOAL_MEDIAN),
-        ("no divergence anywhere in the boxes (none refused, diverged or lost)", f"{div} of {rs['runs'] + ps['runs']} runs", div == 0),
-        ("never worse than PID at any sampled point",
-         "; ".join(f"{pl}: worse at {n} of {m}" for pl, n, m in worse), all(n == 0 for _, n, _ in worse)),
-    ]
+    goals = []
+    for m in MASTERS:
+        rm, pm = red[red.master == m], phy[phy.master == m]
+        rs, ps = st(rm, "ssmcf"), st(pm, "ssmcf")
+        nominal_phys = by_master(nph, "ssmcf")[m]
+        worse = []
+        for plant, t in (("reduced", rm), ("physical", pm)):
+            s_ = t[t.alg == "ssmcf"].set_index("point")
+            p_ = t[t.alg == "pid"].set_index("point")
+            es, ep = pd.Series(err(s_.reset_index()), index=s_.index), pd.Series(err(p_.reset_index()), index=p_.index)
+            worse.append((plant, int((es > ep).sum()), len(es)))
+        div = sum(int((err(t[t.alg == "ssmcf"]) >= lost_at).sum()) for t in (rm, pm))
+        refs_worst = max(by_master(t, "ssmcf")[m] for t in refs.values())
+        ts_worst = max(by_master(t, "ssmcf")[m] for t in ts_runs.values())
+        goals += [
+            (m, "physical plant with stiction, nominal max abs e_pos <= 1e-5 m", g(nominal_phys), nominal_phys <= GOAL_NOMINAL_PHYSICAL),
+            (m, "worst over the reduced box <= 3e-5 m", g(rs["worst"]), rs["worst"] <= GOAL_WORST),
+            (m, "worst over the physical box <= 3e-5 m", g(ps["worst"]), ps["worst"] <= GOAL_WORST),
+            (m, "median over the reduced box <= 2e-5 m", g(rs["median"]), rs["median"] <= GOAL_MEDIAN),
+            (m, "median over the physical box <= 2e-5 m", g(ps["median"]), ps["median"] <= GOAL_MEDIAN),
+            (m, "external multisine and point-to-point moves <= 5e-5 m", g(refs_worst), refs_worst <= GOAL_UNTUNED_REFERENCE),
+            (m, "Ts from 0.5 to 2 ms <= 3e-5 m", g(ts_worst), ts_worst <= GOAL_TS),
+            (m, "no divergence anywhere in the boxes (none refused, diverged or lost)", f"{div} of {rs['runs'] + ps['runs']} runs", div == 0),
+            (m, "never worse than PID at any sampled point",
+             "; ".join(f"{pl}: worse at {n} of {k}" for pl, n, k in worse), all(n == 0 for _, n, _ in worse)),
+        ]
     lines += ["", "## The robust goals for the default SSMCF loop", "",
               "Computed from the runs above (periodic reference, low noise).", "",
-              "| goal | measured | |", "|---|---|---|"]
-    lines += [f"| {gl} | {m} | {'met' if ok else '**missed**'} |" for gl, m, ok in goals]
+              "| master | goal | measured | |", "|---|---|---|---|"]
+    lines += [f"| {mo} | {gl} | {m} | {'met' if ok else '**missed**'} |" for mo, gl, m, ok in goals]
     lines.append("")
     with open(DOC, "w") as f:
         f.write("\n".join(lines))

@@ -10,16 +10,19 @@ the default loop's max |e_pos| (periodic reference, "low" noise, 8 s):
   mass, area, displacement, volume, bulk_modulus, leakage, a1f, a2f, a3f
   each independently in [0.8, 1.2] x the thesis value;
 
-while the controller keeps the nominal reduced model. A diverged or refused
-run counts as an infinite error. The design a candidate is judged on is
+while the controller keeps the nominal reduced model, every point under
+both master orders (Gauss-Seidel, controller first, and Jacobi, where the
+plant applies each command one sample late: most tools), with the input
+delay left to the controller's online estimate. A diverged or refused run
+counts as an infinite error. The design a candidate is judged on is
 seeded and fixed: every corner of the reduced box (64), a seeded sample of
 the physical box's 512 corners, a seeded Latin hypercube on each box
 (scipy.stats.qmc) and both nominal plants.
 
-Score: the worst case as a fraction of its goal (1e-4 m), kept from hiding
-a high noise floor by the median (goal 2e-5 m) and the nominal physical
-plant (goal 1e-5 m) as fractions of theirs: the largest of the three ratios,
-then the worst case. Below 1 every goal is met.
+Score: first the median (goal 2e-5 m) and the nominal physical plant under
+either order (goal 1e-5 m) as fractions of their goals (the larger, at
+least 1), then the worst case as a fraction of its goal (3e-5 m). (1, below
+1) meets every goal.
 
 Search: per algorithm, a seeded Latin hypercube over that algorithm's own
 parameters (log-uniform where a range spans decades), then a coordinate
@@ -117,37 +120,60 @@ def design(seed, n_lhs, n_phys_corners, all_reduced_corners=True):
     return pts
 
 
-def run(ctrl, kind, scale):
-    """max |e_pos| of one native run (inf when it diverges or is refused)."""
-    args = [str(EHA), "run", str(SCENARIO), "--out", OUT]
-    for k, v in ctrl.items():
-        args += ["--set", f"controller.{k}={v!r}" if not isinstance(v, bool) else f"controller.{k}={str(v).lower()}"]
-    for s in plant_sets(kind, scale):
-        args += ["--set", s]
-    p = subprocess.run(args, capture_output=True, text=True)
+MASTERS = ("gauss-seidel", "jacobi")
+
+
+def toml_value(v):
+    return str(v).lower() if isinstance(v, bool) else repr(v)
+
+
+def batch(ctrl, chunk):
+    """One `eha campaign` batch (simulation/campaign.rs): the default
+    scenario with the controller overrides and each (kind, scale, master)."""
+    c = ", ".join(f"{k} = {toml_value(v)}" for k, v in ctrl.items())
+    lines = []
+    for i, (kind, scale, master) in enumerate(chunk):
+        p = ", ".join(f"{a.split('=')[0][len('plant.'):]} = {a.split('=')[1]}" for a in plant_sets(kind, scale))
+        lines += ["[[run]]", f"id = {i}", f'master = "{master}"', f"controller = {{ {c} }}", f"plant = {{ {p} }}"]
+    return "\n".join(lines) + "\n"
+
+
+def run_batch(ctrl, chunk):
+    """max |e_pos| of each run of the chunk (inf when it diverged)."""
+    p = subprocess.run([str(EHA), "campaign", "-"], input=batch(ctrl, chunk), capture_output=True, text=True)
     if p.returncode != 0:
-        if "error:" in p.stderr and "diverged" not in p.stderr:
-            raise SystemExit(f"refused: {' '.join(args)}\n{p.stderr}")
-        return math.inf
+        raise SystemExit(f"eha campaign failed: {p.stderr}")
+    out = [math.inf] * len(chunk)
     for line in p.stdout.splitlines():
-        if line.startswith("tracking error max"):
-            return float(line.split()[3])
-    raise SystemExit(f"no metrics in the output of {' '.join(args)}")
-
-
-OUT = os.environ.get("TUNE_OUT", "/tmp/eha_tune")
+        o = json.loads(line)
+        if o["status"] == "refused":
+            raise SystemExit(f"refused: {ctrl}: {o['message']}")
+        if o["status"] == "ok":
+            out[o["id"]] = float(o["tracking_max_pos"])
+    return out
 
 
 def evaluate(ctrl, pts, pool):
-    errs = list(pool.map(lambda p: run(ctrl, p[0], p[1]), pts))
+    """Every point under both master orders: the errors in the order
+    (point 0 Gauss-Seidel, point 0 Jacobi, point 1 ...)."""
+    runs = [(k, sc, m) for k, sc in pts for m in MASTERS]
+    n = max(1, len(runs) // (2 * (os.cpu_count() or 2)))
+    chunks = [runs[i:i + n] for i in range(0, len(runs), n)]
+    errs = [e for part in pool.map(lambda ch: run_batch(ctrl, ch), chunks) for e in part]
     return np.array(errs)
 
 
+def with_orders(pts):
+    """The design as `evaluate` returns its errors: each point twice."""
+    return [p for p in pts for _ in MASTERS]
+
+
 def stats(errs, pts):
+    pts = with_orders(pts)
     out = {}
     for kind in ("reduced", "physical"):
         e = np.array([x for x, p in zip(errs, pts) if p[0] == kind])
-        nominal = [x for x, p in zip(errs, pts) if p[0] == kind and not p[1]][0]
+        nominal = max(x for x, p in zip(errs, pts) if p[0] == kind and not p[1])
         finite = e[np.isfinite(e)]
         out[kind] = {
             "runs": int(e.size),
@@ -162,18 +188,23 @@ def stats(errs, pts):
 
 # The goals of the default loop (SPEC 5.2 / the robustness issue): worst
 # case over the box, median over the box, nominal physical plant.
-GOALS = {"worst": 1e-4, "median": 2e-5, "nominal_physical": 1e-5}
+GOALS = {"worst": 3e-5, "median": 2e-5, "nominal_physical": 1e-5}
 
 
 def score(errs, pts):
-    """(largest goal ratio, worst): the worst case as a fraction of its goal,
-    kept from hiding a high noise floor by the median and the nominal
-    physical plant, each as a fraction of theirs. Below 1 every goal is met."""
+    """(floor, worst ratio): the larger of the median's and the nominal
+    physical plant's goal ratios (at least 1), then the worst case as a
+    fraction of its goal; compared in that order. (1, below 1): every goal met."""
+    pts = with_orders(pts)
     worst = float(np.max(errs))
     median = float(np.median(errs))
-    nominal = [e for e, p in zip(errs, pts) if p[0] == "physical" and not p[1]][0]
-    ratio = max(worst / GOALS["worst"], median / GOALS["median"], nominal / GOALS["nominal_physical"])
-    return (ratio, worst)
+    nominal = max(e for e, p in zip(errs, pts) if p[0] == "physical" and not p[1])
+    # The nominal and median goals first (a worst case bought with a
+    # five-fold nominal error is no robust default: measured, the plain
+    # largest ratio chose nominal 3.2e-5 m for a worst case of 1.0e-4 m),
+    # then the worst case as a fraction of its goal.
+    floor = max(median / GOALS["median"], nominal / GOALS["nominal_physical"], 1.0)
+    return (floor, worst / GOALS["worst"])
 
 
 def candidate(base, space, row):
@@ -203,7 +234,7 @@ def search(alg, pts, pool, n_lhs, rounds, log):
     for row in rows:
         c = consistent(candidate(base, space, row))
         s = score(evaluate(c, pts, pool), pts)
-        log(f"  alg {alg} {c} -> goal ratio {s[0]:.3g} worst {s[1]:.3e}")
+        log(f"  alg {alg} {c} -> floor {s[0]:.3g} worst ratio {s[1]:.3g}")
         if s < best_s:
             best, best_s = c, s
     # Coordinate refinement: each parameter x {0.7, 1.4} (or +-step), `rounds` times.
@@ -218,7 +249,7 @@ def search(alg, pts, pool, n_lhs, rounds, log):
                 c[name] = float(min(max(v, lo), hi))
                 c = consistent(c)
                 s = score(evaluate(c, pts, pool), pts)
-                log(f"  alg {alg} refine {name}={c[name]:.4g} -> goal ratio {s[0]:.3g} worst {s[1]:.3e}")
+                log(f"  alg {alg} refine {name}={c[name]:.4g} -> floor {s[0]:.3g} worst ratio {s[1]:.3g}")
                 if s < best_s:
                     best, best_s, improved = c, s, True
         if not improved:
@@ -273,7 +304,9 @@ def doc(path_json, path_md):
            "with stiction and the 3000 rpm pump limit with mass, area, displacement, volume,",
            "bulk_modulus, leakage, a1f, a2f, a3f each independently in [0.8, 1.2] x nominal. Per run the",
            "max |e_pos|; a diverged run counts as infinite. Score: "
-           "max(worst / 1e-4 m, median / 2e-5 m, nominal physical / 1e-5 m), then the worst case.", "",
+           "first max(median / 2e-5 m, nominal physical / 1e-5 m, 1), then worst / 3e-5 m.",
+           "Every point runs under both master orders (Gauss-Seidel and Jacobi), the input delay left",
+           "to the controller's online estimate (`input_delay = -1`).", "",
            f"**Search.** Per algorithm a seeded Latin hypercube (scipy.stats.qmc) over its own parameters,"
            f" then a coordinate refinement, each candidate judged on a fixed tuning design of"
            f" {r.get('tune_design_runs', '?')} runs (both nominal plants, sampled corners of both boxes, a"
@@ -308,9 +341,9 @@ def doc(path_json, path_md):
         if "2" in chk:
             st = chk["2"]["stats"]
             goals = [
-                ("physical plant, nominal <= 1e-5 m", st["physical"]["nominal"], 1e-5),
-                ("reduced plant, worst over the box <= 1e-4 m", st["reduced"]["worst"], 1e-4),
-                ("physical plant, worst over the box <= 1e-4 m", st["physical"]["worst"], 1e-4),
+                ("physical plant, nominal, both orders <= 1e-5 m", st["physical"]["nominal"], 1e-5),
+                ("reduced plant, worst over the box, both orders <= 3e-5 m", st["reduced"]["worst"], 3e-5),
+                ("physical plant, worst over the box, both orders <= 3e-5 m", st["physical"]["worst"], 3e-5),
                 ("reduced plant, median <= 2e-5 m", st["reduced"]["median"], 2e-5),
                 ("physical plant, median <= 2e-5 m", st["physical"]["median"], 2e-5),
             ]
@@ -342,23 +375,22 @@ def main():
         return
     if not EHA.exists():
         sys.exit(f"{EHA} is missing: run `cargo build --release --bin eha` first")
-    Path(OUT).mkdir(parents=True, exist_ok=True)
     algs = [int(a) for a in args.algorithms.split(",")]
     if args.quick:
         tune_pts = design(seed=1, n_lhs=4, n_phys_corners=8, all_reduced_corners=False)
         fresh_pts = design(seed=2, n_lhs=8, n_phys_corners=8, all_reduced_corners=False)
         n_lhs, rounds = 3, 1
     else:
-        tune_pts = design(seed=1, n_lhs=8, n_phys_corners=24, all_reduced_corners=False)
+        tune_pts = design(seed=1, n_lhs=16, n_phys_corners=48, all_reduced_corners=False)
         fresh_pts = design(seed=2, n_lhs=24, n_phys_corners=24)
-        n_lhs, rounds = 10, 1
+        n_lhs, rounds = 40, 2
     # The committed defaults of SSMCF (the goals) and of the PID baseline it
     # is compared with point by point: every corner of both boxes and a
     # fresh Latin hypercube (other seeds than the search's).
     full_pts = fresh_pts if args.quick else design(seed=2, n_lhs=24, n_phys_corners=2 ** len(PHYSICAL))
     log = lambda m: print(m, flush=True)
     result = {
-        "objective": "minimise max(worst / 1e-4, median / 2e-5, nominal physical / 1e-5) of max |e_pos| (m) over the design, then the worst; diverged = inf",
+        "objective": "minimise (max(median / 2e-5, nominal physical / 1e-5, 1), worst / 3e-5) of max |e_pos| (m) over the design under both master orders, lexicographically; diverged = inf",
         "box": BOX,
         "tune_design_runs": len(tune_pts),
         "fresh_design_runs": len(fresh_pts),
@@ -386,7 +418,7 @@ def main():
                 pass
             else:
                 chosen, s = search(alg, tune_pts, pool, n_lhs, rounds, log)
-                log(f"alg {alg}: chosen {chosen}, goal ratio {s[0]:.3g}, tuning worst {s[1]:.3e}")
+                log(f"alg {alg}: chosen {chosen}, floor {s[0]:.3g}, worst ratio {s[1]:.3g}")
             entry = {
                 "search_space": {k: list(v) for k, v in SEARCH[alg].items()},
                 "chosen": chosen,

@@ -254,3 +254,36 @@ fn the_friction_feedforward_still_helps_at_the_defaults() {
     let off = reversal_error(&with(plant, &["friction_comp=0.0"]));
     assert!(off > on, "feedforward on {on:e}, off {off:e}");
 }
+
+#[test]
+fn every_algorithm_at_its_defaults_stays_bounded_without_a_pump_limit() {
+    // On the linear plant with the pump limit out of reach (1e12 rad/s),
+    // stability, not saturation, must keep every loop bounded, under both
+    // orders. Measured max |e_pos|: 3e-7 .. 2.9e-5 m for the model-based
+    // algorithms, 1.5e-4 (PID) and 2.7e-4 m (SPC); max |u| at most 185 rad/s.
+    for master in ORDERS {
+        for algorithm in 1..=7 {
+            let mut s = Scenario {
+                master,
+                ..Scenario::default()
+            };
+            for kv in [
+                "plant.model=1".to_string(),
+                "plant.u_max=1e12".into(),
+                format!("controller.algorithm={algorithm}"),
+            ] {
+                s.apply_override(&kv).unwrap();
+            }
+            let m = Metrics::of(&run(&s, |_| {}).unwrap_or_else(|e| {
+                panic!("{master:?} algorithm {algorithm}: {e}")
+            }));
+            let bound = if algorithm >= 5 && algorithm <= 6 { 1e-3 } else { 1e-4 };
+            assert!(
+                m.tracking_max[0] < bound && m.u_max < 1000.0,
+                "{master:?} algorithm {algorithm}: max |e_pos| {:e}, max |u| {:e}",
+                m.tracking_max[0],
+                m.u_max
+            );
+        }
+    }
+}

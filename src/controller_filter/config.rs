@@ -117,29 +117,35 @@ impl Default for ControllerConfig {
 
 impl ControllerConfig {
     /// dob_gain's value for this algorithm: as set, or for -1 (the start
-    /// value) the algorithm's default. The DSMC pipelines (2, 4, 7) were
-    /// tuned with it on the robust objective (0.65); the linear SMC
+    /// value) the algorithm's default. The filtered DSMC pipelines (2, 4)
+    /// were tuned with it on the robust objective (0.65); the linear SMC
     /// pipelines (1, 3) lose accuracy with any gain on every plant model
     /// (measured on the nominal linear, reduced and physical plants under
     /// both master orders: worst 4.1e-4 m at 0, 6.6e-4 m at 0.65, and on
-    /// their linear design model 5.2e-6 against 4.9e-5 m), so theirs is 0.
+    /// their linear design model 5.2e-6 against 4.9e-5 m), so theirs is 0;
+    /// the full-state DSMC (7), whose "correction" is the raw one-step
+    /// residual of the measured state, takes 0.3 (with friction_comp 0:
+    /// 7.0e-7 / 4.9e-6 m on the reduced plant, Gauss-Seidel / Jacobi,
+    /// against 1.1e-5 / 6.2e-5 m at 0.65 and 0.82).
     pub fn dob_gain_in_use(&self) -> f64 {
         match (self.dob_gain, self.algorithm) {
             (g, _) if g != -1.0 => g,
             (_, 1 | 3) => 0.0,
+            (_, 7) => 0.3,
             _ => 0.65,
         }
     }
 
     /// friction_comp's value for this algorithm, as `dob_gain_in_use`: the
-    /// DSMC pipelines' tuned 0.82; 0 for the linear SMC pipelines, whose
-    /// law on the viscous linear model already pushes through the
-    /// reversal (with 0.82 on their linear design model: 7.0e-5 m against
-    /// 5.6e-6 m without).
+    /// filtered DSMC pipelines' tuned 0.82; 0 for the linear SMC
+    /// pipelines, whose law on the viscous linear model already pushes
+    /// through the reversal (with 0.82 on their linear design model:
+    /// 7.0e-5 m against 5.6e-6 m without), and 0 for the full-state DSMC,
+    /// which measures the acceleration the flip produces.
     pub fn friction_comp_in_use(&self) -> f64 {
         match (self.friction_comp, self.algorithm) {
             (f, _) if f != -1.0 => f,
-            (_, 1 | 3) => 0.0,
+            (_, 1 | 3 | 7) => 0.0,
             _ => 0.82,
         }
     }
@@ -229,8 +235,8 @@ crate::param_table!(ControllerConfig {
     real "input_amplitude" ["rad/s"] fixed input_amplitude "Random input amplitude (input_mode = 1)";
     real "input_hold" ["s"] fixed input_hold "Random input: a new value every input_hold seconds (input_mode = 1)";
     int "input_seed" [""] fixed input_seed "Seed of the random input (input_mode = 1)";
-    real "dob_gain" [""] tunable dob_gain "Integral input-disturbance estimate d^ += g C K / (Ts C b^), u = u_law - d^ (model-based algorithms 1-4, 7; 0: off, the seed), 0 <= g <= 1; -1 (start value): the algorithm's default, 0.65 for algorithms 2, 4, 7 and 0 for 1, 3";
-    real "friction_comp" ["m/s2"] tunable friction_comp "Coulomb-friction feedforward a3f / M at the reference's velocity reversals (model-based algorithms 1-4, 7; 0: off, the seed; thesis EHA: 46 N / 20 kg = 2.3); -1 (start value): the algorithm's default, 0.82 for algorithms 2, 4, 7 and 0 for 1, 3";
+    real "dob_gain" [""] tunable dob_gain "Integral input-disturbance estimate d^ += g C K / (Ts C b^), u = u_law - d^ (model-based algorithms 1-4, 7; 0: off, the seed), 0 <= g <= 1; -1 (start value): the algorithm's default, 0.65 for algorithms 2, 4, 0.3 for 7 and 0 for 1, 3";
+    real "friction_comp" ["m/s2"] tunable friction_comp "Coulomb-friction feedforward a3f / M at the reference's velocity reversals (model-based algorithms 1-4, 7; 0: off, the seed; thesis EHA: 46 N / 20 kg = 2.3); -1 (start value): the algorithm's default, 0.82 for algorithms 2, 4 and 0 for 1, 3, 7";
     int "friction_comp_samples" [""] fixed friction_comp_samples "Samples the reversal impulse is spread over (>= 1), so that the pump-speed limit can follow it";
     int "input_delay" [""] fixed input_delay "Samples between u_k and the plant applying it (model-based algorithms 1-4, 7): -1 estimate online (the default; output input_delay_est), 0 Gauss-Seidel master or a target that applies u at once, 1 Jacobi master (OMSimulator, fmpy SSP), up to 3";
 });

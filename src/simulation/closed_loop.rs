@@ -7,6 +7,7 @@
 //! the last bit. Row k of the trace holds the plant outputs at t_k and the
 //! controller outputs of sample k; `u_applied` is what the plant applied.
 
+use super::external_reference::ExternalReference;
 use super::scenario::{MasterOrder, Scenario};
 use crate::controller_filter::{ControllerFilter, ControllerInputs};
 use crate::models::plant::Plant;
@@ -116,6 +117,9 @@ pub struct Loop {
     /// integrates next (initially the controller's output before its first
     /// sample, as an FMU reports it after initialisation).
     u_held: f64,
+    /// The scenario's external reference, fed to xd_* at each sample.
+    reference: Option<ExternalReference>,
+    sample: u64,
 }
 
 impl Loop {
@@ -134,7 +138,21 @@ impl Loop {
             ts: s.controller.ts,
             master: s.master,
             u_held,
+            reference: s.external_reference.clone(),
+            sample: 0,
         })
+    }
+
+    /// The controller's inputs at this sample: the plant's outputs (SPEC 5
+    /// wiring) and, with an external reference, x_{d,k}.
+    #[inline]
+    fn inputs(&mut self) -> ControllerInputs {
+        let mut i = inputs_of(&self.plant);
+        if let Some(r) = &self.reference {
+            i.xd = r.at(self.sample as f64 * self.ts);
+        }
+        self.sample += 1;
+        i
     }
 
     /// The command the plant integrates over the next sample, given the
@@ -150,9 +168,10 @@ impl Loop {
     /// One closed-loop sample; returns false on divergence.
     #[inline]
     pub fn step(&mut self) -> Result<(), String> {
+        let inputs = self.inputs();
         let u = self
             .controller
-            .step_with(&inputs_of(&self.plant))
+            .step_with(&inputs)
             .map_err(|e| format!("{e:?}"))?
             .u;
         let u = self.plant_input(u);
@@ -175,7 +194,8 @@ pub fn run(s: &Scenario, mut progress: impl FnMut(f64)) -> Result<Trace, RunErro
         let x = lp.plant.true_state();
         let z = lp.plant.measurement();
         let t = k as f64 * lp.ts;
-        let out = match lp.controller.step_with(&inputs_of(&lp.plant)) {
+        let inputs = lp.inputs();
+        let out = match lp.controller.step_with(&inputs) {
             Ok(o) => *o,
             Err(e) => {
                 return Err(RunError::Diverged {

@@ -2,5 +2,6 @@
 
 pub mod campaign;
 pub mod closed_loop;
+pub mod external_reference;
 pub mod metrics;
 pub mod scenario;

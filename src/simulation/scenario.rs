@@ -13,6 +13,7 @@
 //! model = 2
 //! ```
 
+use super::external_reference::ExternalReference;
 use crate::controller_filter::config::ControllerConfig;
 use crate::models::plant_config::PlantConfig;
 use crate::params::{ParamTable, ParamValue};
@@ -26,6 +27,9 @@ pub struct Scenario {
     pub plant: PlantConfig,
     /// The order in which the master exchanges values (SPEC 5).
     pub master: MasterOrder,
+    /// The reference fed to the controller's xd_* inputs (controller
+    /// `reference = 0`), if any (external_reference.rs).
+    pub external_reference: Option<ExternalReference>,
 }
 
 /// Master algorithm of the co-simulation (SPEC 5).
@@ -72,6 +76,7 @@ impl Default for Scenario {
             controller: ControllerConfig::default(),
             plant: PlantConfig::default(),
             master: MasterOrder::GaussSeidel,
+            external_reference: None,
         }
     }
 }
@@ -117,6 +122,7 @@ impl Scenario {
                 "plant",
                 "master",
                 "report",
+                "external_reference",
             ]
             .contains(&key.as_str())
             {
@@ -143,6 +149,18 @@ impl Scenario {
         }
         apply(&mut s.controller, "controller", doc.get("controller"))?;
         apply(&mut s.plant, "plant", doc.get("plant"))?;
+        if let Some(r) = doc.get("external_reference") {
+            let t = r
+                .as_table()
+                .ok_or("external_reference must be a table")?;
+            if s.controller.reference != 0 {
+                return Err(format!(
+                    "external_reference needs controller.reference = 0 (the xd_* inputs), not {}",
+                    s.controller.reference
+                ));
+            }
+            s.external_reference = Some(ExternalReference::parse(t, s.stop_time)?);
+        }
         Ok(s)
     }
 

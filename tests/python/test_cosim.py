@@ -26,6 +26,26 @@ def test_fmu_cosimulation_equals_native_loop_bit_for_bit(name, tmp_path):
     assert m["tracking_max_pos"] < 5e-4 and m["u_max"] > 1.0
 
 
+@pytest.mark.parametrize("name", ["default", "smcf_linear"])
+@pytest.mark.compat(check="closed loop (FMU2Slave, Jacobi, h = Ts) equals the native Jacobi loop bit for bit", **FMPY)
+def test_jacobi_cosimulation_equals_native_jacobi_loop_bit_for_bit(name, tmp_path):
+    # The order of OMSimulator and fmpy's SSP runner: every FMU steps from
+    # the previous communication point's values. The controller, left at
+    # its defaults, estimates the one-sample delay and compensates it.
+    src = os.path.join(SCENARIOS, f"{name}.toml")
+    with open(src) as f:
+        text = f.read()
+    path = tmp_path / f"{name}.toml"
+    path.write_text('master = "jacobi"\n' + text)
+    ref = native(str(path), str(tmp_path))
+    rows = cosim.run(cosim.load_scenario(str(path)), progress=False)
+    assert np.array_equal(rows, ref[:, :17]), np.max(np.abs(rows - ref[:, :17]))
+    m = cosim.metrics(rows)
+    # measured 1.0e-5 m (default) and 2.6e-6 m (smcf_linear); 1.4e-4 and
+    # 6.1e-6 m with the controller told there is no delay (input_delay = 0)
+    assert m["tracking_max_pos"] < {"default": 2e-5, "smcf_linear": 8e-6}[name], m["tracking_max_pos"]
+
+
 def _short(stop=0.6):
     sc = cosim.load_scenario(os.path.join(SCENARIOS, "default.toml"))
     sc["stop_time"] = stop

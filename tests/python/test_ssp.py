@@ -264,12 +264,14 @@ def test_simulate_ssp_default_loop_is_our_master_delayed_by_one_sample(ssp, tmp_
 
 
 # Measured on the default loop (8 s, h = Ts = 1 ms, the robust defaults on the
-# physical plant with stiction): 1.2e-4 m (printed by the test). The robust
-# loop has little margin for a master's one-sample delay: under Jacobi it
-# tracks to 1.6e-4 m (native loop, master = "jacobi"), under Gauss-Seidel to
-# 6.2e-6 m. Both bounds leave a factor of about 2.
-DELAY_BOUND_POS = 3e-4
-JACOBI_TRACK_BOUND = 3.5e-4
+# physical plant with stiction; printed by the test). The controller
+# estimates the master's one-sample delay and compensates it
+# (controller_filter/delay.rs): under Jacobi it tracks to 1.0e-5 m (native
+# loop, master = "jacobi"; 1.6e-4 m before the compensation), under
+# Gauss-Seidel to 6.2e-6 m, so the two traces differ by about as much. The
+# bounds leave a factor of about 2-3.
+DELAY_BOUND_POS = 5e-5
+JACOBI_TRACK_BOUND = 3e-5
 
 
 PACKAGER = os.path.join(ROOT, "target", "release", "fmu_package")
@@ -324,8 +326,7 @@ def test_simulate_ssp_equals_our_jacobi_master(ssp, stem, tmp_path):
     else:
         diff = np.max(np.abs(x_ssp - x_jac))
         print(f"{stem}: initial outputs {initial}, max |x_pos(ssp) - x_pos(cosim jacobi)| = {diff:.3e} m")
-        # measured 1.6e-4 m on the default loop (robust defaults): a
-        # Jacobi run of this loop tracks only to 1.6e-4 m (see
-        # DELAY_BOUND_POS), so a different first sample moves the trace by
-        # as much; bound about 2x measured
-        assert 0.0 < diff <= 3.5e-4
+        # a different first sample moves the trace by about as much as the
+        # loop's tracking error under Jacobi (1.0e-5 m with the delay
+        # compensated; 1.6e-4 m before); bound about 3x
+        assert 0.0 < diff <= 3e-5
