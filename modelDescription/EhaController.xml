@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="EhaController" guid="{961719e0-fe71-89ed-8c82-72e48379f8fa}" description="Sliding-mode controller-filters for an electrohydraulic actuator: SMCF, SSMCF and baselines (EKF, PID, SPC)" generationTool="eha_fmu 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="EhaController" guid="{918bef0c-4855-88ae-ab7f-7fd07cf2b120}" description="Sliding-mode controller-filters for an electrohydraulic actuator: SMCF, SSMCF and baselines (EKF, PID, SPC)" generationTool="eha_fmu 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="EhaController" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1/m">
@@ -408,11 +408,11 @@
       <Integer start="7"/>
     </ScalarVariable>
     <!-- index 86 -->
-    <ScalarVariable name="dob_gain" valueReference="166" description="Integral input-disturbance estimate d^ += g C K / (Ts C b^), u = u_law - d^ (model-based algorithms 1-4, 7; 0: off, the seed), 0 &lt;= g &lt;= 1; -1 (start value): the algorithm&apos;s default, 0.65 for algorithms 2, 4, 7 and 0 for 1, 3" causality="parameter" variability="tunable" initial="exact">
+    <ScalarVariable name="dob_gain" valueReference="166" description="Integral input-disturbance estimate d^ += g C K / (Ts C b^), u = u_law - d^ (model-based algorithms 1-4, 7; 0: off, the seed), 0 &lt;= g &lt;= 1; -1 (start value): the algorithm&apos;s default, 0.7 for algorithms 2, 4, 0.3 for 7 and 0 for 1, 3" causality="parameter" variability="tunable" initial="exact">
       <Real start="-1.0"/>
     </ScalarVariable>
     <!-- index 87 -->
-    <ScalarVariable name="friction_comp" valueReference="167" description="Coulomb-friction feedforward a3f / M at the reference&apos;s velocity reversals (model-based algorithms 1-4, 7; 0: off, the seed; thesis EHA: 46 N / 20 kg = 2.3); -1 (start value): the algorithm&apos;s default, 0.82 for algorithms 2, 4, 7 and 0 for 1, 3" causality="parameter" variability="tunable" initial="exact">
+    <ScalarVariable name="friction_comp" valueReference="167" description="Coulomb-friction feedforward a3f / M at the reference&apos;s velocity reversals (model-based algorithms 1-4, 7; 0: off, the seed; thesis EHA: 46 N / 20 kg = 2.3); -1 (start value): the algorithm&apos;s default, 0.4 for algorithms 2, 4 and 0 for 1, 3, 7" causality="parameter" variability="tunable" initial="exact">
       <Real unit="m/s2" start="-1.0"/>
     </ScalarVariable>
     <!-- index 88 -->

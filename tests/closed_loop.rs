@@ -34,9 +34,9 @@ fn noise_free_exact_model(s: &mut Scenario) {
 fn scenarios_track_within_measured_bounds() {
     // measured max |x_d - x| (position) with the robust defaults and the
     // online input-delay estimate: default (physical plant with stiction)
-    // 6.2e-6, smcf_linear 6.0e-6 (its position-only filter cannot tell the
+    // 6.8e-6, smcf_linear 6.0e-6 (its position-only filter cannot tell the
     // delays apart, so it keeps the safe d = 1: 1.3e-6 with d = 0),
-    // dsmc_ekf (reduced plant) 1.3e-5, ssmcf_perturbed_plant 1.4e-5,
+    // dsmc_ekf (reduced plant) 5.0e-6, ssmcf_perturbed_plant 4.9e-6,
     // b2_smc_periodic 5.1e-5, a_pid_periodic 7.6e-5 m.
     for (name, bound) in [
         ("default", 2.2e-5),

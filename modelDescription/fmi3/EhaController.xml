@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="EhaController" instantiationToken="{961719e0-fe71-89ed-8c82-72e48379f8fa}" description="Sliding-mode controller-filters for an electrohydraulic actuator: SMCF, SSMCF and baselines (EKF, PID, SPC)" generationTool="eha_fmu 0.1.0" variableNamingConvention="flat">
+<fmiModelDescription fmiVersion="3.0" modelName="EhaController" instantiationToken="{918bef0c-4855-88ae-ab7f-7fd07cf2b120}" description="Sliding-mode controller-filters for an electrohydraulic actuator: SMCF, SSMCF and baselines (EKF, PID, SPC)" generationTool="eha_fmu 0.1.0" variableNamingConvention="flat">
   <CoSimulation modelIdentifier="EhaController" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="false" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false" providesEvaluateDiscreteStates="false"/>
   <UnitDefinitions>
     <Unit name="1/m">
@@ -263,9 +263,9 @@
     <!-- index 85 -->
     <Int32 name="input_seed" valueReference="165" description="Seed of the random input (input_mode = 1)" causality="parameter" variability="fixed" initial="exact" start="7"/>
     <!-- index 86 -->
-    <Float64 name="dob_gain" valueReference="166" description="Integral input-disturbance estimate d^ += g C K / (Ts C b^), u = u_law - d^ (model-based algorithms 1-4, 7; 0: off, the seed), 0 &lt;= g &lt;= 1; -1 (start value): the algorithm&apos;s default, 0.65 for algorithms 2, 4, 7 and 0 for 1, 3" causality="parameter" variability="tunable" initial="exact" start="-1.0"/>
+    <Float64 name="dob_gain" valueReference="166" description="Integral input-disturbance estimate d^ += g C K / (Ts C b^), u = u_law - d^ (model-based algorithms 1-4, 7; 0: off, the seed), 0 &lt;= g &lt;= 1; -1 (start value): the algorithm&apos;s default, 0.7 for algorithms 2, 4, 0.3 for 7 and 0 for 1, 3" causality="parameter" variability="tunable" initial="exact" start="-1.0"/>
     <!-- index 87 -->
-    <Float64 name="friction_comp" valueReference="167" declaredType="m/s2" description="Coulomb-friction feedforward a3f / M at the reference&apos;s velocity reversals (model-based algorithms 1-4, 7; 0: off, the seed; thesis EHA: 46 N / 20 kg = 2.3); -1 (start value): the algorithm&apos;s default, 0.82 for algorithms 2, 4, 7 and 0 for 1, 3" causality="parameter" variability="tunable" initial="exact" start="-1.0"/>
+    <Float64 name="friction_comp" valueReference="167" declaredType="m/s2" description="Coulomb-friction feedforward a3f / M at the reference&apos;s velocity reversals (model-based algorithms 1-4, 7; 0: off, the seed; thesis EHA: 46 N / 20 kg = 2.3); -1 (start value): the algorithm&apos;s default, 0.4 for algorithms 2, 4 and 0 for 1, 3, 7" causality="parameter" variability="tunable" initial="exact" start="-1.0"/>
     <!-- index 88 -->
     <Int32 name="friction_comp_samples" valueReference="168" description="Samples the reversal impulse is spread over (&gt;= 1), so that the pump-speed limit can follow it" causality="parameter" variability="fixed" initial="exact" start="2"/>
     <!-- index 89 -->

@@ -4,11 +4,12 @@
 //! robust objective of SPEC 5.2 by scripts/tune_robust.py (worst case of
 //! max |e_pos| over the +-20 % box on the reduced and on the physical plant;
 //! docs/robust_tuning.md): q_pos, beta, dsmc_kc (phi_sigma = Kc - 2 eps,
-//! the E(26) bound), dob_gain, friction_comp, rounded to two or three
-//! digits (dob_gain: 0.6 and 0.7 score the same on the tuning design, 0.85
-//! loses the highest-gain physical corner, 0.6 the lowest: 0.65 keeps a
-//! margin both ways); the other algorithms' own gains (smc_kc, pid_*,
-//! spc_*) with these shared ones fixed. The seed's values (beta = 1, Kc = 20, Sigma = 16, q_pos = 1e8,
+//! the E(26) bound), rounded to two or three digits; the other algorithms'
+//! own gains (smc_kc, pid_*, spc_*) with these shared ones fixed. dob_gain
+//! and friction_comp have a default per algorithm (their start value -1
+//! means "this algorithm's default": `dob_gain_in_use`), re-chosen when
+//! the input-delay compensation came in, with both master orders in the
+//! objective (the reasons and measurements at the two functions). The seed's values (beta = 1, Kc = 20, Sigma = 16, q_pos = 1e8,
 //! no additions) are what the seed's scenarios set explicitly.
 
 use crate::control::pid::PidGains;
@@ -118,7 +119,16 @@ impl Default for ControllerConfig {
 impl ControllerConfig {
     /// dob_gain's value for this algorithm: as set, or for -1 (the start
     /// value) the algorithm's default. The filtered DSMC pipelines (2, 4)
-    /// were tuned with it on the robust objective (0.65); the linear SMC
+    /// take 0.7 with friction_comp 0.4, re-chosen with the input-delay
+    /// compensation under both master orders. The estimate contracts by
+    /// 1 - g r per sample on a plant whose input gain is r times the
+    /// model's; the physical box reaches r = 2.7 at a corner, so g < 2 / 2.7
+    /// = 0.74 (0.8 lost that corner under Gauss-Seidel: 2.5e-4 m, worse than
+    /// PID). Measured on 150 seeded uniform draws of each +-20 % box plus
+    /// the nominal plants, SSMCF, Gauss-Seidel / Jacobi: worst 6.4e-6 /
+    /// 1.3e-5 m on the reduced box, 6.2e-5 / 7.9e-5 m on the physical box
+    /// (1 and 4 draws of 151 above 3e-5 m), against 1.4e-5 / 3.0e-5 and
+    /// 4.3e-5 / 1.8e-4 m with the previous 0.65 and 0.82; the linear SMC
     /// pipelines (1, 3) lose accuracy with any gain on every plant model
     /// (measured on the nominal linear, reduced and physical plants under
     /// both master orders: worst 4.1e-4 m at 0, 6.6e-4 m at 0.65, and on
@@ -132,12 +142,14 @@ impl ControllerConfig {
             (g, _) if g != -1.0 => g,
             (_, 1 | 3) => 0.0,
             (_, 7) => 0.3,
-            _ => 0.65,
+            _ => 0.7,
         }
     }
 
     /// friction_comp's value for this algorithm, as `dob_gain_in_use`: the
-    /// filtered DSMC pipelines' tuned 0.82; 0 for the linear SMC
+    /// filtered DSMC pipelines' 0.4 (chosen with dob_gain 0.7; the
+    /// previous 0.82 over-compensates the flip once the disturbance
+    /// estimate is faster); 0 for the linear SMC
     /// pipelines, whose law on the viscous linear model already pushes
     /// through the reversal (with 0.82 on their linear design model:
     /// 7.0e-5 m against 5.6e-6 m without), and 0 for the full-state DSMC,
@@ -146,7 +158,7 @@ impl ControllerConfig {
         match (self.friction_comp, self.algorithm) {
             (f, _) if f != -1.0 => f,
             (_, 1 | 3 | 7) => 0.0,
-            _ => 0.82,
+            _ => 0.4,
         }
     }
 
@@ -235,8 +247,8 @@ crate::param_table!(ControllerConfig {
     real "input_amplitude" ["rad/s"] fixed input_amplitude "Random input amplitude (input_mode = 1)";
     real "input_hold" ["s"] fixed input_hold "Random input: a new value every input_hold seconds (input_mode = 1)";
     int "input_seed" [""] fixed input_seed "Seed of the random input (input_mode = 1)";
-    real "dob_gain" [""] tunable dob_gain "Integral input-disturbance estimate d^ += g C K / (Ts C b^), u = u_law - d^ (model-based algorithms 1-4, 7; 0: off, the seed), 0 <= g <= 1; -1 (start value): the algorithm's default, 0.65 for algorithms 2, 4, 0.3 for 7 and 0 for 1, 3";
-    real "friction_comp" ["m/s2"] tunable friction_comp "Coulomb-friction feedforward a3f / M at the reference's velocity reversals (model-based algorithms 1-4, 7; 0: off, the seed; thesis EHA: 46 N / 20 kg = 2.3); -1 (start value): the algorithm's default, 0.82 for algorithms 2, 4 and 0 for 1, 3, 7";
+    real "dob_gain" [""] tunable dob_gain "Integral input-disturbance estimate d^ += g C K / (Ts C b^), u = u_law - d^ (model-based algorithms 1-4, 7; 0: off, the seed), 0 <= g <= 1; -1 (start value): the algorithm's default, 0.7 for algorithms 2, 4, 0.3 for 7 and 0 for 1, 3";
+    real "friction_comp" ["m/s2"] tunable friction_comp "Coulomb-friction feedforward a3f / M at the reference's velocity reversals (model-based algorithms 1-4, 7; 0: off, the seed; thesis EHA: 46 N / 20 kg = 2.3); -1 (start value): the algorithm's default, 0.4 for algorithms 2, 4 and 0 for 1, 3, 7";
     int "friction_comp_samples" [""] fixed friction_comp_samples "Samples the reversal impulse is spread over (>= 1), so that the pump-speed limit can follow it";
     int "input_delay" [""] fixed input_delay "Samples between u_k and the plant applying it (model-based algorithms 1-4, 7): -1 estimate online (the default; output input_delay_est), 0 Gauss-Seidel master or a target that applies u at once, 1 Jacobi master (OMSimulator, fmpy SSP), up to 3";
 });

@@ -1194,6 +1194,28 @@ mod tests {
     }
 
     #[test]
+    fn the_default_disturbance_estimate_contracts_over_the_physical_box() {
+        // estimators/disturbance.rs: on a plant whose input gain is r times
+        // the model's, the estimate's error contracts by 1 - g r per
+        // sample. The physical box's extreme corner has r = 2.7 (SPEC 5.2
+        // box, b = A beta_e Dp / (V0 M)): every algorithm's default g keeps
+        // |1 - g r| < 1 from r = 0.36 to 2.7.
+        for algorithm in 1..=7 {
+            let g = ControllerConfig {
+                algorithm,
+                ..ControllerConfig::default()
+            }
+            .dob_gain_in_use();
+            for r in [0.36, 1.0, 2.7] {
+                assert!(
+                    (1.0 - g * r).abs() < 1.0 || g == 0.0,
+                    "algorithm {algorithm}: g {g}, r {r}"
+                );
+            }
+        }
+    }
+
+    #[test]
     fn the_seed_smc_pair_is_kept_with_a_warning() {
         let c = ControllerConfig {
             algorithm: 1,

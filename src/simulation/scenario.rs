@@ -150,9 +150,7 @@ impl Scenario {
         apply(&mut s.controller, "controller", doc.get("controller"))?;
         apply(&mut s.plant, "plant", doc.get("plant"))?;
         if let Some(r) = doc.get("external_reference") {
-            let t = r
-                .as_table()
-                .ok_or("external_reference must be a table")?;
+            let t = r.as_table().ok_or("external_reference must be a table")?;
             if s.controller.reference != 0 {
                 return Err(format!(
                     "external_reference needs controller.reference = 0 (the xd_* inputs), not {}",

@@ -41,7 +41,7 @@ def test_jacobi_cosimulation_equals_native_jacobi_loop_bit_for_bit(name, tmp_pat
     rows = cosim.run(cosim.load_scenario(str(path)), progress=False)
     assert np.array_equal(rows, ref[:, :17]), np.max(np.abs(rows - ref[:, :17]))
     m = cosim.metrics(rows)
-    # measured 1.0e-5 m (default) and 2.6e-6 m (smcf_linear); 1.4e-4 and
+    # measured 9.5e-6 m (default) and 2.6e-6 m (smcf_linear); 1.4e-4 and
     # 6.1e-6 m with the controller told there is no delay (input_delay = 0)
     assert m["tracking_max_pos"] < {"default": 2e-5, "smcf_linear": 8e-6}[name], m["tracking_max_pos"]
 

@@ -266,9 +266,9 @@ def test_simulate_ssp_default_loop_is_our_master_delayed_by_one_sample(ssp, tmp_
 # Measured on the default loop (8 s, h = Ts = 1 ms, the robust defaults on the
 # physical plant with stiction; printed by the test). The controller
 # estimates the master's one-sample delay and compensates it
-# (controller_filter/delay.rs): under Jacobi it tracks to 1.0e-5 m (native
+# (controller_filter/delay.rs): under Jacobi it tracks to 9.5e-6 m (native
 # loop, master = "jacobi"; 1.6e-4 m before the compensation), under
-# Gauss-Seidel to 6.2e-6 m, so the two traces differ by about as much. The
+# Gauss-Seidel to 6.8e-6 m, so the two traces differ by about as much. The
 # bounds leave a factor of about 2-3.
 DELAY_BOUND_POS = 5e-5
 JACOBI_TRACK_BOUND = 3e-5
