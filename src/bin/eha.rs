@@ -1,22 +1,323 @@
-//! Native runner: `eha run [SCENARIO.toml] [--out DIR]` runs a scenario in
-//! the native closed loop, prints the metrics table and writes a CSV;
-//! `eha params` lists every controller and plant parameter;
-//! `eha campaign BATCH.toml` runs a batch of runs (scenario + overrides) and
-//! prints one JSON metrics line per run (see simulation::campaign).
+//! Native runner: the command line of the numerical core (`eha --help`,
+//! `eha SUBCOMMAND --help` for every option and its meaning).
+//! * `eha run [SCENARIO.toml] [--out DIR] [--set SECTION.NAME=VALUE ...]`
+//!   runs a scenario in the native closed loop, prints the metrics table and
+//!   writes DIR/NAME_native.csv;
+//! * `eha params` lists every controller and plant parameter;
+//! * `eha campaign BATCH.toml|- [--check]` runs a batch of runs (scenario +
+//!   overrides) and prints one JSON metrics line per run (see
+//!   simulation::campaign); `eha campaign --describe [SCENARIO.toml]` prints
+//!   a scenario's parameters;
+//! * `eha surface TS Q_POS Q_VEL Q_ACC`, `eha ekf-check IN.csv OUT.csv` and
+//!   `eha kf-check IN.csv OUT.csv` print the LQ surface and run the filters
+//!   for cross-checks (scipy, filterpy);
+//! * `eha identify LOG.csv`, `eha design REPORT.toml` and `eha excitation
+//!   DESIGN.toml` identify the reduced model, design the SSMCF from it and
+//!   run the excitation experiment (src/identify/).
+//!
+//! Exit codes: 0 done; 2 a usage error (clap's code) or a scenario, batch or
+//! requirement refused before anything ran; 1 any other failure (a run
+//! diverged, I/O, a log or a design the checks refuse).
 
+use clap::{Args, Parser, Subcommand};
 use eha_fmu::controller_filter::config::ControllerConfig;
+use eha_fmu::identify::{design, fit};
 use eha_fmu::models::plant_config::PlantConfig;
 use eha_fmu::params::ParamTable;
 use eha_fmu::simulation::closed_loop::{run, RunError};
 use eha_fmu::simulation::metrics::Metrics;
 use eha_fmu::simulation::scenario::Scenario;
 use std::io::Write;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-fn usage() -> ExitCode {
-    eprintln!("usage: eha run [SCENARIO.toml] [--out DIR] [--set controller.NAME=VALUE ...]\n       eha params\n       eha campaign BATCH.toml|- [--check]   (one JSON outcome line per run)\n       eha campaign --describe [SCENARIO.toml]\n       eha surface TS Q_POS Q_VEL Q_ACC\n       eha identify LOG.csv [--out DIR] [--name NAME] [--u-max U] [--filter-hz F] [--holdout X]\n       eha design REPORT.toml [--out FILE.toml] [--bandwidth-hz F | --q Q1,Q2,Q3] [--uncertainty X] [--u-max U]\n       eha excitation DESIGN.toml [--reference REF.csv] [--log LOG.csv]");
-    ExitCode::from(2)
+/// Electrohydraulic actuator controller-filters: the native closed loop,
+/// its parameters, campaigns, cross-checks, identification and design.
+///
+/// Exit codes: 0 done; 2 a usage error or a scenario, batch or requirement
+/// refused before anything ran; 1 any other failure (a run diverged, I/O, a
+/// log or a design the checks refuse).
+#[derive(Parser)]
+#[command(name = "eha", version, propagate_version = true)]
+// The hand parser this replaced let a repeated option's last value win;
+// scripts may rely on it.
+#[command(args_override_self = true)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+// Each first paragraph is the line in `eha --help`; the rest shows in
+// `eha SUBCOMMAND --help`.
+#[derive(Subcommand)]
+enum Command {
+    /// Run a scenario in the native closed loop
+    ///
+    /// Prints the metrics table and writes the trace as DIR/NAME_native.csv
+    /// (NAME: the scenario's name).
+    Run(RunArgs),
+    /// List every controller and plant parameter
+    ///
+    /// One line each: name, type, unit, tunable or fixed, meaning.
+    Params,
+    /// Run a batch of runs (scenario + overrides), one JSON line per run
+    ///
+    /// Every run of the batch, one JSON outcome line each on stdout, in batch
+    /// order, refused and diverged runs included (src/simulation/campaign.rs).
+    /// Exit 2 when the batch itself is malformed (nothing runs then).
+    Campaign(CampaignArgs),
+    /// Print the LQ sliding surface for Q = diag(Q_POS, Q_VEL, Q_ACC) at TS
+    ///
+    /// Two lines: `c C1 C2 C3` (the surface) and `p P11 P12 P21 P22` (the
+    /// Riccati solution), for cross-checks against scipy.
+    Surface(SurfaceArgs),
+    /// Run the DSMC + EKF filter (M = 2) over logged rows, for filterpy
+    ///
+    /// The EKF of DSMC + EKF on the thesis plant, D's tuning; per row
+    /// predict(u_prev), then correct(z).
+    EkfCheck(FilterCheckArgs),
+    /// Run the linear KF of SMC + KF (M = 1) over logged rows, for filterpy
+    ///
+    /// The linear KF on the seed's linear model, D's tuning; per row
+    /// predict(u_prev), then correct(z_pos).
+    KfCheck(FilterCheckArgs),
+    /// Identify the reduced model from a logged experiment
+    ///
+    /// Writes DIR/NAME.toml (a scenario with both FMUs' coefficients),
+    /// DIR/NAME.ssv (the same as an SSP parameter set) and
+    /// DIR/NAME.report.toml (estimates, 95 % intervals, fit); prints the
+    /// coefficient table (src/identify/fit.rs).
+    Identify(IdentifyArgs),
+    /// Design the SSMCF from an identification report
+    ///
+    /// Writes the controller parameter file FILE.toml, FILE.ssv and
+    /// FILE.report.toml and prints the parameters (src/identify/design.rs).
+    /// Exit 1 when a check the seed requires (E(26), layer stability) fails.
+    Design(DesignArgs),
+    /// Write the excitation reference and/or run the experiment natively
+    ///
+    /// The reference: time, xd_pos, xd_vel, xd_acc; the log of the native
+    /// run: time, u, z_pos, z_vel. Neither option: only the design is checked.
+    Excitation(ExcitationArgs),
+}
+
+#[derive(Args)]
+struct RunArgs {
+    /// The scenario [default: the embedded default, SSMCF on the physical
+    /// plant with stiction]
+    #[arg(value_name = "SCENARIO.toml")]
+    scenario: Option<PathBuf>,
+    /// Directory the trace CSV is written to
+    #[arg(long, value_name = "DIR", default_value = "out")]
+    out: PathBuf,
+    /// Override one parameter, e.g. controller.smc_kc=5 or
+    /// plant.stiction=true (TOML value syntax); repeatable, applied in order
+    #[arg(long = "set", value_name = "SECTION.NAME=VALUE")]
+    overrides: Vec<String>,
+}
+
+#[derive(Args)]
+struct CampaignArgs {
+    /// The batch (src/simulation/campaign.rs), - for stdin
+    #[arg(
+        value_name = "BATCH.toml|-",
+        required_unless_present = "describe",
+        conflicts_with = "describe"
+    )]
+    batch: Option<String>,
+    /// Validate each run's configuration without running it
+    #[arg(long, conflicts_with = "describe")]
+    check: bool,
+    /// Print the scenario's parameters as JSON instead of running a batch
+    /// [default scenario: the embedded default]
+    #[arg(long, value_name = "SCENARIO.toml")]
+    describe: Option<Option<PathBuf>>,
+}
+
+// Every number may be negative (allow_negative_numbers; the list `--q`:
+// allow_hyphen_values): the hand parser took any next word as the value,
+// and a negative one reaches the check that says why it is refused.
+
+#[derive(Args)]
+struct SurfaceArgs {
+    /// Sample time, s
+    #[arg(allow_negative_numbers = true)]
+    ts: f64,
+    /// LQ weight on the position error
+    #[arg(allow_negative_numbers = true)]
+    q_pos: f64,
+    /// LQ weight on the velocity error
+    #[arg(allow_negative_numbers = true)]
+    q_vel: f64,
+    /// LQ weight on the acceleration error
+    #[arg(allow_negative_numbers = true)]
+    q_acc: f64,
+}
+
+#[derive(Args)]
+struct FilterCheckArgs {
+    /// Rows u_prev,z_pos,z_vel (an optional header line first)
+    #[arg(value_name = "IN.csv")]
+    input: PathBuf,
+    /// One row per input row: the prior x_{k|k-1}, P_{k|k-1} (row-major),
+    /// the posterior x_{k|k} and P_{k|k}
+    #[arg(value_name = "OUT.csv")]
+    output: PathBuf,
+}
+
+#[derive(Args)]
+struct IdentifyArgs {
+    /// The logged experiment: time,u,z_pos[,z_vel] at a fixed period
+    #[arg(value_name = "LOG.csv")]
+    log: PathBuf,
+    /// Directory the scenario, parameter set and report are written to
+    #[arg(long, value_name = "DIR", default_value = "out")]
+    out: PathBuf,
+    /// Base name of the files written (NAME.toml, NAME.ssv, NAME.report.toml)
+    #[arg(long, default_value = "identified")]
+    name: String,
+    /// Cut-off of the state-variable filters that differentiate the log, Hz
+    #[arg(long, value_name = "F", allow_negative_numbers = true,
+          default_value_t = fit::Options::default().filter_hz)]
+    filter_hz: f64,
+    /// Fraction of the log (its end) held out for validation
+    #[arg(long, value_name = "X", allow_negative_numbers = true,
+          default_value_t = fit::Options::default().holdout)]
+    holdout: f64,
+    /// Pump limit, rad/s: rows whose |u| reaches it are refused (the pump
+    /// clipped them) [default: not checked]
+    #[arg(long, value_name = "U", allow_negative_numbers = true)]
+    u_max: Option<f64>,
+    /// Refuse fits whose scaled regressor matrix is worse conditioned
+    #[arg(long, value_name = "C", allow_negative_numbers = true,
+          default_value_t = fit::Options::default().max_condition)]
+    max_condition: f64,
+    /// Length of the free-run windows on the held-out part, samples
+    // Counts are read as numbers and truncated, as the hand parser did
+    // (a script may pass 50.0).
+    #[arg(long, value_name = "SAMPLES", allow_negative_numbers = true,
+          default_value_t = fit::Options::default().free_run_window as f64)]
+    window: f64,
+    /// Fewest velocity reversals the estimation part must contain
+    #[arg(long, value_name = "N", allow_negative_numbers = true,
+          default_value_t = fit::Options::default().min_reversals as f64)]
+    min_reversals: f64,
+    /// Also write the free-run trace (time, z_pos, pred_pos, vel, pred_vel,
+    /// window) to this file
+    #[arg(long, value_name = "FREE_RUN.csv")]
+    free_run: Option<PathBuf>,
+}
+
+#[derive(Args)]
+struct DesignArgs {
+    /// The identification report (NAME.report.toml from `eha identify`)
+    #[arg(value_name = "REPORT.toml")]
+    report: PathBuf,
+    /// The controller parameter file written; FILE.ssv (its SSP parameter
+    /// set) and FILE.report.toml beside it
+    #[arg(long, value_name = "FILE.toml", default_value = "out/designed.toml")]
+    out: PathBuf,
+    /// Controller sample time, s [default: the log's, from the report]
+    #[arg(long, value_name = "S", allow_negative_numbers = true)]
+    ts: Option<f64>,
+    /// Pump limit, rad/s: a warning when the equivalent control needs more
+    #[arg(long, value_name = "U", allow_negative_numbers = true,
+          default_value_t = design::Requirements::default().u_max)]
+    u_max: f64,
+    /// Sliding bandwidth, Hz: the surface's continuous poles at
+    /// s^2 + 2 zeta w s + w^2 (the LQ weights follow from it)
+    #[arg(long, value_name = "F", allow_negative_numbers = true, conflicts_with = "q",
+          default_value_t = design::Requirements::default().bandwidth_hz)]
+    bandwidth_hz: f64,
+    /// Damping zeta of the sliding poles, > 1/sqrt(2)
+    #[arg(long, value_name = "Z", allow_negative_numbers = true, conflicts_with = "q",
+          default_value_t = design::Requirements::default().damping)]
+    damping: f64,
+    /// Explicit LQ weights Q = diag(QPOS, QVEL, QACC) instead of a bandwidth
+    #[arg(long, value_name = "QPOS,QVEL,QACC", value_parser = weights,
+          allow_hyphen_values = true)]
+    q: Option<[f64; 3]>,
+    /// Relative coefficient error to be robust to on top of the 95 %
+    /// intervals, in [0, 1)
+    #[arg(long, value_name = "X", allow_negative_numbers = true,
+          default_value_t = design::Requirements::default().uncertainty)]
+    uncertainty: f64,
+    /// Boundary-layer width eps as a fraction of Sigma (Kc = Sigma + 2 eps,
+    /// E(26))
+    #[arg(long, value_name = "X", allow_negative_numbers = true,
+          default_value_t = design::Requirements::default().eps_fraction)]
+    eps_fraction: f64,
+    /// DSMC boundary-layer adjusting gain, 0 < mu < 1, E(27)
+    #[arg(long, value_name = "X", allow_negative_numbers = true,
+          default_value_t = design::Requirements::default().mu)]
+    mu: f64,
+    /// The reference the loop will track, for the envelope of Sigma: 1
+    /// periodic, 2 sine, 3 quasi-step, 4 constant
+    // Read as a number and truncated, as the hand parser did.
+    #[arg(long, value_name = "N", allow_negative_numbers = true,
+          default_value_t = f64::from(design::Requirements::default().reference))]
+    reference: f64,
+    /// Reference peak position, m (constant: its value)
+    #[arg(long, value_name = "M", allow_negative_numbers = true,
+          default_value_t = design::Requirements::default().ref_amplitude)]
+    ref_amplitude: f64,
+    /// Reference period (periodic, sine) or rise time (quasi-step), s
+    #[arg(long, value_name = "S", allow_negative_numbers = true,
+          default_value_t = design::Requirements::default().ref_period)]
+    ref_period: f64,
+}
+
+#[derive(Args)]
+struct ExcitationArgs {
+    /// The experiment: a scenario (the loop) with an [excitation] table, see
+    /// scenarios/identify/excitation.toml
+    #[arg(value_name = "DESIGN.toml")]
+    design: PathBuf,
+    /// Write the reference to track (time, xd_pos, xd_vel, xd_acc) here
+    #[arg(long, value_name = "REF.csv")]
+    reference: Option<PathBuf>,
+    /// Run the experiment natively and write its log (time, u, z_pos, z_vel)
+    /// here
+    #[arg(long, value_name = "LOG.csv")]
+    log: Option<PathBuf>,
+}
+
+/// `--q QPOS,QVEL,QACC`: three comma-separated numbers.
+fn weights(s: &str) -> Result<[f64; 3], String> {
+    let v: Result<Vec<f64>, _> = s.split(',').map(|x| x.trim().parse::<f64>()).collect();
+    match v {
+        Ok(v) if v.len() == 3 => Ok([v[0], v[1], v[2]]),
+        _ => Err("expected three numbers QPOS,QVEL,QACC".into()),
+    }
+}
+
+fn main() -> ExitCode {
+    match Cli::parse().command {
+        Command::Run(a) => run_cmd(&a),
+        Command::Params => {
+            print_params::<ControllerConfig>("EhaController parameters");
+            print_params::<PlantConfig>("EhaPlant parameters");
+            ExitCode::SUCCESS
+        }
+        Command::Campaign(a) => campaign_cmd(&a),
+        Command::Surface(a) => surface_cmd(&a),
+        Command::EkfCheck(a) => match ekf_check(&a) {
+            Ok(()) => ExitCode::SUCCESS,
+            Err(e) => fail("ekf-check", e, 1),
+        },
+        Command::KfCheck(a) => match kf_check(&a) {
+            Ok(()) => ExitCode::SUCCESS,
+            Err(e) => fail("kf-check", e, 1),
+        },
+        Command::Identify(a) => identify_cmd(&a),
+        Command::Design(a) => design_cmd(&a),
+        Command::Excitation(a) => excitation_cmd(&a),
+    }
+}
+
+fn fail(cmd: &str, e: impl std::fmt::Display, code: u8) -> ExitCode {
+    eprintln!("error: {cmd}: {e}");
+    ExitCode::from(code)
 }
 
 fn print_params<T: ParamTable>(title: &str) {
@@ -33,254 +334,143 @@ fn print_params<T: ParamTable>(title: &str) {
     }
 }
 
-fn main() -> ExitCode {
-    let args: Vec<String> = std::env::args().skip(1).collect();
-    match args.first().map(String::as_str) {
-        Some("params") => {
-            print_params::<ControllerConfig>("EhaController parameters");
-            print_params::<PlantConfig>("EhaPlant parameters");
-            ExitCode::SUCCESS
+fn run_cmd(a: &RunArgs) -> ExitCode {
+    let mut scenario = match &a.scenario {
+        Some(p) => match Scenario::load(p) {
+            Ok(s) => s,
+            Err(e) => {
+                eprintln!("error: {e}");
+                return ExitCode::from(2);
+            }
+        },
+        None => Scenario::default(),
+    };
+    for kv in &a.overrides {
+        if let Err(e) = scenario.apply_override(kv) {
+            eprintln!("error: --set {kv}: {e}");
+            return ExitCode::from(2);
         }
-        // LQ surface for diag(Q) at Ts, printed for cross-checks (scipy).
-        Some("surface") if args.len() == 5 => {
-            let v: Vec<f64> = match args[1..].iter().map(|a| a.parse()).collect() {
-                Ok(v) => v,
-                Err(_) => return usage(),
-            };
-            let q = nalgebra::Matrix3::from_diagonal(&nalgebra::Vector3::new(v[1], v[2], v[3]));
-            match eha_fmu::surface::design(v[0], &q) {
-                Ok(d) => {
-                    println!("c {:?} {:?} {:?}", d.c[0], d.c[1], d.c[2]);
-                    println!(
-                        "p {:?} {:?} {:?} {:?}",
-                        d.p[(0, 0)],
-                        d.p[(0, 1)],
-                        d.p[(1, 0)],
-                        d.p[(1, 1)]
-                    );
-                    ExitCode::SUCCESS
-                }
-                Err(e) => {
-                    eprintln!("error: {e:?}");
-                    ExitCode::from(1)
-                }
-            }
+    }
+    let mut stderr = std::io::stderr();
+    let result = run(&scenario, |f| {
+        let _ = write!(stderr, "\r{}: {:>3.0} %", scenario.name, f * 100.0);
+    });
+    eprintln!();
+    let trace = match result {
+        Ok(t) => t,
+        Err(RunError::Config(e)) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(2);
         }
-        Some("campaign") => campaign(&args[1..]),
-        Some("run") => {
-            let mut scenario_path = None;
-            let mut out = PathBuf::from("out");
-            let mut overrides: Vec<String> = Vec::new();
-            let mut it = args[1..].iter();
-            while let Some(a) = it.next() {
-                match a.as_str() {
-                    "--out" => match it.next() {
-                        Some(d) => out = PathBuf::from(d),
-                        None => return usage(),
-                    },
-                    "--set" => match it.next() {
-                        Some(kv) => overrides.push(kv.clone()),
-                        None => return usage(),
-                    },
-                    p => scenario_path = Some(PathBuf::from(p)),
-                }
-            }
-            let scenario = match &scenario_path {
-                Some(p) => match Scenario::load(p) {
-                    Ok(s) => s,
-                    Err(e) => {
-                        eprintln!("error: {e}");
-                        return ExitCode::from(2);
-                    }
-                },
-                None => Scenario::default(),
-            };
-            let mut scenario = scenario;
-            for kv in &overrides {
-                if let Err(e) = scenario.apply_override(kv) {
-                    eprintln!("error: --set {kv}: {e}");
-                    return ExitCode::from(2);
-                }
-            }
-            let mut stderr = std::io::stderr();
-            let result = run(&scenario, |f| {
-                let _ = write!(stderr, "\r{}: {:>3.0} %", scenario.name, f * 100.0);
-            });
-            eprintln!();
-            let trace = match result {
-                Ok(t) => t,
-                Err(RunError::Config(e)) => {
-                    eprintln!("error: {e}");
-                    return ExitCode::from(2);
-                }
-                Err(e @ RunError::Diverged { .. }) => {
-                    eprintln!("error: {e}");
-                    return ExitCode::from(1);
-                }
-            };
-            if let Err(e) = std::fs::create_dir_all(&out) {
-                eprintln!("error: {}: {e}", out.display());
-                return ExitCode::from(1);
-            }
-            let csv = out.join(format!("{}_native.csv", scenario.name));
-            if let Err(e) = trace.write_csv(&csv) {
-                eprintln!("error: {}: {e}", csv.display());
-                return ExitCode::from(1);
-            }
-            print!(
-                "{}",
-                Metrics::of(&trace).table(&format!(
-                    "{} (native, {} samples)",
-                    scenario.name,
-                    trace.rows()
-                ))
+        Err(e @ RunError::Diverged { .. }) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(1);
+        }
+    };
+    if let Err(e) = std::fs::create_dir_all(&a.out) {
+        eprintln!("error: {}: {e}", a.out.display());
+        return ExitCode::from(1);
+    }
+    let csv = a.out.join(format!("{}_native.csv", scenario.name));
+    if let Err(e) = trace.write_csv(&csv) {
+        eprintln!("error: {}: {e}", csv.display());
+        return ExitCode::from(1);
+    }
+    print!(
+        "{}",
+        Metrics::of(&trace).table(&format!(
+            "{} (native, {} samples)",
+            scenario.name,
+            trace.rows()
+        ))
+    );
+    println!("trace: {}", csv.display());
+    ExitCode::SUCCESS
+}
+
+/// LQ surface for diag(Q) at Ts, printed for cross-checks (scipy).
+fn surface_cmd(a: &SurfaceArgs) -> ExitCode {
+    let q = nalgebra::Matrix3::from_diagonal(&nalgebra::Vector3::new(a.q_pos, a.q_vel, a.q_acc));
+    match eha_fmu::surface::design(a.ts, &q) {
+        Ok(d) => {
+            println!("c {:?} {:?} {:?}", d.c[0], d.c[1], d.c[2]);
+            println!(
+                "p {:?} {:?} {:?} {:?}",
+                d.p[(0, 0)],
+                d.p[(0, 1)],
+                d.p[(1, 0)],
+                d.p[(1, 1)]
             );
-            println!("trace: {}", csv.display());
             ExitCode::SUCCESS
         }
-        // EKF / KF cross-check (filterpy): `eha ekf-check IN.csv OUT.csv`
-        // (the DSMC + EKF filter, M = 2) or `eha kf-check IN.csv OUT.csv`
-        // (the linear KF of SMC + KF, M = 1), D's tuning; see filter_check.
-        Some(cmd @ ("ekf-check" | "kf-check")) if args.len() == 3 => {
-            use eha_fmu::estimators::ekf::Ekf;
-            use eha_fmu::models::linear::{LinearEha, LinearEuler};
-            use eha_fmu::models::nonlinear::{
-                Friction, NonlinearEha, NonlinearEuler, ParameterSet,
-            };
-            const TS: f64 = 1e-3;
-            const Q: [f64; 3] = [1e-4, 1e-7, 1e-11];
-            let x0 = eha_fmu::models::State::zeros();
-            let r = if cmd == "ekf-check" {
-                let model = NonlinearEuler {
-                    model: NonlinearEha::from_set(
-                        ParameterSet::Thesis,
-                        Friction::Tanh { lambda: 100.0 },
-                    ),
-                    ts: TS,
-                };
-                filter_check(
-                    Ekf::<_, 2>::new(model, 1.0, Q, [1e-9; 2], x0),
-                    &args[1],
-                    &args[2],
-                )
-            } else {
-                let model = LinearEuler::new(LinearEha::SEED, TS);
-                filter_check(
-                    Ekf::<_, 1>::new(model, 1.0, Q, [1e-9], x0),
-                    &args[1],
-                    &args[2],
-                )
-            };
-            match r {
-                Ok(()) => ExitCode::SUCCESS,
-                Err(e) => {
-                    eprintln!("error: {cmd}: {e}");
-                    ExitCode::from(1)
-                }
-            }
-        }
-        Some("identify") => identify_cmd(&args[1..]),
-        Some("design") => design_cmd(&args[1..]),
-        Some("excitation") => excitation_cmd(&args[1..]),
-        _ => usage(),
-    }
-}
-
-/// `--name VALUE` pairs after positional arguments; an unknown option or a
-/// missing or unparsable value is an error naming it.
-fn options<'a>(
-    args: &'a [String],
-    known: &[&str],
-) -> Result<(Vec<&'a str>, std::collections::BTreeMap<&'a str, &'a str>), String> {
-    let mut pos = Vec::new();
-    let mut opts = std::collections::BTreeMap::new();
-    let mut it = args.iter();
-    while let Some(a) = it.next() {
-        if let Some(name) = a.strip_prefix("--") {
-            if !known.contains(&name) {
-                return Err(format!(
-                    "unknown option --{name} (known: --{})",
-                    known.join(", --")
-                ));
-            }
-            let v = it.next().ok_or_else(|| format!("--{name} needs a value"))?;
-            opts.insert(name, v.as_str());
-        } else {
-            pos.push(a.as_str());
+        Err(e) => {
+            eprintln!("error: {e:?}");
+            ExitCode::from(1)
         }
     }
-    Ok((pos, opts))
 }
 
-fn num(
-    opts: &std::collections::BTreeMap<&str, &str>,
-    name: &str,
-    default: f64,
-) -> Result<f64, String> {
-    match opts.get(name) {
-        Some(v) => v.parse().map_err(|_| format!("--{name} {v}: not a number")),
-        None => Ok(default),
+// EKF / KF cross-check (filterpy): the DSMC + EKF filter (M = 2) or the
+// linear KF of SMC + KF (M = 1), both with D's tuning; see filter_check.
+const FILTER_CHECK_TS: f64 = 1e-3;
+const FILTER_CHECK_Q: [f64; 3] = [1e-4, 1e-7, 1e-11];
+
+fn ekf_check(a: &FilterCheckArgs) -> Result<(), String> {
+    use eha_fmu::estimators::ekf::Ekf;
+    use eha_fmu::models::nonlinear::{Friction, NonlinearEha, NonlinearEuler, ParameterSet};
+    let model = NonlinearEuler {
+        model: NonlinearEha::from_set(ParameterSet::Thesis, Friction::Tanh { lambda: 100.0 }),
+        ts: FILTER_CHECK_TS,
+    };
+    let x0 = eha_fmu::models::State::zeros();
+    filter_check(
+        Ekf::<_, 2>::new(model, 1.0, FILTER_CHECK_Q, [1e-9; 2], x0),
+        &a.input,
+        &a.output,
+    )
+}
+
+fn kf_check(a: &FilterCheckArgs) -> Result<(), String> {
+    use eha_fmu::estimators::ekf::Ekf;
+    use eha_fmu::models::linear::{LinearEha, LinearEuler};
+    let model = LinearEuler::new(LinearEha::SEED, FILTER_CHECK_TS);
+    let x0 = eha_fmu::models::State::zeros();
+    filter_check(
+        Ekf::<_, 1>::new(model, 1.0, FILTER_CHECK_Q, [1e-9], x0),
+        &a.input,
+        &a.output,
+    )
+}
+
+impl IdentifyArgs {
+    fn options(&self) -> fit::Options {
+        fit::Options {
+            filter_hz: self.filter_hz,
+            holdout: self.holdout,
+            u_max: self.u_max,
+            max_condition: self.max_condition,
+            free_run_window: self.window as usize,
+            min_reversals: self.min_reversals as usize,
+        }
     }
 }
 
-fn fail(cmd: &str, e: impl std::fmt::Display, code: u8) -> ExitCode {
-    eprintln!("error: {cmd}: {e}");
-    ExitCode::from(code)
-}
-
-/// `eha identify LOG.csv [--out DIR] [--name NAME] [--filter-hz F]
-/// [--holdout FRACTION] [--u-max U] [--max-condition C] [--window SAMPLES]
-/// [--min-reversals N] [--free-run FREE_RUN.csv]`: the reduced model from a log (src/identify/fit.rs),
-/// written as DIR/NAME.toml (a scenario) and DIR/NAME.report.toml.
-fn identify_cmd(args: &[String]) -> ExitCode {
-    use eha_fmu::identify::{fit, log::Log, output};
-    let known = [
-        "out",
-        "name",
-        "filter-hz",
-        "holdout",
-        "u-max",
-        "max-condition",
-        "window",
-        "min-reversals",
-        "free-run",
-    ];
-    let (pos, opts) = match options(args, &known) {
-        Ok(v) => v,
-        Err(e) => return fail("identify", e, 2),
-    };
-    let [log_path] = pos[..] else {
-        return fail("identify", "expected one LOG.csv", 2);
-    };
-    let d = fit::Options::default();
-    let parsed = (|| -> Result<fit::Options, String> {
-        Ok(fit::Options {
-            filter_hz: num(&opts, "filter-hz", d.filter_hz)?,
-            holdout: num(&opts, "holdout", d.holdout)?,
-            u_max: opts
-                .get("u-max")
-                .map(|_| num(&opts, "u-max", 0.0))
-                .transpose()?,
-            max_condition: num(&opts, "max-condition", d.max_condition)?,
-            free_run_window: num(&opts, "window", d.free_run_window as f64)? as usize,
-            min_reversals: num(&opts, "min-reversals", d.min_reversals as f64)? as usize,
-        })
-    })();
-    let o = match parsed {
-        Ok(o) => o,
-        Err(e) => return fail("identify", e, 2),
-    };
-    let log = match Log::load(std::path::Path::new(log_path)) {
+/// The reduced model from a log (src/identify/fit.rs), written as
+/// DIR/NAME.toml (a scenario), DIR/NAME.ssv and DIR/NAME.report.toml.
+fn identify_cmd(a: &IdentifyArgs) -> ExitCode {
+    use eha_fmu::identify::{log::Log, output};
+    let log_path = a.log.display();
+    let log = match Log::load(&a.log) {
         Ok(l) => l,
         Err(e) => return fail("identify", format!("{log_path}: {e}"), 1),
     };
-    let id = match fit::identify(&log, &o) {
+    let id = match fit::identify(&log, &a.options()) {
         Ok(id) => id,
         Err(e) => return fail("identify", format!("{log_path}: {e}"), 1),
     };
-    let out = PathBuf::from(opts.get("out").copied().unwrap_or("out"));
-    let name = opts.get("name").copied().unwrap_or("identified");
-    let source = std::path::Path::new(log_path)
+    let (out, name) = (&a.out, a.name.as_str());
+    let source = a
+        .log
         .file_name()
         .map(|f| f.to_string_lossy().into_owned())
         .unwrap_or_default();
@@ -288,19 +478,18 @@ fn identify_cmd(args: &[String]) -> ExitCode {
     let report = out.join(format!("{name}.report.toml"));
     let scenario_text = output::identified_scenario(&id, &source);
     let ssv = out.join(format!("{name}.ssv"));
-    let written = std::fs::create_dir_all(&out)
+    let written = std::fs::create_dir_all(out)
         .and_then(|_| std::fs::write(&scenario, &scenario_text))
         .map_err(|e| e.to_string())
         // The same parameters as an SSP parameter set (src/ssp.rs).
         .and_then(|_| eha_fmu::ssp::parameter_set(name, &scenario_text))
         .and_then(|set| std::fs::write(&ssv, set.xml).map_err(|e| e.to_string()))
-        .map_err(|e| e.to_string())
         .and_then(|_| output::report_toml(&id))
         .and_then(|r| std::fs::write(&report, r).map_err(|e| e.to_string()));
     if let Err(e) = written {
         return fail("identify", format!("{}: {e}", out.display()), 1);
     }
-    if let Some(path) = opts.get("free-run") {
+    if let Some(path) = &a.free_run {
         let mut s = String::from("time,z_pos,pred_pos,vel,pred_vel,window\n");
         for r in &id.free_run_trace {
             s.push_str(&format!(
@@ -309,7 +498,7 @@ fn identify_cmd(args: &[String]) -> ExitCode {
             ));
         }
         if let Err(e) = std::fs::write(path, s) {
-            return fail("identify", format!("{path}: {e}"), 1);
+            return fail("identify", format!("{}: {e}", path.display()), 1);
         }
     }
     println!(
@@ -347,83 +536,45 @@ fn identify_cmd(args: &[String]) -> ExitCode {
     ExitCode::SUCCESS
 }
 
-/// `eha design REPORT.toml [--out FILE.toml] [--ts S] [--u-max U]
-/// [--bandwidth-hz F] [--damping Z] [--q QPOS,QVEL,QACC] [--uncertainty X]
-/// [--eps-fraction X] [--mu X] [--reference N] [--ref-amplitude M]
-/// [--ref-period S]`: the SSMCF design from an identification report
-/// (src/identify/design.rs), written as a controller parameter file and
-/// FILE.report.toml.
-fn design_cmd(args: &[String]) -> ExitCode {
-    use eha_fmu::identify::{design, fit::Identification, output};
-    let known = [
-        "out",
-        "ts",
-        "u-max",
-        "bandwidth-hz",
-        "damping",
-        "q",
-        "uncertainty",
-        "eps-fraction",
-        "mu",
-        "reference",
-        "ref-amplitude",
-        "ref-period",
-    ];
-    let (pos, opts) = match options(args, &known) {
-        Ok(v) => v,
-        Err(e) => return fail("design", e, 2),
-    };
-    let [report_path] = pos[..] else {
-        return fail("design", "expected one identification REPORT.toml", 2);
-    };
-    let id: Identification = match std::fs::read_to_string(report_path)
+impl DesignArgs {
+    /// The requirements, the sample time defaulting to the log's.
+    fn requirements(&self, log_ts: f64) -> design::Requirements {
+        design::Requirements {
+            ts: self.ts.unwrap_or(log_ts),
+            u_max: self.u_max,
+            bandwidth_hz: self.bandwidth_hz,
+            damping: self.damping,
+            q: self.q,
+            uncertainty: self.uncertainty,
+            eps_fraction: self.eps_fraction,
+            mu: self.mu,
+            reference: self.reference as i32,
+            ref_amplitude: self.ref_amplitude,
+            ref_period: self.ref_period,
+        }
+    }
+}
+
+/// The SSMCF design from an identification report (src/identify/design.rs),
+/// written as a controller parameter file, FILE.ssv and FILE.report.toml.
+fn design_cmd(a: &DesignArgs) -> ExitCode {
+    use eha_fmu::identify::{fit::Identification, output};
+    let report_path = a.report.display();
+    let id: Identification = match std::fs::read_to_string(&a.report)
         .map_err(|e| e.to_string())
         .and_then(|t| toml::from_str(&t).map_err(|e| format!("not an identification report: {e}")))
     {
         Ok(id) => id,
         Err(e) => return fail("design", format!("{report_path}: {e}"), 1),
     };
-    let d = design::Requirements {
-        ts: id.ts,
-        ..design::Requirements::default()
-    };
-    let req = (|| -> Result<design::Requirements, String> {
-        let q = match opts.get("q") {
-            Some(q) => {
-                let v: Result<Vec<f64>, _> =
-                    q.split(',').map(|x| x.trim().parse::<f64>()).collect();
-                match v {
-                    Ok(v) if v.len() == 3 => Some([v[0], v[1], v[2]]),
-                    _ => return Err(format!("--q {q}: expected three numbers QPOS,QVEL,QACC")),
-                }
-            }
-            None => None,
-        };
-        Ok(design::Requirements {
-            ts: num(&opts, "ts", d.ts)?,
-            u_max: num(&opts, "u-max", d.u_max)?,
-            bandwidth_hz: num(&opts, "bandwidth-hz", d.bandwidth_hz)?,
-            damping: num(&opts, "damping", d.damping)?,
-            q,
-            uncertainty: num(&opts, "uncertainty", d.uncertainty)?,
-            eps_fraction: num(&opts, "eps-fraction", d.eps_fraction)?,
-            mu: num(&opts, "mu", d.mu)?,
-            reference: num(&opts, "reference", d.reference as f64)? as i32,
-            ref_amplitude: num(&opts, "ref-amplitude", d.ref_amplitude)?,
-            ref_period: num(&opts, "ref-period", d.ref_period)?,
-        })
-    })();
-    let req = match req {
-        Ok(r) => r,
-        Err(e) => return fail("design", e, 2),
-    };
-    let des = match design::design(&id, &req) {
+    let des = match design::design(&id, &a.requirements(id.ts)) {
         Ok(d) => d,
         Err(e) => return fail("design", e, 1),
     };
-    let out = PathBuf::from(opts.get("out").copied().unwrap_or("out/designed.toml"));
+    let out = &a.out;
     let report = out.with_extension("report.toml");
-    let source = std::path::Path::new(report_path)
+    let source = a
+        .report
         .file_name()
         .map(|f| f.to_string_lossy().into_owned())
         .unwrap_or_default();
@@ -432,8 +583,7 @@ fn design_cmd(args: &[String]) -> ExitCode {
         .map(|p| std::fs::create_dir_all(p).map_err(|e| e.to_string()))
         .unwrap_or(Ok(()))
         .and_then(|_| {
-            std::fs::write(&out, output::designed_scenario(&des, &source))
-                .map_err(|e| e.to_string())
+            std::fs::write(out, output::designed_scenario(&des, &source)).map_err(|e| e.to_string())
         })
         .and_then(|_| {
             let stem = out
@@ -463,23 +613,15 @@ fn design_cmd(args: &[String]) -> ExitCode {
     }
 }
 
-/// `eha excitation DESIGN.toml [--reference REF.csv] [--log LOG.csv]`:
-/// write the excitation reference (time, xd_pos, xd_vel, xd_acc) and/or run
+/// Write the excitation reference (time, xd_pos, xd_vel, xd_acc) and/or run
 /// the experiment natively and write its log (time, u, z_pos, z_vel).
-fn excitation_cmd(args: &[String]) -> ExitCode {
+fn excitation_cmd(a: &ExcitationArgs) -> ExitCode {
     use eha_fmu::identify::excitation::{self, Design};
-    let (pos, opts) = match options(args, &["reference", "log"]) {
-        Ok(v) => v,
-        Err(e) => return fail("excitation", e, 2),
-    };
-    let [path] = pos[..] else {
-        return fail("excitation", "expected one DESIGN.toml", 2);
-    };
-    let design = match Design::load(std::path::Path::new(path)) {
+    let design = match Design::load(&a.design) {
         Ok(d) => d,
         Err(e) => return fail("excitation", e, 2),
     };
-    if let Some(r) = opts.get("reference") {
+    if let Some(r) = &a.reference {
         let ts = design.scenario.controller.ts;
         let mut s = String::from("time,xd_pos,xd_vel,xd_acc\n");
         for (k, x) in design.reference().iter().enumerate() {
@@ -492,19 +634,19 @@ fn excitation_cmd(args: &[String]) -> ExitCode {
             ));
         }
         if let Err(e) = std::fs::write(r, s) {
-            return fail("excitation", format!("{r}: {e}"), 1);
+            return fail("excitation", format!("{}: {e}", r.display()), 1);
         }
-        println!("reference: {r}");
+        println!("reference: {}", r.display());
     }
-    if let Some(l) = opts.get("log") {
+    if let Some(l) = &a.log {
         let log = match excitation::run(&design) {
             Ok(l) => l,
             Err(e) => return fail("excitation", e, 1),
         };
         if let Err(e) = std::fs::write(l, log.to_csv()) {
-            return fail("excitation", format!("{l}: {e}"), 1);
+            return fail("excitation", format!("{}: {e}", l.display()), 1);
         }
-        println!("log: {l} ({} samples)", log.len());
+        println!("log: {} ({} samples)", l.display(), log.len());
     }
     ExitCode::SUCCESS
 }
@@ -518,14 +660,14 @@ fn excitation_cmd(args: &[String]) -> ExitCode {
 /// Rust's shortest round-trip `{:e}` format.
 fn filter_check<Mo, const M: usize>(
     mut filter: eha_fmu::estimators::ekf::Ekf<Mo, M>,
-    input: &str,
-    output: &str,
+    input: &Path,
+    output: &Path,
 ) -> Result<(), String>
 where
     Mo: eha_fmu::models::DiscreteModel + Clone,
 {
     use eha_fmu::estimators::Estimator;
-    let text = std::fs::read_to_string(input).map_err(|e| format!("{input}: {e}"))?;
+    let text = std::fs::read_to_string(input).map_err(|e| format!("{}: {e}", input.display()))?;
     let mut out = String::from("x_prior_pos,x_prior_vel,x_prior_acc");
     for p in ["p_prior", "p_post"] {
         if p == "p_post" {
@@ -547,7 +689,13 @@ where
         let v = match v {
             Ok(v) if v.len() == 3 => v,
             Err(_) if n == 0 => continue, // the header
-            _ => return Err(format!("{input}:{}: expected u_prev,z_pos,z_vel", n + 1)),
+            _ => {
+                return Err(format!(
+                    "{}:{}: expected u_prev,z_pos,z_vel",
+                    input.display(),
+                    n + 1
+                ))
+            }
         };
         filter.predict(v[0]);
         let (x_prior, p_prior) = (filter.prior(), filter.covariance());
@@ -561,19 +709,18 @@ where
         out.push_str(&row.join(","));
         out.push('\n');
     }
-    std::fs::write(output, out).map_err(|e| format!("{output}: {e}"))
+    std::fs::write(output, out).map_err(|e| format!("{}: {e}", output.display()))
 }
 
-/// `eha campaign BATCH.toml|- [--check]`: every run of the batch, one JSON
-/// line each on stdout, in batch order (refused and diverged runs included);
-/// `--check` validates each run's configuration without running it.
-/// `eha campaign --describe [SCENARIO.toml]`: the scenario's parameters.
-/// Exit 2 when the batch itself is malformed (nothing runs then).
-fn campaign(args: &[String]) -> ExitCode {
+/// Every run of the batch, one JSON line each on stdout, in batch order
+/// (refused and diverged runs included), or with `--check` each run's
+/// configuration validated without running it; with `--describe` the
+/// scenario's parameters. Exit 2 when the batch itself is malformed.
+fn campaign_cmd(a: &CampaignArgs) -> ExitCode {
     use eha_fmu::simulation::campaign::{execute, parse_batch, scenario_json};
-    if args.first().map(String::as_str) == Some("--describe") {
-        let s = match args.get(1) {
-            Some(p) => Scenario::load(std::path::Path::new(p)),
+    if let Some(scenario) = &a.describe {
+        let s = match scenario {
+            Some(p) => Scenario::load(p),
             None => Ok(Scenario::default()),
         };
         return match s {
@@ -587,10 +734,8 @@ fn campaign(args: &[String]) -> ExitCode {
             }
         };
     }
-    let check = args.iter().any(|a| a == "--check");
-    let Some(path) = args.iter().find(|a| *a != "--check") else {
-        return usage();
-    };
+    // clap requires the batch when --describe is absent.
+    let path = a.batch.as_deref().unwrap_or("-");
     let text = if path == "-" {
         let mut t = String::new();
         match std::io::Read::read_to_string(&mut std::io::stdin(), &mut t) {
@@ -600,8 +745,7 @@ fn campaign(args: &[String]) -> ExitCode {
     } else {
         std::fs::read_to_string(path).map_err(|e| format!("{path}: {e}"))
     };
-    let runs = match text.and_then(|t| parse_batch(&t, |p| Scenario::load(std::path::Path::new(p))))
-    {
+    let runs = match text.and_then(|t| parse_batch(&t, |p| Scenario::load(Path::new(p)))) {
         Ok(r) => r,
         Err(e) => {
             eprintln!("error: {e}");
@@ -610,7 +754,7 @@ fn campaign(args: &[String]) -> ExitCode {
     };
     let mut out = std::io::BufWriter::new(std::io::stdout().lock());
     for r in &runs {
-        if writeln!(out, "{}", execute(r, check).to_json()).is_err() {
+        if writeln!(out, "{}", execute(r, a.check).to_json()).is_err() {
             return ExitCode::from(1);
         }
     }
