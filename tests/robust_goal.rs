@@ -274,7 +274,7 @@ fn every_algorithm_at_its_defaults_stays_bounded_without_a_pump_limit() {
                 &run(&s, |_| {})
                     .unwrap_or_else(|e| panic!("{master:?} algorithm {algorithm}: {e}")),
             );
-            let bound = if algorithm >= 5 && algorithm <= 6 {
+            let bound = if (5..=6).contains(&algorithm) {
                 1e-3
             } else {
                 1e-4
