@@ -150,6 +150,9 @@ pub struct ControllerFilter {
     delay: Delay,
     /// A change of the estimated delay not yet reported (old, new).
     delay_change: Option<(usize, usize)>,
+    /// Samples the master's last communication step executed (the FMU
+    /// adapter tells; 1 in the native loop), see `delay_in_use`.
+    samples_per_step: u64,
     z_pos_prev: f64,
     missing: u64,
     out: ControllerOutputs,
@@ -680,6 +683,7 @@ impl ControllerFilter {
             dob_history: InputHistory::default(),
             delay,
             delay_change: None,
+            samples_per_step: 1,
             z_pos_prev: 0.0,
             missing: 0,
             out,
@@ -812,6 +816,7 @@ impl ControllerFilter {
             _ => return Err("the input delay is not the kind the parameters select".into()),
         }
         c.delay_change = None;
+        c.samples_per_step = from.samples_per_step.clamp(1, MAX_DELAY as u64);
         finite("previous position measurement", &[from.z_pos_prev])?;
         c.z_pos_prev = from.z_pos_prev;
         // The outputs the controller reads back (u_{k-1}, x^_{k-1}) must be
@@ -846,7 +851,31 @@ impl ControllerFilter {
 
     /// The input delay d in use (samples; delay.rs).
     pub fn input_delay(&self) -> usize {
-        self.delay.current()
+        self.delay_in_use()
+    }
+
+    /// How many samples the master's communication steps execute (the
+    /// FMU adapter calls this before each doStep's samples).
+    pub fn set_samples_per_step(&mut self, n: u64) {
+        self.samples_per_step = n.clamp(1, MAX_DELAY as u64);
+    }
+
+    /// The estimated delay, or with communication steps of N > 1 samples
+    /// d = 0, the seed's loop (docs/delay.md): the measurement is held over
+    /// the N samples and the plant applies one command for all of them,
+    /// the last, at once (Gauss-Seidel) or a step later (Jacobi), which no
+    /// integer delay describes. Measured on the default loop through the
+    /// FMUs, Gauss-Seidel / Jacobi: h = 2 Ts: d = 0 8.8e-5 / 8.0e-4 m, d = 1
+    /// 2.9e-3 / 3.1e-3, d = 2 1.7e-4 / 2.0e-4; h = 3 Ts: d = 0 1.2e-4 /
+    /// 1.4e-3, d = 2 3.3e-3 / 3.4e-3, d = 3 3.9e-3 / 3.8e-3: over both, d = 0
+    /// has the smallest worst case (and is what the previous release did).
+    /// A delay the user set is used as set.
+    #[inline]
+    fn delay_in_use(&self) -> usize {
+        match &self.delay {
+            Delay::Estimated(_) if self.samples_per_step > 1 => 0,
+            d => d.current(),
+        }
     }
 
     /// The online delay estimate's innovation score per candidate delay
@@ -904,7 +933,7 @@ impl ControllerFilter {
         let ts = self.ts;
         // The delay d in use at this sample; the plant applied u_{k-1-d}
         // over the last sample (delay.rs).
-        let d = self.delay.current();
+        let d = self.delay_in_use();
         let u_applied = self.history.get(d);
         // x_{d,k} (reported, and what PID and SPC track) and the reference
         // d samples ahead, which the model-based laws act on.

@@ -381,6 +381,7 @@ impl Model for EhaController {
             xd: State::new(load(&io[2]), load(&io[3]), load(&io[4])),
             u_ext: load(&io[6]),
         };
+        core.set_samples_per_step(due - done);
         let mut result = Ok(());
         for _ in done..due {
             if let Err(StepFault::Diverged(msg)) = core.step_with(&inputs) {
