@@ -46,7 +46,14 @@ pub struct Reference {
     k: u64,
     current: State,
     next: State,
+    /// x_{d,k+2} .. x_{d,k+1+LATER}: the look-ahead of a law that acts on
+    /// the state its input will meet (controller_filter::delay), kept
+    /// current by `advance` at the cost of one successor per sample.
+    later: [State; LATER],
 }
+
+/// Samples beyond x_{d,k+1} kept ahead (the largest input delay + 1).
+const LATER: usize = crate::controller_filter::delay::MAX_DELAY;
 
 impl Reference {
     pub fn new(kind: ReferenceKind, ts: f64) -> Reference {
@@ -56,6 +63,7 @@ impl Reference {
             k: 0,
             current: State::zeros(),
             next: State::zeros(),
+            later: [State::zeros(); LATER],
         };
         r.restart();
         r
@@ -68,7 +76,17 @@ impl Reference {
             ReferenceKind::Constant { value } => Vector3::new(value, 0.0, 0.0),
             _ => Vector3::new(0.0, 0.0, self.acceleration(0)),
         };
-        self.next = self.successor();
+        self.fill_ahead();
+    }
+
+    /// next and later from current, in order (each the successor of the one before).
+    fn fill_ahead(&mut self) {
+        self.next = self.successor_of(&self.current, self.k);
+        let mut x = self.next;
+        for j in 0..LATER {
+            x = self.successor_of(&x, self.k + 1 + j as u64);
+            self.later[j] = x;
+        }
     }
 
     /// Take the position in the trajectory of `from`, a deserialized copy
@@ -85,7 +103,7 @@ impl Reference {
                 self.current = from.current;
             }
         }
-        self.next = self.successor();
+        self.fill_ahead();
         Ok(())
     }
 
@@ -102,29 +120,32 @@ impl Reference {
     /// (x_{d,k+d}, x_{d,k+d+1}): the reference d samples ahead, for a law
     /// that acts on the state its input will meet (controller_filter::delay).
     pub fn ahead(&self, d: usize) -> (State, State) {
-        if d == 0 {
-            return (self.current, self.next);
+        match d {
+            0 => (self.current, self.next),
+            1 => (self.next, self.later[0]),
+            _ => {
+                let d = d.min(LATER);
+                (self.later[d - 2], self.later[d - 1])
+            }
         }
-        let mut r = self.clone();
-        for _ in 0..d {
-            r.advance();
-        }
-        (r.current, r.next)
     }
 
     pub fn advance(&mut self) {
         self.k += 1;
         self.current = self.next;
-        self.next = self.successor();
+        self.next = self.later[0];
+        self.later.copy_within(1.., 0);
+        self.later[LATER - 1] = self.successor_of(&self.later[LATER - 2], self.k + LATER as u64);
     }
 
-    fn successor(&self) -> State {
-        let k = self.k + 1;
+    /// x_{d,j+1} from x = x_{d,j}.
+    fn successor_of(&self, x: &State, j: u64) -> State {
+        let k = j + 1;
         match self.kind {
             ReferenceKind::Sine { .. } => self.sampled(k),
-            ReferenceKind::Constant { .. } => self.current,
+            ReferenceKind::Constant { .. } => *x,
             _ => {
-                let c = self.current;
+                let c = *x;
                 Vector3::new(
                     c[0] + self.ts * c[1],
                     c[1] + self.ts * c[2],
@@ -262,6 +283,24 @@ mod tests {
         );
         assert_eq!(r.current()[0], 0.0);
         assert!((r.current()[1] - 1e-3 * 2.0 * std::f64::consts::PI / 0.5).abs() < 1e-4);
+    }
+
+    #[test]
+    fn the_look_ahead_is_the_reference_of_later_samples() {
+        let kind = ReferenceKind::Periodic {
+            amplitude: 0.01,
+            period: 0.05,
+        };
+        let mut r = Reference::new(kind, 1e-3);
+        let mut later = Reference::new(kind, 1e-3);
+        for _ in 0..3 {
+            later.advance();
+        }
+        for _ in 0..200 {
+            assert_eq!(r.ahead(3), (later.current(), later.next()));
+            r.advance();
+            later.advance();
+        }
     }
 
     #[test]

@@ -250,12 +250,8 @@ impl DelayBank {
         }
         // A loop far outside any physical range (a diverging plant, an
         // edited FMU state) can overflow the scores: learn afresh.
-        if !self
-            .score
-            .iter()
-            .chain(self.x.iter().flatten())
-            .all(|v| v.is_finite())
-        {
+        // (a non-finite state makes its score non-finite at once)
+        if !self.score.iter().all(|v| v.is_finite()) {
             self.x = [[0.0; N]; CANDIDATES];
             self.score = [0.0; CANDIDATES];
             self.challenger_samples = 0;

@@ -150,6 +150,11 @@ pub struct ControllerFilter {
     delay: Delay,
     /// A change of the estimated delay not yet reported (old, new).
     delay_change: Option<(usize, usize)>,
+    /// The first step of the last sample's prediction over the delay,
+    /// F(x^_{k|k}, u_{k-d}), with that d: the next sample's prior when d
+    /// stays (delay.rs). Not part of the state (rebuilt after a restore).
+    #[serde(skip)]
+    next_prior: Option<(usize, State)>,
     /// Samples the master's last communication step executed (the FMU
     /// adapter tells; 1 in the native loop), see `delay_in_use`.
     samples_per_step: u64,
@@ -384,6 +389,29 @@ fn spc(cfg: &ControllerConfig) -> Result<Spc, ConfigError> {
         format!("{} must be >= 0", cfg.spc[2]),
     )?;
     Ok(cfg.spc_law())
+}
+
+/// x^_{k+d|k} as `predict_ahead`, keeping its first step F(x^_{k|k}, u_{k-d})
+/// (with d) for the next sample's prior.
+#[inline]
+fn predict_reusing(
+    model: &NonlinearEuler,
+    x: &State,
+    history: &InputHistory,
+    d: usize,
+    keep: &mut Option<(usize, State)>,
+) -> State {
+    if d == 0 {
+        *keep = None;
+        return *x;
+    }
+    let first = model.step(x, history.get(d - 1));
+    *keep = Some((d, first));
+    let mut xp = first;
+    for j in (0..d - 1).rev() {
+        xp = model.step(&xp, history.get(j));
+    }
+    xp
 }
 
 /// The input delay the pipeline compensates (delay.rs): the user's, or the
@@ -683,6 +711,7 @@ impl ControllerFilter {
             dob_history: InputHistory::default(),
             delay,
             delay_change: None,
+            next_prior: None,
             samples_per_step: 1,
             z_pos_prev: 0.0,
             missing: 0,
@@ -968,16 +997,22 @@ impl ControllerFilter {
                 let out = p.control(&predict_ahead(lin, &x, hist, d), &xd_law, &xd_law_next);
                 (out, c, x, p.estimator.gain())
             }
+            // The nonlinear pipelines keep the first prediction step: it
+            // is the next prior (one model evaluation per sample saved).
             Pipeline::Ssmcf(p) => {
-                let c = p.filter(first, u_applied, &z);
+                let prior = self.next_prior.take().filter(|(dp, _)| *dp == d);
+                let c = p.filter(first, u_applied, prior.as_ref().map(|(_, x)| x), &z);
                 let x = p.estimator.posterior();
-                let out = p.control(&predict_ahead(nl, &x, hist, d), &xd_law, &xd_law_next);
+                let xp = predict_reusing(nl, &x, hist, d, &mut self.next_prior);
+                let out = p.control(&xp, &xd_law, &xd_law_next);
                 (out, c, x, p.estimator.gain())
             }
             Pipeline::DsmcEkf(p) => {
-                let c = p.filter(first, u_applied, &z);
+                let prior = self.next_prior.take().filter(|(dp, _)| *dp == d);
+                let c = p.filter(first, u_applied, prior.as_ref().map(|(_, x)| x), &z);
                 let x = p.estimator.posterior();
-                let out = p.control(&predict_ahead(nl, &x, hist, d), &xd_law, &xd_law_next);
+                let xp = predict_reusing(nl, &x, hist, d, &mut self.next_prior);
+                let out = p.control(&xp, &xd_law, &xd_law_next);
                 (out, c, x, p.estimator.gain())
             }
             // Baselines without a filter hold u over a missing measurement.

@@ -33,10 +33,20 @@ pub struct Ssmcf<E> {
 
 impl<E: Estimator> Ssmcf<E> {
     /// Steps 1 and 2 with the input the plant applied over the last sample
-    /// (u_{k-1}, or u_{k-1-d} with an input delay d: delay.rs).
-    pub fn filter(&mut self, first: bool, u_applied: f64, z: &Vector2<f64>) -> Correction {
+    /// (u_{k-1}, or u_{k-1-d} with an input delay d: delay.rs); `prior`,
+    /// when given, is F(x^_{k-1|k-1}, u_applied) already computed.
+    pub fn filter(
+        &mut self,
+        first: bool,
+        u_applied: f64,
+        prior: Option<&State>,
+        z: &Vector2<f64>,
+    ) -> Correction {
         if !first {
-            self.estimator.predict(u_applied);
+            match prior {
+                Some(p) => self.estimator.predict_given(u_applied, p),
+                None => self.estimator.predict(u_applied),
+            }
         }
         self.estimator.correct(z)
     }

@@ -58,6 +58,13 @@ impl<Mo: DiscreteModel + Clone, const M: usize> Estimator for Ekf<Mo, M> {
         self.p = phi * self.p * phi.transpose() + self.q;
     }
 
+    fn predict_given(&mut self, u_prev: f64, prior: &State) {
+        // D(21)-(22) with x^_{k|k-1} computed by the caller from x_post
+        let phi = self.model.jacobian(&self.x_post, u_prev);
+        self.x_prior = *prior;
+        self.p = phi * self.p * phi.transpose() + self.q;
+    }
+
     fn correct(&mut self, z: &Vector2<f64>) -> Correction {
         if !finite(z, M) {
             self.k = State::zeros();

@@ -34,6 +34,14 @@ pub enum Correction {
 pub trait Estimator {
     /// Step 1, from the previous posterior and the previous input u_{k-1}.
     fn predict(&mut self, u_prev: f64);
+    /// Step 1 when the caller already has F(x^_{k-1|k-1}, u_prev), computed
+    /// from this estimator's own posterior and model (the delay
+    /// compensation's first prediction step is the next sample's prior:
+    /// controller_filter/delay.rs). The same result as `predict`, bit for
+    /// bit; estimators whose prior is cheap ignore the hint.
+    fn predict_given(&mut self, u_prev: f64, _prior: &State) {
+        self.predict(u_prev);
+    }
     /// Steps 2 and 3 with the measurement z_k = (position, velocity).
     fn correct(&mut self, z: &Vector2<f64>) -> Correction;
     fn prior(&self) -> State;

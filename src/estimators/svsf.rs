@@ -88,6 +88,12 @@ impl<M: DiscreteModel + Clone> Estimator for Svsf<M> {
         self.u_prev = u_prev;
     }
 
+    fn predict_given(&mut self, u_prev: f64, prior: &State) {
+        // E(8), computed by the caller from x_post and u_prev
+        self.x_prior = *prior;
+        self.u_prev = u_prev;
+    }
+
     fn correct(&mut self, z: &Vector2<f64>) -> Correction {
         if !finite(z, 2) {
             self.k = State::zeros();
