@@ -117,6 +117,29 @@ pub fn predict_ahead<M: DiscreteModel>(
     x
 }
 
+/// `predict_ahead`, keeping its first step F(x^_{k|k}, u_{k-d}) (with d) in
+/// `keep`: it is the next sample's prior when d stays.
+#[inline]
+pub fn predict_ahead_keeping<M: DiscreteModel>(
+    model: &M,
+    x: &State,
+    history: &InputHistory,
+    d: usize,
+    keep: &mut Option<(usize, State)>,
+) -> State {
+    if d == 0 {
+        *keep = None;
+        return *x;
+    }
+    let first = model.step(x, history.get(d - 1));
+    *keep = Some((d, first));
+    let mut xp = first;
+    for j in (0..d - 1).rev() {
+        xp = model.step(&xp, history.get(j));
+    }
+    xp
+}
+
 /// The linear part of the controller's model as the bank uses it, with an
 /// input-disturbance state w that absorbs what a linear model of the
 /// nonlinear plant leaves out (friction, the pressure dynamics; slow, as the

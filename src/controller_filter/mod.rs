@@ -391,29 +391,6 @@ fn spc(cfg: &ControllerConfig) -> Result<Spc, ConfigError> {
     Ok(cfg.spc_law())
 }
 
-/// x^_{k+d|k} as `predict_ahead`, keeping its first step F(x^_{k|k}, u_{k-d})
-/// (with d) for the next sample's prior.
-#[inline]
-fn predict_reusing(
-    model: &NonlinearEuler,
-    x: &State,
-    history: &InputHistory,
-    d: usize,
-    keep: &mut Option<(usize, State)>,
-) -> State {
-    if d == 0 {
-        *keep = None;
-        return *x;
-    }
-    let first = model.step(x, history.get(d - 1));
-    *keep = Some((d, first));
-    let mut xp = first;
-    for j in (0..d - 1).rev() {
-        xp = model.step(&xp, history.get(j));
-    }
-    xp
-}
-
 /// The input delay the pipeline compensates (delay.rs): the user's, or the
 /// online estimate, started at 0 (the seed's loop).
 fn input_delay(cfg: &ControllerConfig) -> Result<Delay, ConfigError> {
@@ -981,40 +958,15 @@ impl ControllerFilter {
         };
         let z = Vector2::new(z_pos, vel);
         let (hist, lin, nl) = (&self.history, &self.linear, &self.model);
+        let kept = &mut self.next_prior;
         let (control, correction, xhat, k) = match &mut self.pipeline {
             // SMCF / SSMCF and their Kalman-filter pairings: filter on the
             // applied input, then the law on the state the next input
             // meets, x^_{k+d|k} (delay.rs; x^_{k|k} for d = 0).
-            Pipeline::Smcf(p) => {
-                let c = p.filter(first, u_applied, &z);
-                let x = p.estimator.posterior();
-                let out = p.control(&predict_ahead(lin, &x, hist, d), &xd_law, &xd_law_next);
-                (out, c, x, p.estimator.gain())
-            }
-            Pipeline::SmcKf(p) => {
-                let c = p.filter(first, u_applied, &z);
-                let x = p.estimator.posterior();
-                let out = p.control(&predict_ahead(lin, &x, hist, d), &xd_law, &xd_law_next);
-                (out, c, x, p.estimator.gain())
-            }
-            // The nonlinear pipelines keep the first prediction step: it
-            // is the next prior (one model evaluation per sample saved).
-            Pipeline::Ssmcf(p) => {
-                let prior = self.next_prior.take().filter(|(dp, _)| *dp == d);
-                let c = p.filter(first, u_applied, prior.as_ref().map(|(_, x)| x), &z);
-                let x = p.estimator.posterior();
-                let xp = predict_reusing(nl, &x, hist, d, &mut self.next_prior);
-                let out = p.control(&xp, &xd_law, &xd_law_next);
-                (out, c, x, p.estimator.gain())
-            }
-            Pipeline::DsmcEkf(p) => {
-                let prior = self.next_prior.take().filter(|(dp, _)| *dp == d);
-                let c = p.filter(first, u_applied, prior.as_ref().map(|(_, x)| x), &z);
-                let x = p.estimator.posterior();
-                let xp = predict_reusing(nl, &x, hist, d, &mut self.next_prior);
-                let out = p.control(&xp, &xd_law, &xd_law_next);
-                (out, c, x, p.estimator.gain())
-            }
+            Pipeline::Smcf(p) => p.sample(first, &z, lin, hist, d, &xd_law, &xd_law_next),
+            Pipeline::SmcKf(p) => p.sample(first, &z, lin, hist, d, &xd_law, &xd_law_next),
+            Pipeline::Ssmcf(p) => p.sample(first, &z, hist, d, kept, &xd_law, &xd_law_next),
+            Pipeline::DsmcEkf(p) => p.sample(first, &z, hist, d, kept, &xd_law, &xd_law_next),
             // Baselines without a filter hold u over a missing measurement.
             _ if !z_pos.is_finite() => (
                 ControlOutput {

@@ -12,10 +12,11 @@
 //! The same pipeline with a Kalman filter in place of the VSF is the
 //! "SMC + KF" baseline.
 
+use super::delay::{predict_ahead, InputHistory};
 use crate::control::smc::LinearSmc;
 use crate::control::ControlOutput;
 use crate::estimators::{Correction, Estimator};
-use crate::models::State;
+use crate::models::{DiscreteModel, State};
 use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
 
@@ -38,5 +39,27 @@ impl<E: Estimator> Smcf<E> {
     /// Steps 3 and 4 on `x` (the posterior x^_{k|k}, or x^_{k+d|k} with a delay).
     pub fn control(&self, x: &State, xd: &State, xd_next: &State) -> ControlOutput {
         self.smc.control(x, xd, xd_next)
+    }
+
+    /// One sample with an input delay d (delay.rs): steps 1, 2, 5 on the
+    /// input the plant applied, u_{k-1-d}, then steps 3, 4 on x^_{k+d|k}
+    /// predicted through `model` with the inputs in flight, against the
+    /// reference d samples ahead. Returns the law's output, the
+    /// correction, the posterior and the gain.
+    #[allow(clippy::too_many_arguments)]
+    pub fn sample<M: DiscreteModel>(
+        &mut self,
+        first: bool,
+        z: &Vector2<f64>,
+        model: &M,
+        history: &InputHistory,
+        d: usize,
+        xd: &State,
+        xd_next: &State,
+    ) -> (ControlOutput, Correction, State, State) {
+        let c = self.filter(first, history.get(d), z);
+        let x = self.estimator.posterior();
+        let out = self.control(&predict_ahead(model, &x, history, d), xd, xd_next);
+        (out, c, x, self.estimator.gain())
     }
 }

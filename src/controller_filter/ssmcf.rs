@@ -10,6 +10,7 @@
 //! estimator by measurement (see the closing table in docs and the tests).
 //! The same pipeline with an EKF is the "DSMC + EKF" pairing of B and D.
 
+use super::delay::{predict_ahead_keeping, InputHistory};
 use crate::control::misawa::Misawa;
 use crate::control::ControlOutput;
 use crate::estimators::{Correction, Estimator};
@@ -49,6 +50,33 @@ impl<E: Estimator> Ssmcf<E> {
             }
         }
         self.estimator.correct(z)
+    }
+
+    /// One sample with an input delay d (delay.rs): steps 1, 2 on the
+    /// input the plant applied, u_{k-1-d}, then step 3 on x^_{k+d|k}
+    /// predicted through the law's model with the inputs in flight,
+    /// against the reference d samples ahead. `kept` carries the first
+    /// prediction step F(x^_{k|k}, u_{k-d}) to the next sample, whose prior
+    /// it is when d stays (one model evaluation saved, bit for bit).
+    /// Returns the law's output, the correction, the posterior and the gain.
+    #[allow(clippy::too_many_arguments)]
+    pub fn sample(
+        &mut self,
+        first: bool,
+        z: &Vector2<f64>,
+        history: &InputHistory,
+        d: usize,
+        kept: &mut Option<(usize, State)>,
+        xd: &State,
+        xd_next: &State,
+    ) -> (ControlOutput, Correction, State, State) {
+        let prior = kept.take().filter(|(dk, _)| *dk == d);
+        let c = self.filter(first, history.get(d), prior.as_ref().map(|(_, x)| x), z);
+        let x = self.estimator.posterior();
+        let model = *self.law.model();
+        let xp = predict_ahead_keeping(&model, &x, history, d, kept);
+        let out = self.control(&xp, xd, xd_next);
+        (out, c, x, self.estimator.gain())
     }
 
     /// Step 3 on `x` (the posterior x^_{k|k}, or x^_{k+d|k} with a delay).
