@@ -52,7 +52,6 @@ from scipy.stats import qmc
 
 ROOT = Path(__file__).resolve().parent.parent
 EHA = ROOT / "target" / "release" / "eha"
-SCENARIO = ROOT / "scenarios" / "default.toml"
 
 # Nominal values: the thesis set (2.3) and the thesis' physical EHA (SPEC 2.2).
 REDUCED = {"a3": -71.0, "a2": 39000.0, "a11": 2100.0, "a12": 1610.0, "a13": 3.5, "b": 13.1}
@@ -89,14 +88,14 @@ SEARCH = {
 INTEGER = set()
 
 
-def plant_sets(kind, scale):
-    """--set arguments of one plant: kind 'reduced' or 'physical', scale a dict name -> factor."""
+def plant_params(kind, scale):
+    """The plant parameters of one point: kind 'reduced' or 'physical', scale a dict name -> factor."""
     if kind == "reduced":
-        out = ["plant.model=2", "plant.param_set=0"]
-        out += [f"plant.{n}={float(v * scale.get(n, 1.0))!r}" for n, v in REDUCED.items()]
+        out = {"model": 2, "param_set": 0}
+        out.update({n: float(v * scale.get(n, 1.0)) for n, v in REDUCED.items()})
     else:
-        out = ["plant.model=3", "plant.stiction=true"]
-        out += [f"plant.{n}={float(v * scale.get(n, 1.0))!r}" for n, v in PHYSICAL.items()]
+        out = {"model": 3, "stiction": True}
+        out.update({n: float(v * scale.get(n, 1.0)) for n, v in PHYSICAL.items()})
     return out
 
 
@@ -133,7 +132,7 @@ def batch(ctrl, chunk):
     c = ", ".join(f"{k} = {toml_value(v)}" for k, v in ctrl.items())
     lines = []
     for i, (kind, scale, master) in enumerate(chunk):
-        p = ", ".join(f"{a.split('=')[0][len('plant.'):]} = {a.split('=')[1]}" for a in plant_sets(kind, scale))
+        p = ", ".join(f"{k} = {toml_value(v)}" for k, v in plant_params(kind, scale).items())
         lines += ["[[run]]", f"id = {i}", f'master = "{master}"', f"controller = {{ {c} }}", f"plant = {{ {p} }}"]
     return "\n".join(lines) + "\n"
 

@@ -110,11 +110,7 @@ pub fn predict_ahead<M: DiscreteModel>(
     history: &InputHistory,
     d: usize,
 ) -> State {
-    let mut x = *x;
-    for j in (0..d).rev() {
-        x = model.step(&x, history.get(j));
-    }
-    x
+    predict_ahead_keeping(model, x, history, d, &mut None)
 }
 
 /// `predict_ahead`, keeping its first step F(x^_{k|k}, u_{k-d}) (with d) in
@@ -193,8 +189,8 @@ pub struct DelayBank {
     model: BankModel,
     /// Measured channels: 1 (position) or 2 (position and velocity).
     channels: usize,
-    /// Steady-state gains K (3 x channels, column-major by channel) and the
-    /// inverse innovation variances (diagonal approximation of S^-1).
+    /// Steady-state gains K (one N-vector per channel, for the sequential
+    /// scalar updates) and the inverse innovation variance of each.
     gain: [[f64; N]; 2],
     s_inv: [f64; 2],
     x: [[f64; N]; CANDIDATES],

@@ -155,9 +155,9 @@ pub struct ControllerFilter {
     /// stays (delay.rs). Not part of the state (rebuilt after a restore).
     #[serde(skip)]
     next_prior: Option<(usize, State)>,
-    /// Samples the master's last communication step executed (the FMU
-    /// adapter tells; 1 in the native loop), see `delay_in_use`.
-    samples_per_step: u64,
+    /// The master's last communication step executed more than one sample
+    /// (the FMU adapter tells; never in the native loop), see `delay_in_use`.
+    long_steps: bool,
     z_pos_prev: f64,
     missing: u64,
     out: ControllerOutputs,
@@ -392,7 +392,7 @@ fn spc(cfg: &ControllerConfig) -> Result<Spc, ConfigError> {
 }
 
 /// The input delay the pipeline compensates (delay.rs): the user's, or the
-/// online estimate, started at 0 (the seed's loop).
+/// online estimate (which starts at d = 1, delay.rs `START`).
 fn input_delay(cfg: &ControllerConfig) -> Result<Delay, ConfigError> {
     check(
         "input_delay",
@@ -689,7 +689,7 @@ impl ControllerFilter {
             delay,
             delay_change: None,
             next_prior: None,
-            samples_per_step: 1,
+            long_steps: false,
             z_pos_prev: 0.0,
             missing: 0,
             out,
@@ -822,7 +822,7 @@ impl ControllerFilter {
             _ => return Err("the input delay is not the kind the parameters select".into()),
         }
         c.delay_change = None;
-        c.samples_per_step = from.samples_per_step.clamp(1, MAX_DELAY as u64);
+        c.long_steps = from.long_steps;
         finite("previous position measurement", &[from.z_pos_prev])?;
         c.z_pos_prev = from.z_pos_prev;
         // The outputs the controller reads back (u_{k-1}, x^_{k-1}) must be
@@ -863,7 +863,7 @@ impl ControllerFilter {
     /// How many samples the master's communication steps execute (the
     /// FMU adapter calls this before each doStep's samples).
     pub fn set_samples_per_step(&mut self, n: u64) {
-        self.samples_per_step = n.clamp(1, MAX_DELAY as u64);
+        self.long_steps = n > 1;
     }
 
     /// The estimated delay, or with communication steps of N > 1 samples
@@ -879,17 +879,8 @@ impl ControllerFilter {
     #[inline]
     fn delay_in_use(&self) -> usize {
         match &self.delay {
-            Delay::Estimated(_) if self.samples_per_step > 1 => 0,
+            Delay::Estimated(_) if self.long_steps => 0,
             d => d.current(),
-        }
-    }
-
-    /// The online delay estimate's innovation score per candidate delay
-    /// 0, 1, ... (smaller fits better); None when d is fixed.
-    pub fn delay_scores(&self) -> Option<&[f64]> {
-        match &self.delay {
-            Delay::Estimated(b) => Some(b.scores()),
-            Delay::Fixed(_) => None,
         }
     }
 

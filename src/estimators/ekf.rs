@@ -52,14 +52,13 @@ impl<Mo: DiscreteModel + Clone, const M: usize> Ekf<Mo, M> {
 
 impl<Mo: DiscreteModel + Clone, const M: usize> Estimator for Ekf<Mo, M> {
     fn predict(&mut self, u_prev: f64) {
-        // D(21): Jacobian at the previous posterior; D(22).
-        let phi = self.model.jacobian(&self.x_post, u_prev);
-        self.x_prior = self.model.step(&self.x_post, u_prev);
-        self.p = phi * self.p * phi.transpose() + self.q;
+        let prior = self.model.step(&self.x_post, u_prev);
+        self.predict_given(u_prev, &prior);
     }
 
     fn predict_given(&mut self, u_prev: f64, prior: &State) {
-        // D(21)-(22) with x^_{k|k-1} computed by the caller from x_post
+        // D(21): Jacobian at the previous posterior; D(22), the prior
+        // F(x_post, u_prev) computed by `predict` or by the caller.
         let phi = self.model.jacobian(&self.x_post, u_prev);
         self.x_prior = *prior;
         self.p = phi * self.p * phi.transpose() + self.q;

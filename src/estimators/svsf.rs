@@ -83,13 +83,12 @@ impl<M: DiscreteModel + Clone> Svsf<M> {
 
 impl<M: DiscreteModel + Clone> Estimator for Svsf<M> {
     fn predict(&mut self, u_prev: f64) {
-        // E(8)
-        self.x_prior = self.model.step(&self.x_post, u_prev);
-        self.u_prev = u_prev;
+        let prior = self.model.step(&self.x_post, u_prev);
+        self.predict_given(u_prev, &prior);
     }
 
     fn predict_given(&mut self, u_prev: f64, prior: &State) {
-        // E(8), computed by the caller from x_post and u_prev
+        // E(8), F(x_post, u_prev) computed by `predict` or by the caller
         self.x_prior = *prior;
         self.u_prev = u_prev;
     }

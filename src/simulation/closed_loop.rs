@@ -119,7 +119,6 @@ pub struct Loop {
     u_held: f64,
     /// The scenario's external reference, fed to xd_* at each sample.
     reference: Option<ExternalReference>,
-    sample: u64,
 }
 
 impl Loop {
@@ -139,19 +138,17 @@ impl Loop {
             master: s.master,
             u_held,
             reference: s.external_reference.clone(),
-            sample: 0,
         })
     }
 
     /// The controller's inputs at this sample: the plant's outputs (SPEC 5
     /// wiring) and, with an external reference, x_{d,k}.
     #[inline]
-    fn inputs(&mut self) -> ControllerInputs {
+    fn inputs(&self) -> ControllerInputs {
         let mut i = inputs_of(&self.plant);
         if let Some(r) = &self.reference {
-            i.xd = r.at(self.sample as f64 * self.ts);
+            i.xd = r.at(self.controller.samples() as f64 * self.ts);
         }
-        self.sample += 1;
         i
     }
 
