@@ -29,6 +29,7 @@ COLUMNS = ["time", "u", "x_pos", "x_vel", "x_acc", "z_pos", "z_vel", "xhat_pos",
            "ref_pos", "ref_vel", "ref_acc", "s", "k_pos", "k_vel", "k_acc"]
 CTRL_OUT = ["u", "xhat_pos", "xhat_vel", "xhat_acc", "ref_pos", "ref_vel", "ref_acc", "s", "k_pos", "k_vel", "k_acc"]
 PLANT_OUT = ["x_pos", "x_vel", "x_acc", "z_pos", "z_vel"]
+VALID = ["z_pos_valid", "z_vel_valid"]
 
 
 MASTERS = ("gauss-seidel", "jacobi")
@@ -128,8 +129,9 @@ def load_scenario(path):
     return s
 
 
-def run(scenario, fmu_dir=None, step=None, progress=True, master=None):
-    """Co-simulate a scenario (dict as load_scenario returns); the rows of the trace."""
+def run(scenario, fmu_dir=None, step=None, progress=True, master=None, faults=None):
+    """Co-simulate a scenario (dict as load_scenario returns); the rows of the
+    trace. `faults`, a list, receives the controller's fault status per step."""
     # EHA_FMU_DIR points at another build of the two FMUs (default: fmu/)
     fmu_dir = fmu_dir or os.environ.get("EHA_FMU_DIR", os.path.join(ROOT, "fmu"))
     master = master or scenario.get("master", "gauss-seidel")
@@ -148,6 +150,9 @@ def run(scenario, fmu_dir=None, step=None, progress=True, master=None):
     # plant z_pos, z_vel -> controller; x_acc -> z_acc (read only by the full-state DSMC)
     z_in, c_out = ctrl.refs(["z_pos", "z_vel", "z_acc"]), ctrl.refs(CTRL_OUT)
     u_in, p_out = plant.refs(["u"]), plant.refs(PLANT_OUT)
+    # plant z_pos_valid, z_vel_valid -> controller (false during a dropout)
+    valid_in, valid_out = ctrl.refs(VALID), plant.refs(VALID)
+    fault_out = ctrl.refs(["fault"])
     rows = np.empty((n, len(COLUMNS)))
     every = max(n // 20, 1)
     c = ctrl.fmu.getReal(c_out)  # Jacobi: the output the plant sees first
@@ -156,6 +161,7 @@ def run(scenario, fmu_dir=None, step=None, progress=True, master=None):
             t = k * h  # drift-free communication points
             x = plant.fmu.getReal(p_out)
             ctrl.fmu.setReal(z_in, [x[3], x[4], x[2]])
+            ctrl.fmu.setBoolean(valid_in, plant.fmu.getBoolean(valid_out))
             if jacobi:  # both inputs from the values at t_k
                 plant.fmu.setReal(u_in, c[:1])
             ctrl.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
@@ -164,6 +170,8 @@ def run(scenario, fmu_dir=None, step=None, progress=True, master=None):
                 plant.fmu.setReal(u_in, c[:1])
             plant.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
             rows[k] = [t, c[0], *x, *c[1:]]
+            if faults is not None:
+                faults.append(ctrl.fmu.getInteger(fault_out)[0])
             if progress and k % every == 0:
                 print(f"\r{scenario['name']}: {100 * k / n:3.0f} %", end="", file=sys.stderr, flush=True)
     except Exception as e:

@@ -65,11 +65,14 @@ pub fn components() -> [Component; 2] {
 /// (start element, start connector, end element, end connector).
 pub type Connection = (&'static str, &'static str, &'static str, &'static str);
 
-/// The loop of SPEC 5 / the README: measured position and velocity to the
+/// The loop of SPEC 5 / the README: measured position and velocity (and
+/// whether each is a measurement: false during a sensor dropout) to the
 /// controller, the pump-speed command to the plant.
-pub const LOOP: [Connection; 3] = [
+pub const LOOP: [Connection; 5] = [
     ("plant", "z_pos", "controller", "z_pos"),
     ("plant", "z_vel", "controller", "z_vel"),
+    ("plant", "z_pos_valid", "controller", "z_pos_valid"),
+    ("plant", "z_vel_valid", "controller", "z_vel_valid"),
     ("controller", "u", "plant", "u"),
 ];
 
@@ -100,7 +103,7 @@ pub const VARIANTS: [Variant; 2] = [
         file: "EhaLoopFullState.ssd",
         name: "EhaLoopFullState",
         description: "EHA closed loop for algorithm 7 (full-state DSMC): EhaPlant z_pos, z_vel, x_acc -> EhaController z_pos, z_vel, z_acc; EhaController u -> EhaPlant",
-        connections: &[LOOP[0], LOOP[1], LOOP[2], FULL_STATE],
+        connections: &[LOOP[0], LOOP[1], LOOP[2], LOOP[3], LOOP[4], FULL_STATE],
         fixed: &[("controller.algorithm", FULL_STATE_ALGORITHM)],
     },
 ];
@@ -618,7 +621,7 @@ mod tests {
                 );
             }
         }
-        assert_eq!(xml.matches("<ssd:Connection ").count(), 3);
+        assert_eq!(xml.matches("<ssd:Connection ").count(), 5);
         assert!(xml.contains(
             "<ssd:Connection startElement=\"controller\" startConnector=\"u\" endElement=\"plant\" endConnector=\"u\"/>"
         ));
@@ -633,7 +636,7 @@ mod tests {
     #[test]
     fn the_full_state_variant_adds_z_acc_and_selects_algorithm_7() {
         let xml = system_structure(&VARIANTS[1]).unwrap();
-        assert_eq!(xml.matches("<ssd:Connection ").count(), 4);
+        assert_eq!(xml.matches("<ssd:Connection ").count(), 6);
         assert!(xml.contains(
             "startElement=\"plant\" startConnector=\"x_acc\" endElement=\"controller\" endConnector=\"z_acc\""
         ));

@@ -104,6 +104,16 @@ impl Pid {
         u
     }
 
+    /// Anti-windup by conditional integration: the command of the last
+    /// `control(e)` was limited by `excess` (wanted minus sent); the
+    /// integral step it took is taken back when it pushed further into the
+    /// limit (the error and the excess of the same sign, for Ki > 0).
+    pub fn anti_windup(&mut self, e: f64, excess: f64) {
+        if e * excess * self.gains.ki > 0.0 {
+            self.integral -= e * self.ts;
+        }
+    }
+
     pub fn restart(&mut self) {
         self.integral = 0.0;
         self.derivative.reset();

@@ -63,6 +63,10 @@ pub struct ControllerConfig {
     pub friction_comp: f64,
     pub friction_comp_samples: i32,
     pub input_delay: i32,
+    pub u_max: f64,
+    pub u_slew: f64,
+    pub screen_gate: f64,
+    pub coast_max: f64,
 }
 
 impl Default for ControllerConfig {
@@ -112,6 +116,10 @@ impl Default for ControllerConfig {
             friction_comp: -1.0,
             friction_comp_samples: 2,
             input_delay: -1,
+            u_max: crate::models::plant_config::PUMP_SPEED_LIMIT,
+            u_slew: 0.0,
+            screen_gate: 20.0,
+            coast_max: 1.0,
         }
     }
 }
@@ -251,4 +259,8 @@ crate::param_table!(ControllerConfig {
     real "friction_comp" ["m/s2"] tunable friction_comp "Coulomb-friction feedforward a3f / M at the reference's velocity reversals (model-based algorithms 1-4, 7; 0: off, the seed; thesis EHA: 46 N / 20 kg = 2.3); -1 (start value): the algorithm's default, 0.4 for algorithms 2, 4 and 0 for 1, 3, 7";
     int "friction_comp_samples" [""] fixed friction_comp_samples "Samples the reversal impulse is spread over (>= 1), so that the pump-speed limit can follow it";
     int "input_delay" [""] fixed input_delay "Samples between u_k and the plant applying it (model-based algorithms 1-4, 7): -1 estimate online (the default; output input_delay_est), 0 Gauss-Seidel master or a target that applies u at once, 1 Jacobi master (OMSimulator, fmpy SSP), up to 3";
+    real "u_max" ["rad/s"] tunable u_max "Actuator limit: the command is clipped to |u| <= u_max, and the filter and the disturbance estimate run on the clipped command (anti-windup; PID: conditional integration); default the plant's 3000 rpm pump";
+    real "u_slew" ["rad/s2"] tunable u_slew "Slew-rate limit of the command (0: none)";
+    real "screen_gate" [""] fixed screen_gate "Measurement screening: a channel whose innovation exceeds screen_gate times the RMS of its accepted innovations is rejected and the estimate coasts on its prediction (0: off; missing values are never used); see output fault";
+    real "coast_max" ["s"] fixed coast_max "A channel the estimate needs that stays missing or rejected longer than this takes the loop to the safe state: the pump speed is ramped to zero, which holds the load (fault bit 64)";
 });

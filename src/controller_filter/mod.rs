@@ -7,6 +7,7 @@ pub mod config;
 pub mod delay;
 pub mod smcf;
 pub mod ssmcf;
+pub mod supervision;
 
 use crate::control::friction::ReversalCompensation;
 use crate::control::misawa::{Misawa, MisawaDesign};
@@ -32,6 +33,7 @@ use nalgebra::{Matrix3, Vector2};
 use serde::{Deserialize, Serialize};
 use smcf::Smcf;
 use ssmcf::{Feedforward, Ssmcf};
+use supervision::{Actuator, Screen, Supervisor};
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 enum Pipeline {
@@ -114,6 +116,8 @@ pub struct ControllerOutputs {
     pub xd: State,
     pub s: f64,
     pub k: State,
+    /// The fault status of the sample (supervision.rs `bits`; 0 healthy).
+    pub fault: i32,
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -158,8 +162,13 @@ pub struct ControllerFilter {
     /// The master's last communication step executed more than one sample
     /// (the FMU adapter tells; never in the native loop), see `delay_in_use`.
     long_steps: bool,
+    /// The last position measurement used (NaN when the last sample's was
+    /// not), for the backward-difference velocity.
     z_pos_prev: f64,
-    missing: u64,
+    /// Measurement screening, fault status and actuator limits (supervision.rs).
+    screen: Screen,
+    supervisor: Supervisor,
+    actuator: Actuator,
     out: ControllerOutputs,
     warnings: Vec<String>,
 }
@@ -515,6 +524,42 @@ fn reference(cfg: &ControllerConfig) -> Result<Option<Reference>, ConfigError> {
     Ok(Some(Reference::new(kind, cfg.ts)))
 }
 
+/// The actuator and fault-handling parameters (supervision.rs).
+fn supervision_params(cfg: &ControllerConfig) -> Result<(), ConfigError> {
+    check(
+        "u_max",
+        cfg.u_max > 0.0 && cfg.u_max < 1e12,
+        format!("{} rad/s must be > 0", cfg.u_max),
+    )?;
+    check(
+        "u_slew",
+        cfg.u_slew >= 0.0 && cfg.u_slew < 1e15,
+        format!("{} rad/s2 must be >= 0 (0: no limit)", cfg.u_slew),
+    )?;
+    check(
+        "screen_gate",
+        cfg.screen_gate == 0.0 || (3.0..=1e6).contains(&cfg.screen_gate),
+        format!(
+            "{} must be 0 (off) or in [3, 1e6]: below 3 RMS a gate rejects healthy samples",
+            cfg.screen_gate
+        ),
+    )?;
+    check(
+        "coast_max",
+        cfg.coast_max >= cfg.ts && cfg.coast_max <= 1e6,
+        format!("{} s must be at least Ts", cfg.coast_max),
+    )
+}
+
+/// The measurement channels each algorithm reads: the position, and the
+/// velocity for the filters on two channels and the full-state DSMC.
+fn channels(algorithm: i32) -> usize {
+    match algorithm {
+        2 | 4 | 7 => 2,
+        _ => 1,
+    }
+}
+
 impl ControllerFilter {
     /// Validate every parameter the chosen algorithm uses and build it.
     pub fn new(cfg: &ControllerConfig) -> Result<ControllerFilter, ConfigError> {
@@ -655,6 +700,7 @@ impl ControllerFilter {
         };
         let reference = reference(cfg)?;
         robust_params(cfg)?;
+        supervision_params(cfg)?;
         let delay = input_delay(cfg)?;
         let friction = ReversalCompensation::new(
             cfg.friction_comp_in_use(),
@@ -669,7 +715,9 @@ impl ControllerFilter {
             xd,
             s: 0.0,
             k: State::zeros(),
+            fault: 0,
         };
+        let coast_max = (cfg.coast_max / ts).round().max(1.0) as u64;
         Ok(ControllerFilter {
             pipeline,
             reference,
@@ -691,7 +739,13 @@ impl ControllerFilter {
             next_prior: None,
             long_steps: false,
             z_pos_prev: 0.0,
-            missing: 0,
+            screen: Screen::new(
+                cfg.screen_gate,
+                channels(cfg.algorithm),
+                velocity_source != VelocitySource::ModelReference,
+            ),
+            supervisor: Supervisor::new(coast_max),
+            actuator: Actuator::new(cfg.u_max, cfg.u_slew, ts),
             out,
             warnings,
         })
@@ -702,6 +756,7 @@ impl ControllerFilter {
     pub fn retune(&mut self, cfg: &ControllerConfig) -> Result<(), ConfigError> {
         let mut warnings = Vec::new();
         robust_params(cfg)?;
+        supervision_params(cfg)?;
         match &mut self.pipeline {
             Pipeline::Smcf(Smcf { smc, .. }) | Pipeline::SmcKf(Smcf { smc, .. }) => {
                 *smc = linear_smc(cfg, &linear_model(cfg), &mut warnings)?;
@@ -723,6 +778,7 @@ impl ControllerFilter {
             Pipeline::Spc(p) => *p = spc(cfg)?,
         }
         self.dob.gain = cfg.dob_gain_in_use();
+        (self.actuator.u_max, self.actuator.slew) = (cfg.u_max, cfg.u_slew);
         self.friction
             .retune(cfg.friction_comp_in_use(), cfg.friction_comp_samples as u32);
         self.warnings.extend(warnings);
@@ -764,14 +820,17 @@ impl ControllerFilter {
         // Sample counts stay below 2^53: exactly representable, and far
         // beyond any run (2.8e5 years of a 1 ms controller).
         const MAX_SAMPLES: u64 = 1 << 53;
-        if from.k > MAX_SAMPLES || from.missing > from.k {
+        let (missing, rejected) = (from.supervisor.missing, from.supervisor.rejected);
+        if from.k > MAX_SAMPLES || missing > from.k || rejected > from.k {
             return Err(format!(
-                "sample count {} (missing measurements {}) is out of range",
-                from.k, from.missing
+                "sample count {} (missing measurements {missing}, rejected {rejected}) is out of range",
+                from.k
             ));
         }
         c.k = from.k;
-        c.missing = from.missing;
+        c.screen.adopt(&from.screen)?;
+        c.supervisor.adopt(&from.supervisor)?;
+        c.actuator.adopt(&from.actuator)?;
         match (&mut c.reference, &from.reference) {
             (Some(a), Some(b)) => a.adopt(b)?,
             (None, None) => {}
@@ -823,7 +882,9 @@ impl ControllerFilter {
         }
         c.delay_change = None;
         c.long_steps = from.long_steps;
-        finite("previous position measurement", &[from.z_pos_prev])?;
+        if from.z_pos_prev.is_infinite() {
+            return Err("the previous position measurement is infinite".into());
+        }
         c.z_pos_prev = from.z_pos_prev;
         // The outputs the controller reads back (u_{k-1}, x^_{k-1}) must be
         // finite; S_k is an output only and may be +-inf, as a step with a
@@ -850,9 +911,20 @@ impl ControllerFilter {
         self.k
     }
 
-    /// Samples whose measurement was not finite (predicted only).
+    /// Samples in which a channel the algorithm reads was missing
+    /// (z_*_valid false or not finite).
     pub fn missing_measurements(&self) -> u64 {
-        self.missing
+        self.supervisor.missing
+    }
+
+    /// Samples in which a channel was rejected by the screening.
+    pub fn rejected_measurements(&self) -> u64 {
+        self.supervisor.rejected
+    }
+
+    /// A change of the fault status since the last call (old, new).
+    pub fn take_fault_change(&mut self) -> Option<(i32, i32)> {
+        self.supervisor.take_change()
     }
 
     /// The input delay d in use (samples; delay.rs).
@@ -920,7 +992,12 @@ impl ControllerFilter {
         })
     }
 
-    /// One controller sample with every input.
+    /// One controller sample with every input. A channel that is missing
+    /// (NaN) or that the screening rejects is not used: the filtered
+    /// pipelines run its rows on their prediction, the full-state DSMC
+    /// takes its model's prediction from the last state it used, and PID
+    /// and SPC, which have no model, hold their last command (integrator
+    /// frozen) while the position is out (supervision.rs).
     pub fn step_with(
         &mut self,
         inputs: &ControllerInputs,
@@ -945,54 +1022,79 @@ impl ControllerFilter {
             VelocitySource::Measured => z_vel,
             VelocitySource::ModelReference => self.model_ref[1],
             VelocitySource::None if first => self.xhat0[1],
+            // NaN when either position was not used: no difference then.
             VelocitySource::None => (z_pos - self.z_pos_prev) / ts + ts * self.out.xhat[2],
         };
         let z = Vector2::new(z_pos, vel);
         let (hist, lin, nl) = (&self.history, &self.linear, &self.model);
-        let kept = &mut self.next_prior;
+        let (kept, screen) = (&mut self.next_prior, &mut self.screen);
         let (control, correction, xhat, k) = match &mut self.pipeline {
             // SMCF / SSMCF and their Kalman-filter pairings: filter on the
             // applied input, then the law on the state the next input
             // meets, x^_{k+d|k} (delay.rs; x^_{k|k} for d = 0).
-            Pipeline::Smcf(p) => p.sample(first, &z, lin, hist, d, &xd_law, &xd_law_next),
-            Pipeline::SmcKf(p) => p.sample(first, &z, lin, hist, d, &xd_law, &xd_law_next),
-            Pipeline::Ssmcf(p) => p.sample(first, &z, hist, d, kept, &xd_law, &xd_law_next),
-            Pipeline::DsmcEkf(p) => p.sample(first, &z, hist, d, kept, &xd_law, &xd_law_next),
-            // Baselines without a filter hold u over a missing measurement.
-            _ if !z_pos.is_finite() => (
-                ControlOutput {
-                    u: self.out.u,
-                    s: 0.0,
-                },
-                Correction::MissingMeasurement,
-                self.out.xhat,
-                State::zeros(),
-            ),
-            Pipeline::Pid(p) => {
-                let u = p.control(xd[0] - z_pos);
-                (
-                    ControlOutput { u, s: 0.0 },
-                    Correction::Applied,
-                    State::new(z_pos, vel, 0.0),
-                    State::zeros(),
-                )
+            Pipeline::Smcf(p) => p.sample(first, &z, lin, hist, d, &xd_law, &xd_law_next, screen),
+            Pipeline::SmcKf(p) => p.sample(first, &z, lin, hist, d, &xd_law, &xd_law_next, screen),
+            Pipeline::Ssmcf(p) => {
+                p.sample(first, &z, hist, d, kept, &xd_law, &xd_law_next, screen)
             }
-            Pipeline::Spc(p) => {
-                let u = p.control(xd[0] - z_pos);
-                (
-                    ControlOutput { u, s: 0.0 },
-                    Correction::Applied,
-                    State::new(z_pos, vel, 0.0),
-                    State::zeros(),
-                )
+            Pipeline::DsmcEkf(p) => {
+                p.sample(first, &z, hist, d, kept, &xd_law, &xd_law_next, screen)
             }
             Pipeline::DsmcFullState(law) => {
-                let x = State::new(z_pos, vel, inputs.z_acc);
-                let xp = predict_ahead(nl, &x, hist, d);
-                let c = law.control(&xp, &xd_law, &xd_law_next, &State::zeros());
-                (c, Correction::Applied, x, State::zeros())
+                // The model's one-step prediction from the last state used
+                // is what a measured channel is screened against and what
+                // replaces one that is not used.
+                let prior = self.x_meas_prev.map(|xp| nl.step(&xp, u_applied));
+                let zs = screen.check(&z, prior.as_ref());
+                match prior {
+                    _ if zs[0].is_finite() && zs[1].is_finite() => {
+                        let x = State::new(zs[0], zs[1], inputs.z_acc);
+                        let xp = predict_ahead(nl, &x, hist, d);
+                        let c = law.control(&xp, &xd_law, &xd_law_next, &State::zeros());
+                        (c, Correction::Applied, x, State::zeros())
+                    }
+                    Some(p) => {
+                        let pick = |v: f64, q: f64| if v.is_finite() { v } else { q };
+                        let x = State::new(pick(zs[0], p[0]), pick(zs[1], p[1]), p[2]);
+                        let xp = predict_ahead(nl, &x, hist, d);
+                        let c = law.control(&xp, &xd_law, &xd_law_next, &State::zeros());
+                        (c, Correction::MissingMeasurement, x, State::zeros())
+                    }
+                    None => hold(&self.out),
+                }
+            }
+            // PID and SPC: screened against the constant-velocity
+            // prediction of the last position used (their only model).
+            Pipeline::Pid(p) => {
+                match baseline_position(&mut self.x_meas_prev, nl, u_applied, &z, screen) {
+                    Some(pos) => (
+                        ControlOutput {
+                            u: p.control(xd[0] - pos),
+                            s: 0.0,
+                        },
+                        Correction::Applied,
+                        State::new(pos, vel, 0.0),
+                        State::zeros(),
+                    ),
+                    None => hold(&self.out),
+                }
+            }
+            Pipeline::Spc(p) => {
+                match baseline_position(&mut self.x_meas_prev, nl, u_applied, &z, screen) {
+                    Some(pos) => (
+                        ControlOutput {
+                            u: p.control(xd[0] - pos),
+                            s: 0.0,
+                        },
+                        Correction::Applied,
+                        State::new(pos, vel, 0.0),
+                        State::zeros(),
+                    ),
+                    None => hold(&self.out),
+                }
             }
         };
+        let safe = self.supervisor.observe(&self.screen);
         // Robustness additions (estimators/disturbance.rs,
         // control/friction.rs): what one unit of input does to S, and the
         // filter's correction seen through C.
@@ -1008,14 +1110,17 @@ impl ControllerFilter {
                 Some(((c * k)[0], ts_cb))
             }
             // No filter: the residual of the model's one-step prediction
-            // from the last measured state plays the part of K.
+            // from the last measured state plays the part of K (zero
+            // while a channel is not measured: the estimate holds).
             Pipeline::DsmcFullState(law) => {
                 let (c, ts_cb) = law.surface();
                 let residual = match self.x_meas_prev {
-                    Some(xp) if z_pos.is_finite() => xhat - self.model.step(&xp, u_applied),
+                    Some(xp) if correction == Correction::Applied => {
+                        xhat - self.model.step(&xp, u_applied)
+                    }
                     _ => State::zeros(),
                 };
-                if z_pos.is_finite() {
+                if correction != Correction::MissingMeasurement || self.x_meas_prev.is_some() {
                     self.x_meas_prev = Some(xhat);
                 }
                 Some(((c * residual)[0], ts_cb))
@@ -1025,6 +1130,7 @@ impl ControllerFilter {
         let u_law = control.u;
         let control = match (&mut self.input, surface) {
             (InputMode::ControlLaw, Some((c_k, ts_cb))) => {
+                self.dob.coast(self.screen.unaccepted() > 0);
                 let dh = self.dob.update(c_k, ts_cb, self.dob_history.get(d));
                 let ff = self.friction.update(xd_law_next[1]);
                 ControlOutput {
@@ -1063,39 +1169,94 @@ impl ControllerFilter {
                 self.k, control.u, xhat[0], xhat[1], xhat[2]
             )));
         }
-        if correction == Correction::MissingMeasurement {
-            self.missing += 1;
+        // The actuator's limits (and the safe state's ramp to zero).
+        let (u, limits) = self.actuator.limit(control.u, safe);
+        if u != control.u {
+            // Anti-windup: PID integrates only what does not push further
+            // into the limit; the model-based pipelines see the command sent
+            // (below), so their disturbance estimate measures the plant,
+            // not the saturation.
+            if let Pipeline::Pid(p) = &mut self.pipeline {
+                if correction == Correction::Applied {
+                    p.anti_windup(xd[0] - z_pos, control.u - u);
+                }
+            }
         }
+        let fault = self.supervisor.conclude(&self.screen, limits);
         self.out = ControllerOutputs {
-            u: control.u,
+            u,
             xhat,
             xd,
             s: control.s,
             k,
+            fault,
         };
-        // The delay estimate learns from this sample's measurement and the
-        // inputs before u_k (delay.rs).
+        // The delay estimate learns from this sample's measurements as used
+        // and the inputs before u_k (delay.rs).
+        let used = self.screen.used();
+        // (A position-only pipeline's bank reads the position alone.)
+        let vel_used = if self.screen.channels() == 2 { used[1] } else { vel };
         if let Delay::Estimated(bank) = &mut self.delay {
-            if let Some(change) = bank.update([z_pos, vel], &self.history) {
+            if let Some(change) = bank.update([used[0], vel_used], &self.history) {
                 self.delay_change = Some(change);
             }
         }
         // The filter and model run on the law's command (the compensation
         // cancels what the model does not contain); without a law, on u.
+        // A limited command enters as the law's command that would have
+        // given it: the compensation added to what was sent.
         self.history.push(match self.input {
-            InputMode::ControlLaw => u_law,
-            _ => control.u,
+            InputMode::ControlLaw if u == control.u => u_law,
+            InputMode::ControlLaw => u + (u_law - control.u),
+            _ => u,
         });
         self.dob_history.push(self.dob.value());
-        if z_pos.is_finite() {
-            self.z_pos_prev = z_pos;
-        }
+        self.z_pos_prev = used[0];
         if let Some(r) = &mut self.reference {
             r.advance();
         }
         self.k += 1;
         Ok(&self.out)
     }
+}
+
+/// PID's and SPC's position at this sample: the measurement, if the
+/// screen lets it through against x + Ts v of the last state used (the
+/// model's position row; acceleration unknown, 0), else None, and the
+/// prediction carried on in `prev`.
+fn baseline_position(
+    prev: &mut Option<State>,
+    model: &NonlinearEuler,
+    u_applied: f64,
+    z: &Vector2<f64>,
+    screen: &mut Screen,
+) -> Option<f64> {
+    let prior = prev
+        .map(|x| model.step(&x, u_applied))
+        .filter(|p| p.iter().all(|v| v.is_finite()));
+    let pos = screen.check(z, prior.as_ref())[0];
+    if pos.is_finite() {
+        let vel = if z[1].is_finite() {
+            z[1]
+        } else {
+            prior.map_or(0.0, |p| p[1])
+        };
+        *prev = Some(State::new(pos, vel, 0.0));
+        Some(pos)
+    } else {
+        *prev = prior;
+        None
+    }
+}
+
+/// A baseline's sample without a measurement: the last command held.
+fn hold(out: &ControllerOutputs) -> (ControlOutput, Correction, State, State) {
+    (
+        ControlOutput { u: out.u, s: 0.0 },
+        Correction::MissingMeasurement,
+        out.xhat,
+        State::zeros(),
+    )
 }
 
 #[cfg(test)]

@@ -13,6 +13,7 @@
 //! "SMC + KF" baseline.
 
 use super::delay::{predict_ahead, InputHistory};
+use super::supervision::Screen;
 use crate::control::smc::LinearSmc;
 use crate::control::ControlOutput;
 use crate::estimators::{Correction, Estimator};
@@ -28,12 +29,21 @@ pub struct Smcf<E> {
 
 impl<E: Estimator> Smcf<E> {
     /// Steps 1, 2 and 5 with the input the plant applied over the last
-    /// sample (u_{k-1}, or u_{k-1-d} with an input delay d: delay.rs).
-    pub fn filter(&mut self, first: bool, u_applied: f64, z: &Vector2<f64>) -> Correction {
+    /// sample (u_{k-1}, or u_{k-1-d} with an input delay d: delay.rs); the
+    /// measurement screened against the prediction in between
+    /// (supervision.rs: a channel not used leaves its rows on the prediction).
+    pub fn filter(
+        &mut self,
+        first: bool,
+        u_applied: f64,
+        z: &Vector2<f64>,
+        screen: &mut Screen,
+    ) -> Correction {
         if !first {
             self.estimator.predict(u_applied); // step 1
         }
-        self.estimator.correct(z) // steps 2 and 5
+        let z = screen.check(z, Some(&self.estimator.prior()));
+        self.estimator.correct(&z) // steps 2 and 5
     }
 
     /// Steps 3 and 4 on `x` (the posterior x^_{k|k}, or x^_{k+d|k} with a delay).
@@ -56,8 +66,9 @@ impl<E: Estimator> Smcf<E> {
         d: usize,
         xd: &State,
         xd_next: &State,
+        screen: &mut Screen,
     ) -> (ControlOutput, Correction, State, State) {
-        let c = self.filter(first, history.get(d), z);
+        let c = self.filter(first, history.get(d), z, screen);
         let x = self.estimator.posterior();
         let out = self.control(&predict_ahead(model, &x, history, d), xd, xd_next);
         (out, c, x, self.estimator.gain())

@@ -11,6 +11,7 @@
 //! The same pipeline with an EKF is the "DSMC + EKF" pairing of B and D.
 
 use super::delay::{predict_ahead_keeping, InputHistory};
+use super::supervision::Screen;
 use crate::control::misawa::Misawa;
 use crate::control::ControlOutput;
 use crate::estimators::{Correction, Estimator};
@@ -35,13 +36,16 @@ pub struct Ssmcf<E> {
 impl<E: Estimator> Ssmcf<E> {
     /// Steps 1 and 2 with the input the plant applied over the last sample
     /// (u_{k-1}, or u_{k-1-d} with an input delay d: delay.rs); `prior`,
-    /// when given, is F(x^_{k-1|k-1}, u_applied) already computed.
+    /// when given, is F(x^_{k-1|k-1}, u_applied) already computed. The
+    /// measurement is screened against the prediction before step 2
+    /// (supervision.rs).
     pub fn filter(
         &mut self,
         first: bool,
         u_applied: f64,
         prior: Option<&State>,
         z: &Vector2<f64>,
+        screen: &mut Screen,
     ) -> Correction {
         if !first {
             match prior {
@@ -49,7 +53,8 @@ impl<E: Estimator> Ssmcf<E> {
                 None => self.estimator.predict(u_applied),
             }
         }
-        self.estimator.correct(z)
+        let z = screen.check(z, Some(&self.estimator.prior()));
+        self.estimator.correct(&z)
     }
 
     /// One sample with an input delay d (delay.rs): steps 1, 2 on the
@@ -69,9 +74,16 @@ impl<E: Estimator> Ssmcf<E> {
         kept: &mut Option<(usize, State)>,
         xd: &State,
         xd_next: &State,
+        screen: &mut Screen,
     ) -> (ControlOutput, Correction, State, State) {
         let prior = kept.take().filter(|(dk, _)| *dk == d);
-        let c = self.filter(first, history.get(d), prior.as_ref().map(|(_, x)| x), z);
+        let c = self.filter(
+            first,
+            history.get(d),
+            prior.as_ref().map(|(_, x)| x),
+            z,
+            screen,
+        );
         let x = self.estimator.posterior();
         let model = *self.law.model();
         let xp = predict_ahead_keeping(&model, &x, history, d, kept);

@@ -29,20 +29,37 @@
 //! (measured: SSMCF on the reduced plant under a Jacobi master, 2.5e-4 m).
 
 use serde::{Deserialize, Serialize};
+/// Weight of the running mean the estimate holds while the filter coasts
+/// (20 samples). Measured on the default loop, SSMCF under Gauss-Seidel,
+/// 50 ms sensor dropouts at 11 start times: worst 7.6e-5 m holding this
+/// mean against 1.0e-4 m holding the last estimate (1/50 and 1/200: the
+/// same within 1 %).
+const COAST_MEAN_WEIGHT: f64 = 1.0 / 20.0;
 
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct InputDisturbance {
     pub gain: f64,
     value: f64,
+    /// Running mean of the estimate over the samples with a correction.
+    mean: f64,
+    /// The filter runs on its prediction (no correction to learn from).
+    coasting: bool,
 }
 
 impl InputDisturbance {
     pub fn new(gain: f64) -> Self {
-        InputDisturbance { gain, value: 0.0 }
+        InputDisturbance {
+            gain,
+            value: 0.0,
+            mean: 0.0,
+            coasting: false,
+        }
     }
 
     pub fn restart(&mut self) {
         self.value = 0.0;
+        self.mean = 0.0;
+        self.coasting = false;
     }
 
     /// The estimate d^ (input units).
@@ -52,15 +69,32 @@ impl InputDisturbance {
 
     /// Take over the estimate of a restored state (checked: finite).
     pub fn adopt(&mut self, from: &InputDisturbance) -> Result<(), String> {
-        crate::restore::finite("disturbance estimate", &[from.value])?;
+        crate::restore::finite("disturbance estimate", &[from.value, from.mean])?;
         self.value = from.value;
+        self.mean = from.mean;
+        self.coasting = from.coasting;
         Ok(())
     }
 
     /// Fold in the filter correction C K_k; `ts_cb` = Ts C b^; `applied` is
     /// the estimate the plant's last input carried, d^_{k-1-d} (the latest
     /// estimate when there is no delay).
+    /// While the filter coasts (a measurement missing or rejected:
+    /// controller_filter/supervision.rs) its correction is zero and the
+    /// estimate would hold its last value, which carries that sample's
+    /// noise (the correction of one sample, amplified by g / (Ts C b^)):
+    /// it holds its recent mean instead, from the first coasting sample on.
+    pub fn coast(&mut self, coasting: bool) {
+        if coasting && !self.coasting {
+            self.value = self.mean;
+        }
+        self.coasting = coasting;
+    }
+
     pub fn update(&mut self, c_k: f64, ts_cb: f64, applied: f64) -> f64 {
+        if !self.coasting && self.gain > 0.0 {
+            self.mean += COAST_MEAN_WEIGHT * (self.value - self.mean);
+        }
         if self.gain > 0.0 {
             self.value += self.gain * (c_k / ts_cb + (applied - self.value));
         }

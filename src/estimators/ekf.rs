@@ -48,6 +48,25 @@ impl<Mo: DiscreteModel + Clone, const M: usize> Ekf<Mo, M> {
     pub fn covariance(&self) -> Matrix3<f64> {
         self.p
     }
+
+    /// D(23)-(25) with the one measured row c of H (the other channel is
+    /// missing at this sample), Joseph form as in `correct`.
+    fn correct_one(&mut self, z: &Vector2<f64>, c: usize) -> Correction {
+        let mut h = nalgebra::RowVector3::zeros();
+        h[c] = 1.0;
+        let s = (h * self.p * h.transpose())[0] + self.r[(c, c)];
+        if !(s > 0.0) {
+            self.k = State::zeros();
+            self.x_post = self.x_prior;
+            return Correction::MissingMeasurement;
+        }
+        let gain = self.p * h.transpose() / s;
+        let i_kh = Matrix3::identity() - gain * h;
+        self.p = i_kh * self.p * i_kh.transpose() + gain * self.r[(c, c)] * gain.transpose();
+        self.k = gain * (z[c] - self.x_prior[c]);
+        self.x_post = self.x_prior + self.k;
+        Correction::Applied
+    }
 }
 
 impl<Mo: DiscreteModel + Clone, const M: usize> Estimator for Ekf<Mo, M> {
@@ -65,6 +84,10 @@ impl<Mo: DiscreteModel + Clone, const M: usize> Estimator for Ekf<Mo, M> {
     }
 
     fn correct(&mut self, z: &Vector2<f64>) -> Correction {
+        if M == 2 && z[0].is_finite() != z[1].is_finite() {
+            // One of two channels measured: the scalar update on it alone.
+            return self.correct_one(z, if z[0].is_finite() { 0 } else { 1 });
+        }
         if !finite(z, M) {
             self.k = State::zeros();
             self.x_post = self.x_prior;

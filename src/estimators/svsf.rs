@@ -94,7 +94,7 @@ impl<M: DiscreteModel + Clone> Estimator for Svsf<M> {
     }
 
     fn correct(&mut self, z: &Vector2<f64>) -> Correction {
-        if !finite(z, 2) {
+        if !z[0].is_finite() && !z[1].is_finite() {
             self.k = State::zeros();
             self.x_post = self.x_prior;
             self.z_prev = None;
@@ -102,14 +102,19 @@ impl<M: DiscreteModel + Clone> Estimator for Svsf<M> {
         }
         let d = self.design;
         let mut k = State::zeros();
-        // Measured rows, C(30) with sat, C(33).
+        // Measured rows, C(30) with sat, C(33). A channel that is not
+        // measured at this sample (NaN) is not corrected: its row runs on
+        // the prediction, and its output error keeps its last value.
         for i in 0..2 {
-            let e = z[i] - self.x_prior[i];
-            k[i] = (e.abs() + d.gamma[i] * self.e_post[i].abs()) * sat(e, d.psi[i]);
+            if z[i].is_finite() {
+                let e = z[i] - self.x_prior[i];
+                k[i] = (e.abs() + d.gamma[i] * self.e_post[i].abs()) * sat(e, d.psi[i]);
+            }
         }
-        // Unmeasured row, C(29) with sat.
+        // Unmeasured row, C(29) with sat: its pseudo-measurement C(24)-(25)
+        // needs both channels now and at the previous sample.
         let pseudo = match (d.revised, self.z_prev) {
-            (true, Some(zp)) => {
+            (true, Some(zp)) if finite(z, 2) => {
                 let ts = self.model.ts();
                 let sigma = (z[1] - zp[1]) / ts; // C(24)
                 let carried = self
@@ -127,12 +132,13 @@ impl<M: DiscreteModel + Clone> Estimator for Svsf<M> {
         }
         self.k = k;
         self.x_post = self.x_prior + k; // E(10)
-        self.e_post = Vector3::new(
-            z[0] - self.x_post[0],
-            z[1] - self.x_post[1],
-            pseudo.map_or(0.0, |y| y - self.x_post[2]),
-        );
-        self.z_prev = Some(*z);
+        for i in 0..2 {
+            if z[i].is_finite() {
+                self.e_post[i] = z[i] - self.x_post[i];
+            }
+        }
+        self.e_post[2] = pseudo.map_or(0.0, |y| y - self.x_post[2]);
+        self.z_prev = finite(z, 2).then_some(*z);
         Correction::Applied
     }
 

@@ -12,7 +12,7 @@ use std::ffi::CStr;
 use std::os::raw::c_int;
 
 use super::access::Access;
-use super::logging::Logger;
+use super::logging::{Category, Logger};
 use super::model::{Model, ModelInfo, StepError, VarType, Variability, Variable};
 use super::state_machine::{self as sm, FmiState, States, Table};
 use super::status::Status;
@@ -692,10 +692,21 @@ impl Instance {
                 if let Some(notice) = self.model.take_notice() {
                     self.log_notice(func, &notice);
                 }
+                let wanted = self.log.is_enabled(Category::Faults);
+                if let Some(notice) = self.model.take_fault_notice(wanted) {
+                    self.log_fault(func, &notice);
+                }
                 Status::OK
             }
             Err(e) => self.step_failed(func, t, e),
         }
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn log_fault(&self, func: &str, notice: &str) {
+        self.log
+            .log_in(Status::OK, Category::Faults, &format!("{func}: {notice}"));
     }
 
     #[cold]

@@ -36,9 +36,10 @@ pub enum Category {
     StatusError = 3,
     StatusFatal = 4,
     All = 5,
+    Faults = 6,
 }
 
-pub const CATEGORY_COUNT: usize = 6;
+pub const CATEGORY_COUNT: usize = 7;
 
 pub const CATEGORIES: [CategoryInfo; CATEGORY_COUNT] = [
     CategoryInfo {
@@ -72,6 +73,11 @@ pub const CATEGORIES: [CategoryInfo; CATEGORY_COUNT] = [
         c_name: c"logAll",
         description: "Trace of every FMI function call (verbose)",
     },
+    CategoryInfo {
+        name: "logFaults",
+        c_name: c"logFaults",
+        description: "Changes of the model's fault status (output fault): measurements missing or rejected, coasting, safe state, actuator limits",
+    },
 ];
 
 impl Category {
@@ -97,6 +103,7 @@ impl Category {
             Category::StatusError,
             Category::StatusFatal,
             Category::All,
+            Category::Faults,
         ];
         ALL.into_iter().find(|c| c.info().name.as_bytes() == name)
     }

@@ -105,6 +105,13 @@ pub trait Model: Send {
     fn take_notice(&mut self) -> Option<String> {
         None
     }
+    /// A change of the model's fault status during the last doStep, logged
+    /// by the layer with fmi2OK in logFaults. `wanted`: whether that
+    /// category is on; when it is not, the change is dropped unformatted
+    /// (no allocation).
+    fn take_fault_notice(&mut self, _wanted: bool) -> Option<String> {
+        None
+    }
 }
 
 /// Static description of one exported model.

@@ -13,7 +13,8 @@ use super::{
 };
 use crate::controller_filter::config::ControllerConfig;
 use crate::controller_filter::{ControllerFilter, ControllerInputs, StepFault};
-use crate::fmi::{Causality, Model, ModelInfo, StepError, Variability, Variable};
+use crate::controller_filter::supervision;
+use crate::fmi::{Causality, Model, ModelInfo, StepError, VarType, Variability, Variable};
 use crate::models::State;
 use crate::params::{ParamTable, ParamValue};
 use crate::sample_grid;
@@ -27,6 +28,7 @@ const SIGNALS: &[Signal] = &[
     Signal {
         name: "z_pos",
         vr: 1,
+        ty: VarType::Real,
         causality: Causality::Input,
         variability: Variability::Continuous,
         unit: "m",
@@ -35,6 +37,7 @@ const SIGNALS: &[Signal] = &[
     Signal {
         name: "z_vel",
         vr: 2,
+        ty: VarType::Real,
         causality: Causality::Input,
         variability: Variability::Continuous,
         unit: "m/s",
@@ -43,6 +46,7 @@ const SIGNALS: &[Signal] = &[
     Signal {
         name: "xd_pos",
         vr: 3,
+        ty: VarType::Real,
         causality: Causality::Input,
         variability: Variability::Continuous,
         unit: "m",
@@ -51,6 +55,7 @@ const SIGNALS: &[Signal] = &[
     Signal {
         name: "xd_vel",
         vr: 4,
+        ty: VarType::Real,
         causality: Causality::Input,
         variability: Variability::Continuous,
         unit: "m/s",
@@ -59,6 +64,7 @@ const SIGNALS: &[Signal] = &[
     Signal {
         name: "xd_acc",
         vr: 5,
+        ty: VarType::Real,
         causality: Causality::Input,
         variability: Variability::Continuous,
         unit: "m/s2",
@@ -67,6 +73,7 @@ const SIGNALS: &[Signal] = &[
     Signal {
         name: "z_acc",
         vr: 6,
+        ty: VarType::Real,
         causality: Causality::Input,
         variability: Variability::Continuous,
         unit: "m/s2",
@@ -75,14 +82,34 @@ const SIGNALS: &[Signal] = &[
     Signal {
         name: "u_ext",
         vr: 7,
+        ty: VarType::Real,
         causality: Causality::Input,
         variability: Variability::Continuous,
         unit: "rad/s",
         description: "Externally applied input (used when input_mode = 2)",
     },
     Signal {
+        name: "z_pos_valid",
+        vr: 8,
+        ty: VarType::Boolean,
+        causality: Causality::Input,
+        variability: Variability::Discrete,
+        unit: "",
+        description: "z_pos is a measurement: false (a sensor dropout) makes the controller ignore z_pos, whatever its value (NaN included), and run on its prediction",
+    },
+    Signal {
+        name: "z_vel_valid",
+        vr: 9,
+        ty: VarType::Boolean,
+        causality: Causality::Input,
+        variability: Variability::Discrete,
+        unit: "",
+        description: "z_vel is a measurement (as z_pos_valid)",
+    },
+    Signal {
         name: "u",
         vr: 10,
+        ty: VarType::Real,
         causality: Causality::Output,
         variability: Variability::Discrete,
         unit: "rad/s",
@@ -91,6 +118,7 @@ const SIGNALS: &[Signal] = &[
     Signal {
         name: "xhat_pos",
         vr: 11,
+        ty: VarType::Real,
         causality: Causality::Output,
         variability: Variability::Discrete,
         unit: "m",
@@ -99,6 +127,7 @@ const SIGNALS: &[Signal] = &[
     Signal {
         name: "xhat_vel",
         vr: 12,
+        ty: VarType::Real,
         causality: Causality::Output,
         variability: Variability::Discrete,
         unit: "m/s",
@@ -107,6 +136,7 @@ const SIGNALS: &[Signal] = &[
     Signal {
         name: "xhat_acc",
         vr: 13,
+        ty: VarType::Real,
         causality: Causality::Output,
         variability: Variability::Discrete,
         unit: "m/s2",
@@ -115,6 +145,7 @@ const SIGNALS: &[Signal] = &[
     Signal {
         name: "ref_pos",
         vr: 14,
+        ty: VarType::Real,
         causality: Causality::Output,
         variability: Variability::Discrete,
         unit: "m",
@@ -123,6 +154,7 @@ const SIGNALS: &[Signal] = &[
     Signal {
         name: "ref_vel",
         vr: 15,
+        ty: VarType::Real,
         causality: Causality::Output,
         variability: Variability::Discrete,
         unit: "m/s",
@@ -131,6 +163,7 @@ const SIGNALS: &[Signal] = &[
     Signal {
         name: "ref_acc",
         vr: 16,
+        ty: VarType::Real,
         causality: Causality::Output,
         variability: Variability::Discrete,
         unit: "m/s2",
@@ -139,6 +172,7 @@ const SIGNALS: &[Signal] = &[
     Signal {
         name: "s",
         vr: 17,
+        ty: VarType::Real,
         causality: Causality::Output,
         variability: Variability::Discrete,
         unit: "",
@@ -147,6 +181,7 @@ const SIGNALS: &[Signal] = &[
     Signal {
         name: "k_pos",
         vr: 18,
+        ty: VarType::Real,
         causality: Causality::Output,
         variability: Variability::Discrete,
         unit: "m",
@@ -155,6 +190,7 @@ const SIGNALS: &[Signal] = &[
     Signal {
         name: "k_vel",
         vr: 19,
+        ty: VarType::Real,
         causality: Causality::Output,
         variability: Variability::Discrete,
         unit: "m/s",
@@ -163,6 +199,7 @@ const SIGNALS: &[Signal] = &[
     Signal {
         name: "k_acc",
         vr: 20,
+        ty: VarType::Real,
         causality: Causality::Output,
         variability: Variability::Discrete,
         unit: "m/s2",
@@ -171,10 +208,38 @@ const SIGNALS: &[Signal] = &[
     Signal {
         name: "input_delay_est",
         vr: 21,
+        ty: VarType::Real,
         causality: Causality::Output,
         variability: Variability::Discrete,
         unit: "",
         description: "Input delay in use, samples between u_k and the plant applying it (input_delay = -1: estimated online; 0 Gauss-Seidel, 1 Jacobi master)",
+    },
+    Signal {
+        name: "fault",
+        vr: 22,
+        ty: VarType::Integer,
+        causality: Causality::Output,
+        variability: Variability::Discrete,
+        unit: "",
+        description: "Fault status of the last sample, a bit mask (0: healthy): 1 position missing, 2 velocity missing, 4 position rejected, 8 velocity rejected, 16 coasting on the prediction, 32 frozen sensor, 64 safe state (pump speed ramped to zero), 128 saturated at u_max, 256 slew-rate limited; changes are logged in category logFaults",
+    },
+    Signal {
+        name: "fault_rejected",
+        vr: 23,
+        ty: VarType::Integer,
+        causality: Causality::Output,
+        variability: Variability::Discrete,
+        unit: "",
+        description: "Samples so far in which a measurement the algorithm reads was rejected by the screening",
+    },
+    Signal {
+        name: "fault_missing",
+        vr: 24,
+        ty: VarType::Integer,
+        causality: Causality::Output,
+        variability: Variability::Discrete,
+        unit: "",
+        description: "Samples so far in which a measurement the algorithm reads was missing (z_*_valid false)",
     },
 ];
 
@@ -214,6 +279,11 @@ pub static INFO: ModelInfo = ModelInfo {
 const N_INPUTS: usize = 7;
 const N_SIGNALS: usize = 19;
 
+/// The counters as Integer outputs (saturating at i32::MAX).
+fn count(n: u64) -> i32 {
+    i32::try_from(n).unwrap_or(i32::MAX)
+}
+
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct EhaController {
     cfg: ControllerConfig,
@@ -222,6 +292,8 @@ pub struct EhaController {
     /// The outputs are a copy of the core's, refreshed by `refresh_outputs`
     /// after every change of the core or of the initial estimate.
     io: [f64; N_SIGNALS],
+    /// z_pos_valid, z_vel_valid as set.
+    valid: [bool; 2],
     core: Option<ControllerFilter>,
     start_time: f64,
 }
@@ -231,6 +303,7 @@ impl Default for EhaController {
         let mut m = EhaController {
             cfg: ControllerConfig::default(),
             io: [0.0; N_SIGNALS],
+            valid: [true; 2],
             core: None,
             start_time: 0.0,
         };
@@ -296,6 +369,14 @@ fn not_initialized() -> StepError {
 }
 
 #[cold]
+fn invalid_measurement(i: usize, v: f64) -> StepError {
+    let name = INPUTS[i];
+    StepError::Error(format!(
+        "input '{name}' = {v}: a measurement must be finite while {name}_valid is true (set {name}_valid = false for a missing measurement)"
+    ))
+}
+
+#[cold]
 fn diverged(msg: &str) -> StepError {
     StepError::Discard(format!("controller diverged: {msg}"))
 }
@@ -310,15 +391,30 @@ impl Model for EhaController {
     }
 
     fn get_integer(&self, vr: u32) -> i32 {
-        param(vr).map_or(0, |i| int_of(self.cfg.get(i)))
+        let core = self.core.as_ref();
+        match vr {
+            22 => core.map_or(0, |c| c.outputs().fault),
+            23 => core.map_or(0, |c| count(c.rejected_measurements())),
+            24 => core.map_or(0, |c| count(c.missing_measurements())),
+            _ => param(vr).map_or(0, |i| int_of(self.cfg.get(i))),
+        }
     }
 
     fn get_boolean(&self, vr: u32) -> bool {
-        param(vr).is_some_and(|i| bool_of(self.cfg.get(i)))
+        match vr {
+            8 | 9 => self.valid[(vr - 8) as usize],
+            _ => param(vr).is_some_and(|i| bool_of(self.cfg.get(i))),
+        }
     }
 
     fn set_real(&mut self, vr: u32, value: f64) -> Result<(), String> {
-        if (1..=7).contains(&vr) {
+        if vr == 1 || vr == 2 {
+            // A measurement may be anything while its valid flag is false;
+            // whether it is (the flag may be set after it), doStep checks.
+            self.io[(vr - 1) as usize] = value;
+            return Ok(());
+        }
+        if (3..=7).contains(&vr) {
             if !value.is_finite() {
                 return Err(format!(
                     "input '{}' = {value}: inputs must be finite",
@@ -336,6 +432,10 @@ impl Model for EhaController {
     }
 
     fn set_boolean(&mut self, vr: u32, value: bool) -> Result<(), String> {
+        if vr == 8 || vr == 9 {
+            self.valid[(vr - 8) as usize] = value;
+            return Ok(());
+        }
         self.set_param(vr, ParamValue::Boolean(value))
     }
 
@@ -372,11 +472,20 @@ impl Model for EhaController {
             return Ok(());
         }
         check_step_work("samples", (due - done) as f64, ts, h).map_err(StepError::Error)?;
-        // Set by the master just before: value by value (`load`).
+        // Set by the master just before: value by value (`load`). A
+        // measurement marked invalid is not one (NaN: the core's "missing").
         let io = &self.io;
+        let measured = |i: usize| {
+            let v = load(&io[i]);
+            match (self.valid[i], v.is_finite()) {
+                (true, true) => Ok(v),
+                (false, _) => Ok(f64::NAN),
+                (true, false) => Err(invalid_measurement(i, v)),
+            }
+        };
         let inputs = ControllerInputs {
-            z_pos: load(&io[0]),
-            z_vel: load(&io[1]),
+            z_pos: measured(0)?,
+            z_vel: measured(1)?,
             z_acc: load(&io[5]),
             xd: State::new(load(&io[2]), load(&io[3]), load(&io[4])),
             u_ext: load(&io[6]),
@@ -422,7 +531,11 @@ impl Model for EhaController {
                     .map_err(|e| format!("the serialized model state is not valid: {e}"))?,
             );
         }
-        if let Some(i) = m.io[..N_INPUTS].iter().position(|x| !x.is_finite()) {
+        if let Some(i) = m.io[..N_INPUTS]
+            .iter()
+            .enumerate()
+            .position(|(i, x)| !x.is_finite() && (i >= 2 || m.valid[i]))
+        {
             return Err(format!(
                 "the serialized model state is not valid: input '{}' = {:?} is not finite",
                 INPUTS[i], m.io[i]
@@ -453,5 +566,20 @@ impl Model for EhaController {
         self.core
             .as_mut()
             .and_then(ControllerFilter::take_delay_notice)
+    }
+
+    /// A change of the fault status (logFaults), formatted only when wanted.
+    fn take_fault_notice(&mut self, wanted: bool) -> Option<String> {
+        let core = self.core.as_mut()?;
+        let (old, new) = core.take_fault_change()?;
+        wanted.then(|| {
+            format!(
+                "fault status {old} -> {new} at sample {} ({}); {} rejected and {} missing samples so far",
+                core.samples(),
+                supervision::describe(new),
+                core.rejected_measurements(),
+                core.missing_measurements()
+            )
+        })
     }
 }

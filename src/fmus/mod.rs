@@ -152,6 +152,9 @@ extern "C" fn free_tables() {
 pub struct Signal {
     pub name: &'static str,
     pub vr: u32,
+    /// Real signals live in the model's signal array (`Model::signals`);
+    /// Boolean and Integer ones are served by its scalar methods.
+    pub ty: VarType,
     pub causality: Causality,
     pub variability: Variability,
     pub unit: &'static str,
@@ -171,7 +174,7 @@ pub fn variable_table(
         .map(|s| Variable {
             name: s.name.into(),
             vr: s.vr,
-            ty: VarType::Real,
+            ty: s.ty,
             causality: s.causality,
             variability: s.variability,
             unit: s.unit,

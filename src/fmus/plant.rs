@@ -8,7 +8,7 @@ use super::{
     bool_of, check_params, check_step_work, decode, encode, int_of, param_index, real_of,
     variable_table, Signal, Table,
 };
-use crate::fmi::{Causality, Model, ModelInfo, StepError, Variability, Variable};
+use crate::fmi::{Causality, Model, ModelInfo, StepError, VarType, Variability, Variable};
 use crate::models::plant::{Integration, Plant};
 use crate::models::plant_config::PlantConfig;
 use crate::params::{ParamTable, ParamValue};
@@ -18,6 +18,7 @@ const SIGNALS: &[Signal] = &[
     Signal {
         name: "u",
         vr: 1,
+        ty: VarType::Real,
         causality: Causality::Input,
         variability: Variability::Continuous,
         unit: "rad/s",
@@ -26,6 +27,7 @@ const SIGNALS: &[Signal] = &[
     Signal {
         name: "x_pos",
         vr: 10,
+        ty: VarType::Real,
         causality: Causality::Output,
         variability: Variability::Continuous,
         unit: "m",
@@ -34,6 +36,7 @@ const SIGNALS: &[Signal] = &[
     Signal {
         name: "x_vel",
         vr: 11,
+        ty: VarType::Real,
         causality: Causality::Output,
         variability: Variability::Continuous,
         unit: "m/s",
@@ -42,6 +45,7 @@ const SIGNALS: &[Signal] = &[
     Signal {
         name: "x_acc",
         vr: 12,
+        ty: VarType::Real,
         causality: Causality::Output,
         variability: Variability::Continuous,
         unit: "m/s2",
@@ -50,6 +54,7 @@ const SIGNALS: &[Signal] = &[
     Signal {
         name: "z_pos",
         vr: 13,
+        ty: VarType::Real,
         causality: Causality::Output,
         variability: Variability::Discrete,
         unit: "m",
@@ -58,10 +63,29 @@ const SIGNALS: &[Signal] = &[
     Signal {
         name: "z_vel",
         vr: 14,
+        ty: VarType::Real,
         causality: Causality::Output,
         variability: Variability::Discrete,
         unit: "m/s",
         description: "Measured velocity (noise), held between samples",
+    },
+    Signal {
+        name: "z_pos_valid",
+        vr: 15,
+        ty: VarType::Boolean,
+        causality: Causality::Output,
+        variability: Variability::Discrete,
+        unit: "",
+        description: "z_pos is a measurement (false during an injected dropout, when z_pos is NaN); connect to the controller's z_pos_valid",
+    },
+    Signal {
+        name: "z_vel_valid",
+        vr: 16,
+        ty: VarType::Boolean,
+        causality: Causality::Output,
+        variability: Variability::Discrete,
+        unit: "",
+        description: "z_vel is a measurement (as z_pos_valid)",
     },
 ];
 
@@ -83,7 +107,7 @@ fn instantiate() -> Box<dyn Model> {
 pub static INFO: ModelInfo = ModelInfo {
     model_identifier: "EhaPlant",
     model_name: "EhaPlant",
-    description: "Electrohydraulic actuator: linear, nonlinear reduced or physical model with noise, encoder quantisation and pump saturation",
+    description: "Electrohydraulic actuator: linear, nonlinear reduced or physical model with noise, encoder quantisation, pump saturation and injectable sensor faults (dropout, freeze, spike, bias, noise burst)",
     variables,
     instantiate,
     default_step_size: 1e-3,
@@ -170,7 +194,13 @@ impl Model for EhaPlant {
     }
 
     fn get_boolean(&self, vr: u32) -> bool {
-        param(vr).is_some_and(|i| bool_of(self.cfg.get(i)))
+        match vr {
+            15 | 16 => self
+                .plant
+                .as_ref()
+                .is_none_or(|p| p.measurement_valid()[(vr - 15) as usize]),
+            _ => param(vr).is_some_and(|i| bool_of(self.cfg.get(i))),
+        }
     }
 
     fn set_real(&mut self, vr: u32, value: f64) -> Result<(), String> {
@@ -193,7 +223,8 @@ impl Model for EhaPlant {
     }
 
     fn exit_initialization(&mut self, start_time: f64) -> Result<(), String> {
-        self.plant = Some(Plant::new(self.cfg.build().map_err(|e| e.to_string())?));
+        let spec = self.cfg.build().map_err(|e| e.to_string())?;
+        self.plant = Some(Plant::starting_at(spec, start_time));
         self.start_time = start_time;
         self.refresh_outputs();
         Ok(())

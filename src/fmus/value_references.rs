@@ -96,6 +96,10 @@ pub const CONTROLLER: &[(&str, u32)] = &[
     ("friction_comp", 167),
     ("friction_comp_samples", 168),
     ("input_delay", 169),
+    ("u_max", 170),
+    ("u_slew", 171),
+    ("screen_gate", 172),
+    ("coast_max", 173),
 ];
 
 /// EhaPlant's parameters.
@@ -139,4 +143,21 @@ pub const PLANT: &[(&str, u32)] = &[
     ("x0_pos", 136),
     ("x0_vel", 137),
     ("x0_acc", 138),
+    ("fault_dropout_start", 139),
+    ("fault_dropout_duration", 140),
+    ("fault_dropout_channels", 141),
+    ("fault_freeze_start", 142),
+    ("fault_freeze_duration", 143),
+    ("fault_freeze_channels", 144),
+    ("fault_spike_time", 145),
+    ("fault_spike_pos", 146),
+    ("fault_spike_vel", 147),
+    ("fault_bias_start", 148),
+    ("fault_bias_duration", 149),
+    ("fault_bias_pos", 150),
+    ("fault_bias_vel", 151),
+    ("fault_burst_start", 152),
+    ("fault_burst_duration", 153),
+    ("fault_burst_pos", 154),
+    ("fault_burst_vel", 155),
 ];

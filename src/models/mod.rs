@@ -9,6 +9,7 @@ pub mod nonlinear;
 pub mod physical;
 pub mod plant;
 pub mod plant_config;
+pub mod sensor_faults;
 
 use nalgebra::{Matrix3, Vector3};
 

@@ -12,6 +12,7 @@
 
 use super::linear::LinearEha;
 use super::noise::{quantise, NoiseKind, Prng};
+use super::sensor_faults::{FaultState, SensorFaults};
 use super::nonlinear::NonlinearEha;
 use super::physical::PhysicalEha;
 use super::State;
@@ -60,6 +61,8 @@ pub struct PlantSpec {
     pub u_max: f64,
     pub x0: [f64; 3],
     pub seed: u64,
+    /// Injected sensor faults (sensor_faults.rs; none by default).
+    pub faults: SensorFaults,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -77,10 +80,19 @@ pub struct Plant {
     z: [f64; 2],
     rng: Prng,
     u_applied: f64,
+    /// Whether each channel of `z` is a measurement (false: a dropout).
+    valid: [bool; 2],
+    faults: FaultState,
+    /// Simulation time of the start (fault windows are in simulation time).
+    origin: f64,
 }
 
 impl Plant {
     pub fn new(spec: PlantSpec) -> Plant {
+        Plant::build(spec, 0.0)
+    }
+
+    fn build(spec: PlantSpec, origin: f64) -> Plant {
         let dt = match spec.integration {
             Integration::Faithful => spec.ts / spec.substeps as f64,
             Integration::SeedEuler => spec.ts,
@@ -92,6 +104,7 @@ impl Plant {
             _ => x0,
         };
         let rng = Prng::new(spec.seed);
+        let faults = FaultState::new(spec.seed);
         let mut plant = Plant {
             spec,
             s,
@@ -103,9 +116,19 @@ impl Plant {
             z: [0.0; 2],
             rng,
             u_applied: 0.0,
+            valid: [true; 2],
+            faults,
+            origin,
         };
         plant.sample_sensors();
         plant
+    }
+
+    /// A plant whose run starts at simulation time `start` (the FMU's
+    /// start time; `new` starts at 0): its fault windows are read in
+    /// simulation time.
+    pub fn starting_at(spec: PlantSpec, start: f64) -> Plant {
+        Plant::build(spec, start)
     }
 
     /// A plant restored from serialized fields (an FMU state), checked
@@ -117,7 +140,7 @@ impl Plant {
     /// applied input within the pump limit, a live noise generator.
     /// Errors name the field.
     pub fn restored(self) -> Result<Plant, String> {
-        let fresh = Plant::new(self.spec.clone());
+        let fresh = Plant::build(self.spec.clone(), self.origin);
         let Plant {
             s,
             substep,
@@ -125,6 +148,9 @@ impl Plant {
             z,
             rng,
             u_applied,
+            valid,
+            faults,
+            origin,
             ..
         } = self;
         if !s.iter().all(|v| v.is_finite() && v.abs() < DIVERGED) {
@@ -143,8 +169,11 @@ impl Plant {
         if substep > 1 << 53 {
             return Err(format!("substep count {substep} is out of range"));
         }
-        if !z.iter().all(|v| v.is_finite()) {
+        if !z.iter().zip(valid).all(|(v, ok)| v.is_finite() || !ok) {
             return Err(format!("measurement {z:?} is not finite"));
+        }
+        if !faults.is_valid() || !origin.is_finite() {
+            return Err("the sensor-fault state is not valid".into());
         }
         if !(u_applied.abs() <= fresh.spec.u_max) {
             return Err(format!(
@@ -162,6 +191,9 @@ impl Plant {
             z,
             rng,
             u_applied,
+            valid,
+            faults,
+            origin,
             ..fresh
         })
     }
@@ -178,9 +210,15 @@ impl Plant {
         }
     }
 
-    /// Held measurement (position, velocity) of the last sample instant.
+    /// Held measurement (position, velocity) of the last sample instant
+    /// (NaN in a channel during an injected dropout).
     pub fn measurement(&self) -> [f64; 2] {
         self.z
+    }
+
+    /// Whether each channel of `measurement` is one (false: a dropout).
+    pub fn measurement_valid(&self) -> [bool; 2] {
+        self.valid
     }
 
     /// The saturated input the plant is being driven with.
@@ -308,7 +346,13 @@ impl Plant {
         let kind = self.spec.measurement_noise;
         let v_pos = kind.sample(&mut self.rng, self.spec.v_max[0]);
         let v_vel = kind.sample(&mut self.rng, self.spec.v_max[1]);
-        self.z = [quantise(x[0] + v_pos, self.spec.quantum), x[1] + v_vel];
+        let mut z = [quantise(x[0] + v_pos, self.spec.quantum), x[1] + v_vel];
+        let t = self.origin + self.time();
+        self.valid = self
+            .spec
+            .faults
+            .apply(t, self.spec.ts, &mut z, self.z, &mut self.faults);
+        self.z = z;
     }
 }
 
@@ -334,6 +378,7 @@ mod tests {
             u_max: 1e4,
             x0: [0.0, 0.0, 0.0],
             seed: 3,
+            faults: SensorFaults::default(),
         }
     }
 

@@ -6,6 +6,7 @@ use super::noise::NoiseKind;
 use super::nonlinear::{Friction, NonlinearEha, ParameterSet};
 use super::physical::PhysicalEha;
 use super::plant::{Integration, PlantKind, PlantSpec};
+use super::sensor_faults::SensorFaults;
 use crate::params::ConfigError;
 use serde::{Deserialize, Serialize};
 
@@ -30,6 +31,13 @@ pub struct PlantConfig {
     pub quantum: f64,
     pub u_max: f64,
     pub x0: [f64; 3],
+    pub fault_dropout: [f64; 2],
+    pub fault_dropout_channels: i32,
+    pub fault_freeze: [f64; 2],
+    pub fault_freeze_channels: i32,
+    pub fault_spike: [f64; 3],
+    pub fault_bias: [f64; 4],
+    pub fault_burst: [f64; 4],
 }
 
 /// 3000 rpm in rad/s: the default pump-speed limit.
@@ -79,6 +87,13 @@ impl Default for PlantConfig {
             // seed's estimation runs command pump speeds up to 1000 rpm (C).
             u_max: PUMP_SPEED_LIMIT,
             x0: [0.0; 3],
+            fault_dropout: [0.0; 2],
+            fault_dropout_channels: 3,
+            fault_freeze: [0.0; 2],
+            fault_freeze_channels: 3,
+            fault_spike: [0.0; 3],
+            fault_bias: [0.0; 4],
+            fault_burst: [0.0; 4],
         }
     }
 }
@@ -123,6 +138,24 @@ crate::param_table!(PlantConfig {
     real "x0_pos" ["m"] fixed x0(0) "Initial position";
     real "x0_vel" ["m/s"] fixed x0(1) "Initial velocity";
     real "x0_acc" ["m/s2"] fixed x0(2) "Initial acceleration";
+    real "fault_dropout_start" ["s"] fixed fault_dropout(0) "Injected sensor dropout: start (simulation time); the channels output NaN and z_*_valid = false";
+    real "fault_dropout_duration" ["s"] fixed fault_dropout(1) "Injected sensor dropout: duration (0: none; e.g. 1e9: for good)";
+    int "fault_dropout_channels" [""] fixed fault_dropout_channels "Injected sensor dropout: 1 position, 2 velocity, 3 both";
+    real "fault_freeze_start" ["s"] fixed fault_freeze(0) "Injected sensor freeze: start; the channels hold the value output just before it";
+    real "fault_freeze_duration" ["s"] fixed fault_freeze(1) "Injected sensor freeze: duration (0: none)";
+    int "fault_freeze_channels" [""] fixed fault_freeze_channels "Injected sensor freeze: 1 position, 2 velocity, 3 both";
+    real "fault_spike_time" ["s"] fixed fault_spike(0) "Injected spike: at the first sample instant at or after this time, for one sample";
+    real "fault_spike_pos" ["m"] fixed fault_spike(1) "Injected spike: added to the position measurement (0: none)";
+    real "fault_spike_vel" ["m/s"] fixed fault_spike(2) "Injected spike: added to the velocity measurement (0: none)";
+    real "fault_bias_start" ["s"] fixed fault_bias(0) "Injected sensor bias: start";
+    real "fault_bias_duration" ["s"] fixed fault_bias(1) "Injected sensor bias: duration (0: none)";
+    real "fault_bias_pos" ["m"] fixed fault_bias(2) "Injected sensor bias on the position";
+    real "fault_bias_vel" ["m/s"] fixed fault_bias(3) "Injected sensor bias on the velocity";
+    real "fault_burst_start" ["s"] fixed fault_burst(0) "Injected noise burst: start";
+    real "fault_burst_duration" ["s"] fixed fault_burst(1) "Injected noise burst: duration (0: none)";
+    real "fault_burst_pos" ["m"] fixed fault_burst(2) "Injected noise burst: uniform noise bound on the position";
+    real "fault_burst_vel" ["m/s"] fixed fault_burst(3) "Injected noise burst: uniform noise bound on the velocity";
+
 });
 
 fn positive(name: &'static str, v: f64) -> Result<f64, ConfigError> {
@@ -240,8 +273,16 @@ impl PlantConfig {
         if self.seed < 0 {
             return Err(ConfigError::new("seed", "must be >= 0"));
         }
+        let faults = SensorFaults::build(
+            (self.fault_dropout, self.fault_dropout_channels),
+            (self.fault_freeze, self.fault_freeze_channels),
+            self.fault_spike,
+            self.fault_bias,
+            self.fault_burst,
+        )?;
         let [m, a, dp, v0, be, l, a1f, a2f, a3f] = self.phys;
         Ok(PlantSpec {
+            faults,
             kind,
             integration,
             ts,

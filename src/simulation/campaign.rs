@@ -327,7 +327,7 @@ mod tests {
     fn refused_and_diverged_runs_are_outcomes() {
         let runs = parse_batch(
             "[[run]]\nid = 7\nstop_time = 0.01\nplant = { mass = -1.0 }\n\
-             [[run]]\nid = 8\nstop_time = 0.5\ncontroller = { algorithm = 5, pid_kp = -1e7 }\nplant = { u_max = 1e12 }\n\
+             [[run]]\nid = 8\nstop_time = 0.5\ncontroller = { algorithm = 5, pid_kp = -1e7, u_max = 1e11 }\nplant = { u_max = 1e12 }\n\
              [[run]]\nid = 9\nstop_time = 0.01\n",
             no_base,
         )

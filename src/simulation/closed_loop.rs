@@ -12,7 +12,7 @@ use super::scenario::{MasterOrder, Scenario};
 use crate::controller_filter::{ControllerFilter, ControllerInputs};
 use crate::models::plant::Plant;
 
-pub const COLUMNS: [&str; 19] = [
+pub const COLUMNS: [&str; 20] = [
     "time",
     "u",
     "x_pos",
@@ -32,6 +32,7 @@ pub const COLUMNS: [&str; 19] = [
     "k_acc",
     "u_applied",
     "sample",
+    "fault",
 ];
 
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -230,6 +231,7 @@ pub fn run(s: &Scenario, mut progress: impl FnMut(f64)) -> Result<Trace, RunErro
             out.k[2],
             lp.plant.applied_input(),
             k as f64,
+            f64::from(out.fault),
         ]);
         if k % every == 0 {
             progress(k as f64 / n as f64);

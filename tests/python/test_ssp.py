@@ -34,6 +34,8 @@ STEMS = sorted(os.path.splitext(f)[0] for f in os.listdir(SCENARIOS) if f.endswi
 SCHEMA_DIR = os.path.join(os.path.dirname(__import__("fmpy").__file__), "ssp", "schema")
 COMPONENTS = {"controller": "EhaController", "plant": "EhaPlant"}
 LOOP = {("plant", "z_pos", "controller", "z_pos"), ("plant", "z_vel", "controller", "z_vel"),
+        ("plant", "z_pos_valid", "controller", "z_pos_valid"),
+        ("plant", "z_vel_valid", "controller", "z_vel_valid"),
         ("controller", "u", "plant", "u")}
 FULL_STATE = LOOP | {("plant", "x_acc", "controller", "z_acc")}
 VARIANT = "EhaLoopFullState.ssd"
@@ -183,13 +185,18 @@ def parameter_set(ssp, stem):
 def jacobi(sc, h, stop):
     """fmpy.ssp's loop with our master's FMU wrapper: connector values start
     at 0, every component steps on the values of the previous step, then the
-    connections are applied; time accumulates as t += h."""
+    connections are applied; time accumulates as t += h. Boolean connectors
+    start at 0 too: the controller's first sample has z_*_valid false, so it
+    starts on its initial estimate, as it would with z = 0."""
     units = {"controller": cosim.Unit(os.path.join(ROOT, "fmu", "EhaController.fmu"), "controller", sc["controller"]),
              "plant": cosim.Unit(os.path.join(ROOT, "fmu", "EhaPlant.fmu"), "plant", sc["plant"])}
     conns = FULL_STATE if sc["controller"].get("algorithm") == 7 else LOOP
     ins = {"controller": ["z_pos", "z_vel", "z_acc"], "plant": ["u"]}
+    flags = {"controller": cosim.VALID, "plant": []}
     val = {(c, n): 0.0 for c in units for n in ins[c]}
+    val.update({(c, n): False for c in units for n in flags[c]})
     outs = {"controller": cosim.CTRL_OUT, "plant": cosim.PLANT_OUT}
+    flag_outs = {"controller": [], "plant": cosim.VALID}
     rows, t = [], 0.0
     try:
         while t < stop:
@@ -198,8 +205,13 @@ def jacobi(sc, h, stop):
                 u = units[c]
                 # only the connected inputs change; the others stay 0 = their start
                 u.fmu.setReal(u.refs(ins[c]), [val[(c, n)] for n in ins[c]])
+                if flags[c]:
+                    u.fmu.setBoolean(u.refs(flags[c]), [val[(c, n)] for n in flags[c]])
                 u.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
                 out.update({(c, n): x for n, x in zip(outs[c], u.fmu.getReal(u.refs(outs[c])))})
+                if flag_outs[c]:
+                    got = u.fmu.getBoolean(u.refs(flag_outs[c]))
+                    out.update({(c, n): bool(x) for n, x in zip(flag_outs[c], got)})
             for se, sc_, ee, ec in conns:
                 val[(ee, ec)] = out[(se, sc_)]
             rows.append((t, out))

@@ -328,7 +328,8 @@ mod tests {
                 "logStatusDiscard",
                 "logStatusError",
                 "logStatusFatal",
-                "logAll"
+                "logAll",
+                "logFaults"
             ]
         );
 
