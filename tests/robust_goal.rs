@@ -123,7 +123,15 @@ fn default_ssmcf_meets_the_robust_goal_on_fixed_box_corners_under_both_orders() 
     // the lowest input gain (x 0.36) under Gauss-Seidel, where the estimate
     // keeps the safe d = 1 and the over-compensation costs 2.9e-4 m (2.7e-5
     // with input_delay = 0), and the highest-gain corner (x 2.7) under
-    // Jacobi, 7.5e-4 m (1.4e-3 m without the delay compensation).
+    // Jacobi, whose command oscillates with growing amplitude from 0.15 s
+    // on until it reaches the pump limit: 7.5e-4 m when only the plant
+    // clipped it (1.4e-3 m without the delay compensation), 9.7e-3 m since
+    // the controller limits its command to u_max and its filter runs on the
+    // command sent (controller_filter/supervision.rs; with u_max = 1e6 the
+    // 7.5e-4 m again). That anti-windup is what a loop that saturates
+    // needs: with u_max = 30 rad/s on the nominal plant it keeps 1.7e-5 /
+    // 2.4e-5 m (Jacobi / Gauss-Seidel) against 1.1e-4 / 1.2e-4 m with the
+    // filter on the unlimited command (tests/faults.rs).
     let mut worst: f64 = 0.0;
     for master in ORDERS {
         for (name, plant) in corners() {
@@ -135,7 +143,7 @@ fn default_ssmcf_meets_the_robust_goal_on_fixed_box_corners_under_both_orders() 
             } else if master == MasterOrder::Jacobi
                 && name == "physical [-1, 1, 1, -1, 1, -1, 1, -1, -1]"
             {
-                1.1e-3
+                1.0e-2
             } else {
                 3e-5
             };
@@ -158,7 +166,8 @@ fn default_ssmcf_is_never_worse_than_the_pid_baseline_on_the_corners() {
             eprintln!("{master:?} {name}: SSMCF {ssmcf:e}, PID {pid:e}");
             // A known miss, pinned in the goal test above: under Jacobi
             // the highest-gain physical corner (input gain x 2.7) rings
-            // against the one-sample delay (7.5e-4 m against PID's 1.9e-4 m).
+            // against the one-sample delay into the pump limit (9.7e-3 m
+            // against PID's 1.9e-4 m).
             if master == MasterOrder::Jacobi && name == "physical [-1, 1, 1, -1, 1, -1, 1, -1, -1]"
             {
                 continue;

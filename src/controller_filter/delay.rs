@@ -198,7 +198,16 @@ pub struct DelayBank {
     current: usize,
     challenger_samples: u32,
     samples: u64,
+    /// Samples still to go after a gap in the measurements before the
+    /// innovations are scored again: the predictors coasted through the
+    /// gap, and the first innovations after it measure the gap, not the
+    /// delay (a 50 ms dropout under Gauss-Seidel switched the estimate to
+    /// d = 1 without this).
+    settle: u32,
 }
+
+/// Samples the predictors re-converge for after a gap (`DelayBank::settle`).
+const SETTLE: u32 = 100;
 
 /// Noise model of the bank's predictors: process noise on the acceleration
 /// row and on the disturbance (its random walk, rad/s per step),
@@ -225,6 +234,7 @@ impl DelayBank {
             current: START,
             challenger_samples: 0,
             samples: 0,
+            settle: 0,
         }
     }
 
@@ -244,12 +254,20 @@ impl DelayBank {
     pub fn update(&mut self, z: [f64; 2], history: &InputHistory) -> Option<(usize, usize)> {
         let m = self.model;
         let valid = z[0].is_finite() && (self.channels == 1 || z[1].is_finite());
+        if !valid {
+            // The predictors hold through a gap (the model's acceleration
+            // row may be unstable, a3 < 0: open loop they would run away)
+            // and restart from the first measurement after it.
+            self.settle = SETTLE;
+            return None;
+        }
+        if self.settle == SETTLE {
+            for x in &mut self.x {
+                x[..self.channels].copy_from_slice(&z[..self.channels]);
+            }
+        }
         for d in 0..CANDIDATES {
             let prior = m.step(&self.x[d], history.get(d));
-            if !valid {
-                self.x[d] = prior;
-                continue;
-            }
             let mut x = prior;
             let mut j = 0.0;
             for c in 0..self.channels {
@@ -262,9 +280,12 @@ impl DelayBank {
                 j += nu * nu * self.s_inv[c];
             }
             self.x[d] = x;
-            self.score[d] = LAMBDA * self.score[d] + (1.0 - LAMBDA) * j;
+            if self.settle == 0 {
+                self.score[d] = LAMBDA * self.score[d] + (1.0 - LAMBDA) * j;
+            }
         }
-        if !valid {
+        if self.settle > 0 {
+            self.settle -= 1;
             return None;
         }
         // A loop far outside any physical range (a diverging plant, an
@@ -321,6 +342,7 @@ impl DelayBank {
         self.current = from.current;
         self.challenger_samples = from.challenger_samples;
         self.samples = from.samples;
+        self.settle = from.settle.min(SETTLE);
         Ok(())
     }
 }

@@ -85,6 +85,10 @@ pub const MEMORY: f64 = 1000.0;
 /// Floors of sigma (m, m/s): far below any sensor's resolution, so that a
 /// noise-free simulated loop does not gate at round-off.
 pub const FLOOR: [f64; 2] = [1e-9, 1e-6];
+/// Ceiling of a squared innovation as the RMS learns it: beyond 1e12 (m,
+/// m/s) nothing is physical, and the mean square stays finite whatever
+/// the loop does (a diverging run is reported by the controller's check).
+const MS_MAX: f64 = 1e24;
 /// Samples every channel must be accepted for to leave the safe state.
 pub const RECOVERY: u64 = 200;
 /// Without a slew limit, the safe state ramps the pump from u_max to zero
@@ -158,7 +162,8 @@ impl Screen {
             repeated[c] = v == self.last[c];
             self.last[c] = v;
             let e = prior.map_or(0.0, |p| v - p[c]);
-            self.run_sum[c] = if repeated[c] { self.run_sum[c] + e } else { e };
+            let sum = if repeated[c] { self.run_sum[c] + e } else { e };
+            self.run_sum[c] = sum.clamp(-1e12, 1e12);
             // A repeated value answers for the whole run it belongs to.
             let stat = if repeated[c] {
                 self.run_sum[c].abs().max(e.abs())
@@ -182,9 +187,9 @@ impl Screen {
             } else if armed {
                 // A sample taken back after a coast teaches the RMS at
                 // most a gate's worth.
-                Ok((e * e).min(base * base))
+                Ok((e * e).min(base * base).min(MS_MAX))
             } else {
-                Ok(e * e)
+                Ok((e * e).min(MS_MAX))
             });
         }
         // Both channels repeating exactly while one of them disagrees with
@@ -245,9 +250,11 @@ impl Screen {
 
     /// Take the dynamic state of a restored copy (checked: finite, >= 0).
     pub fn adopt(&mut self, from: &Screen) -> Result<(), String> {
-        if !from.ms.iter().all(|m| m.is_finite() && *m >= 0.0) {
+        if !from.ms.iter().all(|m| (0.0..=MS_MAX).contains(m))
+            || !from.run_sum.iter().all(|r| r.is_finite())
+        {
             return Err(format!(
-                "innovation mean squares {:?} are not finite and >= 0",
+                "innovation mean squares {:?} are not in [0, {MS_MAX:e}]",
                 from.ms
             ));
         }
