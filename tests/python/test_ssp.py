@@ -316,13 +316,16 @@ def test_the_packager_refuses_a_bad_scenario_and_names_it(tmp_path, text, named)
 
 
 @pytest.mark.parametrize("stem", ["b2_smc_periodic", "default"])
-@pytest.mark.compat(check="full scenario: fmpy.ssp equals cosim.py's Jacobi master (bit for bit when the plant starts at zero outputs)", **COMPAT)
+@pytest.mark.compat(check="full scenario: fmpy.ssp follows cosim.py's Jacobi master within the bound of its first sample (fmpy's connectors start at 0 and false)", **COMPAT)
 def test_simulate_ssp_equals_our_jacobi_master(ssp, stem, tmp_path):
     """cosim.run(master="jacobi") is our master in fmpy's order. The one
-    difference left: fmpy's connector values start at 0, cosim hands the
-    controller the plant's outputs after initialisation. With zero initial
-    outputs (b2: no measurement noise, algorithm 7) the runs are identical;
-    with sensor noise at t = 0 (default) they differ by a bound measured here."""
+    difference left: fmpy's connector values start at 0 (False for the
+    Boolean z_*_valid), cosim hands the controller the plant's outputs after
+    initialisation. So the controller's first sample is a missing
+    measurement under fmpy.ssp (it starts on its initial estimate, reported
+    in fault) and a measured one under cosim: the runs differ from there by
+    a bound measured here. After the first sample both see the same
+    measurements, so the difference is the loop's response to one sample."""
     sc = short(stem, 100.0)
     res, h = run_ssp(ssp, stem, sc, tmp_path)
     jac = cosim.run(dict(sc), progress=False, master="jacobi")
@@ -331,14 +334,10 @@ def test_simulate_ssp_equals_our_jacobi_master(ssp, stem, tmp_path):
     col = {c: i for i, c in enumerate(cosim.COLUMNS)}
     # fmpy's row k holds the plant outputs after its step (t_{k+1}); cosim's at t_k
     x_ssp, x_jac = res["plant.x_pos"][:n - 1], jac[1:, col["x_pos"]]
-    u_ssp, u_jac = res["controller.u"][:n], jac[:, col["u"]]
     initial = jac[0, [col["z_pos"], col["z_vel"], col["x_acc"]]]
-    if np.all(initial == 0.0):
-        assert np.array_equal(u_ssp, u_jac) and np.array_equal(x_ssp, x_jac), stem
-    else:
-        diff = np.max(np.abs(x_ssp - x_jac))
-        print(f"{stem}: initial outputs {initial}, max |x_pos(ssp) - x_pos(cosim jacobi)| = {diff:.3e} m")
-        # a different first sample moves the trace by about as much as the
-        # loop's tracking error under Jacobi (1.0e-5 m with the delay
-        # compensated; 1.6e-4 m before); bound about 3x
-        assert 0.0 < diff <= 3e-5
+    diff = np.max(np.abs(x_ssp - x_jac))
+    print(f"{stem}: initial outputs {initial}, max |x_pos(ssp) - x_pos(cosim jacobi)| = {diff:.3e} m")
+    # the first sample moves the trace by about as much as the loop's
+    # tracking error under Jacobi (1.0e-5 m with the delay compensated;
+    # 1.6e-4 m before); bound about 3x
+    assert 0.0 < diff <= 3e-5
