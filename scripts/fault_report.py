@@ -78,9 +78,14 @@ def outcome(clean, faulty, start, duration):
     if faulty is None:
         return None
     e, u, f = faulty
-    k, end = round(start * 1000), round((start + duration) * 1000) + 1
+    # the fault acts on the samples k .. last (a spike: k alone)
+    k, last = round(start * 1000), max(round((start + duration) * 1000) - 1, round(start * 1000))
+    end = last + 1
     after = slice(end + 200, min(end + 1200, len(e)))
-    reported = bool(np.all(f[k + 1:end] != 0)) if end > k + 1 else bool(f[k] != 0)
+    # reported: the first sample from which `fault` stays non-zero to the
+    # fault's end (None: never)
+    flagged = [i for i in range(k, end) if np.all(f[i:end] != 0)]
+    reported = flagged[0] - k if flagged else None
     back = bool(np.max(e[after]) <= 1.2 * np.max(clean[0][after]) + 1e-6)
     return float(np.max(e[k:end + 200])), float(np.max(u[k:])), reported, back
 
@@ -118,7 +123,8 @@ def section(progress=True):
              f"times {', '.join(map(str, STARTS))} s (no velocity reversal of the reference in the window; the "
              "reversals are at 2 s and 4 s). *max |e|* is the worst over the start times of max |x_d - x| from "
              "the fault to 0.2 s after it; *max |u|* the largest command from the fault on (pump limit 314 rad/s); "
-             "*reported*: `fault` non-zero at every sample of a freeze or dropout after its first; *back*: from "
+             "*reported*: `fault` non-zero at every sample of a freeze or dropout from its first or second on "
+             "(else from how many ms in, the worst start time), a spike's sample rejected; *back*: from "
              "0.2 s after the fault on, the error is within 20 % (+1e-6 m) of the fault-free loop's. *before*: "
              "the controller without screening and actuator limit (screen_gate = 0, u_max = 1e6); through the "
              "FMU a dropout could not be signalled at all (a NaN input was refused with fmi2Error).", "",
@@ -139,9 +145,15 @@ def section(progress=True):
                     outs = [outcome(clean[v], results[(alg, m, v, name, t)], t, dur) for t in STARTS]
                     row[v] = None if any(o is None for o in outs) else (
                         max(o[0] for o in outs), max(o[1] for o in outs),
-                        all(o[2] for o in outs), all(o[3] for o in outs))
+                        None if any(o[2] is None for o in outs) else max(o[2] for o in outs),
+                        all(o[3] for o in outs))
                 a, b = row["after"], row["before"]
-                rep = ("yes" if a[2] else "no") if a and kind != "spike" else ("rejected" if a and kind == "spike" else "")
+                if not a:
+                    rep = ""
+                elif kind == "spike":
+                    rep = "rejected" if a[2] == 0 else "no"
+                else:
+                    rep = "no" if a[2] is None else ("yes" if a[2] <= 1 else f"from {a[2]} ms")
                 lines.append(f"| {label} | {m} | {name} | {fmt(a[0]) if a else 'diverged'} | {a[1]:.0f} | {rep} | "
                              f"{'yes' if a and a[3] else 'no'} | {fmt(b[0]) if b else 'diverged'} | "
                              f"{f'{b[1]:.0f}' if b else ''} |")

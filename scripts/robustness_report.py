@@ -408,6 +408,10 @@ def main():
               "| master | goal | measured | |", "|---|---|---|---|"]
     lines += [f"| {mo} | {gl} | {m} | {'met' if ok else '**missed**'} |" for mo, gl, m, ok in goals]
     lines.append("")
+    # the sensor-fault section last (scripts/fault_report.py, which can
+    # also rewrite it alone)
+    import fault_report
+    lines.append(fault_report.section())
     with open(DOC, "w") as f:
         f.write("\n".join(lines))
     print(f"wrote {DOC}")

@@ -118,7 +118,7 @@ impl Default for ControllerConfig {
             input_delay: -1,
             u_max: crate::models::plant_config::PUMP_SPEED_LIMIT,
             u_slew: 0.0,
-            screen_gate: 20.0,
+            screen_gate: -1.0,
             coast_max: 1.0,
         }
     }
@@ -167,6 +167,22 @@ impl ControllerConfig {
             (f, _) if f != -1.0 => f,
             (_, 1 | 3 | 7) => 0.0,
             _ => 0.4,
+        }
+    }
+
+    /// screen_gate's value for this algorithm: as set, or for -1 (the
+    /// start value) 20 RMS, and 50 for the full-state DSMC (7), whose
+    /// "innovation" is the raw one-step residual of the measured state,
+    /// heavy-tailed at the plant's stick-slip: counted on the nominal and
+    /// ten +-20 % corners of the reduced and physical plants (8 s, both
+    /// orders), fault-free samples rejected with 20: 8 (of 176000) for
+    /// algorithm 7, none for 1-6; with 30: 2; with 50: none. (The gate
+    /// only has to separate faults: a 1 mm spike is 1e4 RMS.)
+    pub fn screen_gate_in_use(&self) -> f64 {
+        match (self.screen_gate, self.algorithm) {
+            (g, _) if g != -1.0 => g,
+            (_, 7) => 50.0,
+            _ => 20.0,
         }
     }
 
@@ -261,6 +277,6 @@ crate::param_table!(ControllerConfig {
     int "input_delay" [""] fixed input_delay "Samples between u_k and the plant applying it (model-based algorithms 1-4, 7): -1 estimate online (the default; output input_delay_est), 0 Gauss-Seidel master or a target that applies u at once, 1 Jacobi master (OMSimulator, fmpy SSP), up to 3";
     real "u_max" ["rad/s"] tunable u_max "Actuator limit: the command is clipped to |u| <= u_max, and the filter and the disturbance estimate run on the clipped command (anti-windup; PID: conditional integration); default the plant's 3000 rpm pump";
     real "u_slew" ["rad/s2"] tunable u_slew "Slew-rate limit of the command (0: none)";
-    real "screen_gate" [""] fixed screen_gate "Measurement screening: a channel whose innovation exceeds screen_gate times the RMS of its accepted innovations is rejected and the estimate coasts on its prediction (0: off; missing values are never used); see output fault";
+    real "screen_gate" [""] fixed screen_gate "Measurement screening: a channel whose innovation exceeds screen_gate times the RMS of its accepted innovations is rejected and the estimate coasts on its prediction (0: off; missing values are never used; see output fault); -1 (start value): the algorithm's default, 20, and 50 for algorithm 7";
     real "coast_max" ["s"] fixed coast_max "A channel the estimate needs that stays missing or rejected longer than this takes the loop to the safe state: the pump speed is ramped to zero, which holds the load (fault bit 64)";
 });

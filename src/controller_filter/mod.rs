@@ -538,9 +538,9 @@ fn supervision_params(cfg: &ControllerConfig) -> Result<(), ConfigError> {
     )?;
     check(
         "screen_gate",
-        cfg.screen_gate == 0.0 || (3.0..=1e6).contains(&cfg.screen_gate),
+        cfg.screen_gate == 0.0 || cfg.screen_gate == -1.0 || (3.0..=1e6).contains(&cfg.screen_gate),
         format!(
-            "{} must be 0 (off) or in [3, 1e6]: below 3 RMS a gate rejects healthy samples",
+            "{} must be 0 (off), -1 (the algorithm's default) or in [3, 1e6]: below 3 RMS a gate rejects healthy samples",
             cfg.screen_gate
         ),
     )?;
@@ -740,7 +740,7 @@ impl ControllerFilter {
             long_steps: false,
             z_pos_prev: 0.0,
             screen: Screen::new(
-                cfg.screen_gate,
+                cfg.screen_gate_in_use(),
                 channels(cfg.algorithm),
                 velocity_source != VelocitySource::ModelReference,
             ),

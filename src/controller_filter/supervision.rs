@@ -12,7 +12,8 @@
 //!    |e_i| > G sigma_i (1 + n_i)^2,
 //!    sigma_i the RMS of the channel's accepted innovations (exponentially
 //!    weighted over `MEMORY` samples, after a `WARMUP`), n_i the samples the
-//!    channel has gone unaccepted. Why the running RMS and not the filter's
+//!    channel has gone unaccepted (halved at each accepted sample after
+//!    them, so a filter has a few samples to converge again). Why the running RMS and not the filter's
 //!    own bound: the SVSF/VSF existence bounds and the EKF's S assume the
 //!    model is exact, and on the physical plant its innovations are several
 //!    times what they predict (measured on the default loop: position
@@ -111,6 +112,10 @@ pub struct Screen {
     last: [f64; 2],
     /// Consecutive samples the channel has not been accepted.
     unaccepted: [u64; 2],
+    /// n of the gate's widening: the samples unaccepted, halved at every
+    /// sample accepted after them, so that a filter taken back after a
+    /// long coast has a few samples to converge before the gate is tight.
+    widen: [u64; 2],
     /// The innovations summed over the current run of exactly repeated
     /// values: a frozen sensor's all share a sign (the prediction moves
     /// on, the correction pulls it back), a still one's do not.
@@ -131,6 +136,7 @@ impl Screen {
             accepted: [0; 2],
             last: [f64::NAN; 2],
             unaccepted: [0; 2],
+            widen: [0; 2],
             run_sum: [0.0; 2],
             flags: 0,
             used: [f64::NAN; 2],
@@ -175,7 +181,7 @@ impl Screen {
             let widen = if repeated[c] {
                 1.0
             } else {
-                let n = (self.unaccepted[c] as f64).min(1e3);
+                let n = (self.widen[c] as f64).min(1e3);
                 (1.0 + n) * (1.0 + n)
             };
             let armed = self.gate > 0.0
@@ -214,6 +220,7 @@ impl Screen {
                     self.ms[c] += w * (e2 - self.ms[c]);
                     self.accepted[c] += 1;
                     self.unaccepted[c] = 0;
+                    self.widen[c] /= 2;
                 }
             }
         }
@@ -232,6 +239,7 @@ impl Screen {
 
     fn not_accepted(&mut self, c: usize) {
         self.unaccepted[c] = self.unaccepted[c].saturating_add(1);
+        self.widen[c] = self.widen[c].saturating_add(1);
     }
 
     /// The status bits of the last `check`.
@@ -262,6 +270,7 @@ impl Screen {
         self.accepted = from.accepted;
         self.last = from.last;
         self.unaccepted = from.unaccepted;
+        self.widen = from.widen;
         self.run_sum = from.run_sum;
         self.flags = from.flags;
         self.used = from.used;
