@@ -183,8 +183,19 @@ def main():
     if not records:
         print(f"error: no compatibility records in {a.records} (run the test suite first)", file=sys.stderr)
         return 1
-    with open(a.out, "w") as f:
-        f.write(render(records, problems))
+    text = render(records, problems)
+    # A run that finds what the committed table says leaves it untouched: the
+    # date and commit lines alone do not make the checkout dirty.
+    def content(t):
+        return [ln for ln in t.splitlines() if not ln.startswith(("* date:", "* commit:"))]
+    try:
+        with open(a.out) as f:
+            unchanged = content(f.read()) == content(text)
+    except FileNotFoundError:
+        unchanged = False
+    if not unchanged:
+        with open(a.out, "w") as f:
+            f.write(text)
     failed = [r for r in records if r["outcome"] == "fail"]
     print(f"{a.out}: {len(records)} checks in {len({(r['importer'], r['fmu'], r['fmi_version'], r['platform']) for r in records})} cells"
           f", {len(failed)} failed, {len(problems)} malformed records")

@@ -172,10 +172,13 @@ def section(progress=True):
                              f"{'at %.2f s' % (safe / 1000) if safe is not None else 'never'} | | "
                              f"{fmt(np.max(rb[0][k:])) if rb else 'diverged'} | {f'{np.max(rb[1][k:]):.0f}' if rb else ''} |")
     lines += ["", "Across a velocity reversal (50 ms freeze or dropout starting at "
-              f"{', '.join(map(str, ACROSS))} s): while the sensor is out the controller cannot see the Coulomb "
-              "friction flip sign, and the prediction carries the model's smooth tanh friction, not the plant's "
-              "stick and breakaway; the error is bounded by what the unmeasured flip does over the window "
-              "(a3f / M = 2.3 m/s2 acting for up to the window's length before the sensor returns).", "",
+              f"{', '.join(map(str, ACROSS))} s, 30 ms before the reference's reversal): no measurement shows "
+              "the Coulomb friction flip while the sensor is out. Unpredicted, the flip from -a3f to +a3f is a "
+              "force step of 2 a3f = 92 N on M = 20 kg, 4.6 m/s2, which over the 50 ms window would move the load "
+              "by 1/2 4.6 0.05^2 = 5.8e-3 m: that is the bound the physics sets for a controller that coasts on a model without "
+              "friction. The controllers' models carry the flip (the reduced model's smooth tanh(lambda v) "
+              "Coulomb term) and the DSMC pipelines add the reversal feedforward (friction_comp), so what remains "
+              "is the difference between the model's smooth flip and the plant's stick and breakaway:", "",
               "| algorithm | master | fault | max abs e (worst of the two reversals) | fault-free |", "|---|---|---|---|---|"]
     for alg, label in ALGORITHMS:
         for m in MASTERS:

@@ -88,3 +88,58 @@ fn fmu_do_step_does_not_allocate() {
     }
     assert_eq!(mine() - before, 0);
 }
+
+#[test]
+fn steps_through_faults_do_not_allocate() {
+    // Every algorithm through a dropout, a spike, a freeze for good (the
+    // safe state after coast_max) and a saturating actuator limit: the
+    // screening, the coasting and the status changes allocate nothing.
+    for algorithm in 1..=7 {
+        let mut s = Scenario {
+            stop_time: 3.0,
+            controller: ControllerConfig {
+                algorithm,
+                u_max: 30.0,
+                coast_max: 0.5,
+                ..ControllerConfig::default()
+            },
+            ..Scenario::default()
+        };
+        for o in [
+            "plant.fault_dropout_start=0.3",
+            "plant.fault_dropout_duration=0.05",
+            "plant.fault_spike_time=0.6",
+            "plant.fault_spike_pos=1e-3",
+            "plant.fault_freeze_start=1.0",
+            "plant.fault_freeze_duration=1e9",
+        ] {
+            s.apply_override(o).unwrap();
+        }
+        let mut lp = Loop::new(&s).unwrap();
+        lp.step().unwrap();
+        let before = mine();
+        for _ in 0..2500 {
+            lp.step().unwrap();
+        }
+        assert_eq!(mine() - before, 0, "algorithm {algorithm}");
+    }
+}
+
+#[test]
+fn fmu_do_step_through_a_dropout_does_not_allocate_unless_asked_to_log() {
+    let mut c = (eha_fmu::fmus::controller::INFO.instantiate)();
+    c.exit_initialization(0.0).unwrap();
+    let before = mine();
+    let mut changes = 0;
+    for k in 0..2000 {
+        let out = (600..650).contains(&k);
+        c.set_boolean(8, !out).unwrap();
+        c.set_real(1, if out { f64::NAN } else { 1e-6 * k as f64 }).unwrap();
+        c.do_step(k as f64 * 1e-3, 1e-3).unwrap();
+        // the layer asks with `wanted` false when logFaults is off
+        changes += usize::from(c.take_fault_notice(false).is_some());
+    }
+    assert_eq!(mine() - before, 0);
+    assert_eq!(changes, 0, "nothing formatted when not wanted");
+    assert!(c.get_integer(24) == 50, "fault_missing {}", c.get_integer(24));
+}

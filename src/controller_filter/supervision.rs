@@ -170,32 +170,35 @@ impl Screen {
             let e = prior.map_or(0.0, |p| v - p[c]);
             let sum = if repeated[c] { self.run_sum[c] + e } else { e };
             self.run_sum[c] = sum.clamp(-1e12, 1e12);
-            // A repeated value answers for the whole run it belongs to.
-            let stat = if repeated[c] {
-                self.run_sum[c].abs().max(e.abs())
+            // In squares (no square root per sample): |stat| against
+            // G sigma (1 + n)^2. A repeated value answers for the whole
+            // run it belongs to.
+            let e2 = e * e;
+            let stat2 = if repeated[c] {
+                e2.max(self.run_sum[c] * self.run_sum[c])
             } else {
-                e.abs()
+                e2
             };
-            let sigma = self.ms[c].sqrt().max(FLOOR[c]);
-            let base = self.gate * sigma;
-            let widen = if repeated[c] {
+            let base2 = self.gate * self.gate * self.ms[c].max(FLOOR[c] * FLOOR[c]);
+            let widen2 = if repeated[c] || self.widen[c] == 0 {
                 1.0
             } else {
                 let n = (self.widen[c] as f64).min(1e3);
-                (1.0 + n) * (1.0 + n)
+                let w = (1.0 + n) * (1.0 + n);
+                w * w
             };
             let armed = self.gate > 0.0
                 && prior.is_some()
                 && self.accepted[c] >= WARMUP
                 && (c == 0 || self.gate_vel);
-            verdict[c] = Some(if armed && !(stat <= base * widen) {
+            verdict[c] = Some(if armed && !(stat2 <= base2 * widen2) {
                 Err(())
             } else if armed {
                 // A sample taken back after a coast teaches the RMS at
                 // most a gate's worth.
-                Ok((e * e).min(base * base).min(MS_MAX))
+                Ok(e2.min(base2).min(MS_MAX))
             } else {
-                Ok((e * e).min(MS_MAX))
+                Ok(e2.min(MS_MAX))
             });
         }
         // Both channels repeating exactly while one of them disagrees with
@@ -215,8 +218,11 @@ impl Screen {
                 Some(Err(())) | Some(Ok(_)) if frozen => self.reject(c, true, &mut out),
                 Some(Err(())) => self.reject(c, repeated[c], &mut out),
                 Some(Ok(e2)) => {
-                    let n = self.accepted[c] as f64 + 1.0;
-                    let w = if n < MEMORY { 1.0 / n } else { 1.0 / MEMORY };
+                    let w = if self.accepted[c] + 1 < MEMORY as u64 {
+                        1.0 / (self.accepted[c] as f64 + 1.0)
+                    } else {
+                        1.0 / MEMORY
+                    };
                     self.ms[c] += w * (e2 - self.ms[c]);
                     self.accepted[c] += 1;
                     self.unaccepted[c] = 0;
