@@ -157,67 +157,32 @@ impl Screen {
     /// `prior` None: nothing to compare with (no model), missing only.
     pub fn check(&mut self, z: &Vector2<f64>, prior: Option<&State>) -> Vector2<f64> {
         self.flags = 0;
-        // Per channel: None missing, Some(Err(())) rejected, Some(Ok(e^2)).
-        let mut verdict: [Option<Result<f64, ()>>; 2] = [None, None];
-        let mut repeated = [false; 2];
-        for c in 0..self.channels {
+        let mut out = *z;
+        let n = self.channels.min(2);
+        // Both channels repeating exactly: a frozen sensor head if either
+        // disagrees with the prediction, and then the channel whose
+        // innovation has not grown past its gate yet is frozen too.
+        let head_frozen = n == 2
+            && z[0] == self.last[0]
+            && z[1] == self.last[1]
+            && prior.is_some()
+            && (0..2).any(|c| self.verdict(c, z[c], prior).is_none());
+        for c in 0..n {
             let v = z[c];
             if !v.is_finite() {
+                self.flags |= [bits::POS_MISSING, bits::VEL_MISSING][c];
+                self.not_accepted(c);
+                out[c] = f64::NAN;
                 continue;
             }
-            repeated[c] = v == self.last[c];
-            self.last[c] = v;
+            let repeated = v == self.last[c];
             let e = prior.map_or(0.0, |p| v - p[c]);
-            let sum = if repeated[c] { self.run_sum[c] + e } else { e };
-            self.run_sum[c] = sum.clamp(-1e12, 1e12);
-            // In squares (no square root per sample): |stat| against
-            // G sigma (1 + n)^2. A repeated value answers for the whole
-            // run it belongs to.
-            let e2 = e * e;
-            let stat2 = if repeated[c] {
-                e2.max(self.run_sum[c] * self.run_sum[c])
-            } else {
-                e2
-            };
-            let base2 = self.gate * self.gate * self.ms[c].max(FLOOR[c] * FLOOR[c]);
-            let widen2 = if repeated[c] || self.widen[c] == 0 {
-                1.0
-            } else {
-                let n = (self.widen[c] as f64).min(1e3);
-                let w = (1.0 + n) * (1.0 + n);
-                w * w
-            };
-            let armed = self.gate > 0.0
-                && prior.is_some()
-                && self.accepted[c] >= WARMUP
-                && (c == 0 || self.gate_vel);
-            verdict[c] = Some(if armed && !(stat2 <= base2 * widen2) {
-                Err(())
-            } else if armed {
-                // A sample taken back after a coast teaches the RMS at
-                // most a gate's worth.
-                Ok(e2.min(base2).min(MS_MAX))
-            } else {
-                Ok(e2.min(MS_MAX))
-            });
-        }
-        // Both channels repeating exactly while one of them disagrees with
-        // the prediction: the sensor head is frozen, and so is the channel
-        // whose innovation has not grown past its gate yet.
-        let frozen = self.channels == 2
-            && repeated == [true, true]
-            && verdict.iter().any(|v| matches!(v, Some(Err(()))));
-        let mut out = *z;
-        for c in 0..self.channels {
-            match verdict[c] {
-                None => {
-                    self.flags |= [bits::POS_MISSING, bits::VEL_MISSING][c];
-                    self.not_accepted(c);
-                    out[c] = f64::NAN;
-                }
-                Some(Err(())) | Some(Ok(_)) if frozen => self.reject(c, true, &mut out),
-                Some(Err(())) => self.reject(c, repeated[c], &mut out),
-                Some(Ok(e2)) => {
+            let verdict = self.verdict(c, v, prior);
+            self.last[c] = v;
+            let sum = if repeated { self.run_sum[c] + e } else { e };
+            self.run_sum[c] = sum.max(-1e12).min(1e12);
+            match verdict {
+                Some(e2) if !head_frozen => {
                     let w = if self.accepted[c] + 1 < MEMORY as u64 {
                         1.0 / (self.accepted[c] as f64 + 1.0)
                     } else {
@@ -228,12 +193,50 @@ impl Screen {
                     self.unaccepted[c] = 0;
                     self.widen[c] /= 2;
                 }
+                _ => self.reject(c, repeated || head_frozen, &mut out),
             }
         }
         self.used = [out[0], out[1]];
         out
     }
 
+    /// The gate on channel c's finite value v: Some(the squared innovation
+    /// the RMS learns) if it passes, None if it is rejected. In squares
+    /// (no square root per sample): |stat| against G sigma (1 + n)^2, a
+    /// repeated value answering for the whole run it belongs to.
+    #[inline]
+    fn verdict(&self, c: usize, v: f64, prior: Option<&State>) -> Option<f64> {
+        let Some(p) = prior else {
+            return Some(0.0);
+        };
+        let e = v - p[c];
+        let e2 = e * e;
+        let armed = self.gate > 0.0 && self.accepted[c] >= WARMUP && (c == 0 || self.gate_vel);
+        if !armed {
+            return Some(e2.min(MS_MAX));
+        }
+        let repeated = v == self.last[c];
+        let stat2 = if repeated {
+            let run = self.run_sum[c] + e;
+            e2.max(run * run)
+        } else {
+            e2
+        };
+        let base2 = self.gate * self.gate * self.ms[c].max(FLOOR[c] * FLOOR[c]);
+        let widen2 = if repeated || self.widen[c] == 0 {
+            1.0
+        } else {
+            let n = (self.widen[c] as f64).min(1e3);
+            let w = (1.0 + n) * (1.0 + n);
+            w * w
+        };
+        // a sample taken back after a coast teaches the RMS at most a
+        // gate's worth
+        (stat2 <= base2 * widen2).then(|| e2.min(base2).min(MS_MAX))
+    }
+
+    #[cold]
+    #[inline(never)]
     fn reject(&mut self, c: usize, repeated: bool, out: &mut Vector2<f64>) {
         self.flags |= [bits::POS_REJECTED, bits::VEL_REJECTED][c];
         if repeated {
