@@ -180,7 +180,7 @@ impl Screen {
             let verdict = self.verdict(c, v, prior);
             self.last[c] = v;
             let sum = if repeated { self.run_sum[c] + e } else { e };
-            self.run_sum[c] = sum.max(-1e12).min(1e12);
+            self.run_sum[c] = sum.clamp(-1e12, 1e12);
             match verdict {
                 Some(e2) if !head_frozen => {
                     let w = if self.accepted[c] + 1 < MEMORY as u64 {
