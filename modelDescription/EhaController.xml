@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="EhaController" guid="{c44385af-c6ed-8547-81bb-dcc0a32310fe}" description="Sliding-mode controller-filters for an electrohydraulic actuator: SMCF, SSMCF and baselines (EKF, PID, SPC)" generationTool="eha_fmu 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="EhaController" guid="{74bbee31-4bc0-8468-a3b6-3eec1a8921ca}" description="Sliding-mode controller-filters for an electrohydraulic actuator: SMCF, SSMCF and baselines (EKF, PID, SPC)" generationTool="eha_fmu 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="EhaController" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1/m">
@@ -456,8 +456,8 @@
       <Real unit="rad/s2" start="0.0"/>
     </ScalarVariable>
     <!-- index 97 -->
-    <ScalarVariable name="screen_gate" valueReference="172" description="Measurement screening: a channel whose innovation exceeds screen_gate times the RMS of its accepted innovations is rejected and the estimate coasts on its prediction (0: off; missing values are never used); see output fault" causality="parameter" variability="fixed" initial="exact">
-      <Real start="20.0"/>
+    <ScalarVariable name="screen_gate" valueReference="172" description="Measurement screening: a channel whose innovation exceeds screen_gate times the RMS of its accepted innovations is rejected and the estimate coasts on its prediction (0: off; missing values are never used; see output fault); -1 (start value): the algorithm&apos;s default, 20, and 50 for algorithm 7" causality="parameter" variability="fixed" initial="exact">
+      <Real start="-1.0"/>
     </ScalarVariable>
     <!-- index 98 -->
     <ScalarVariable name="coast_max" valueReference="173" description="A channel the estimate needs that stays missing or rejected longer than this takes the loop to the safe state: the pump speed is ramped to zero, which holds the load (fault bit 64)" causality="parameter" variability="fixed" initial="exact">

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="EhaController" instantiationToken="{c44385af-c6ed-8547-81bb-dcc0a32310fe}" description="Sliding-mode controller-filters for an electrohydraulic actuator: SMCF, SSMCF and baselines (EKF, PID, SPC)" generationTool="eha_fmu 0.1.0" variableNamingConvention="flat">
+<fmiModelDescription fmiVersion="3.0" modelName="EhaController" instantiationToken="{74bbee31-4bc0-8468-a3b6-3eec1a8921ca}" description="Sliding-mode controller-filters for an electrohydraulic actuator: SMCF, SSMCF and baselines (EKF, PID, SPC)" generationTool="eha_fmu 0.1.0" variableNamingConvention="flat">
   <CoSimulation modelIdentifier="EhaController" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="false" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false" providesEvaluateDiscreteStates="false"/>
   <UnitDefinitions>
     <Unit name="1/m">
@@ -290,7 +290,7 @@
     <!-- index 96 -->
     <Float64 name="u_slew" valueReference="171" declaredType="rad/s2" description="Slew-rate limit of the command (0: none)" causality="parameter" variability="tunable" initial="exact" start="0.0"/>
     <!-- index 97 -->
-    <Float64 name="screen_gate" valueReference="172" description="Measurement screening: a channel whose innovation exceeds screen_gate times the RMS of its accepted innovations is rejected and the estimate coasts on its prediction (0: off; missing values are never used); see output fault" causality="parameter" variability="fixed" initial="exact" start="20.0"/>
+    <Float64 name="screen_gate" valueReference="172" description="Measurement screening: a channel whose innovation exceeds screen_gate times the RMS of its accepted innovations is rejected and the estimate coasts on its prediction (0: off; missing values are never used; see output fault); -1 (start value): the algorithm&apos;s default, 20, and 50 for algorithm 7" causality="parameter" variability="fixed" initial="exact" start="-1.0"/>
     <!-- index 98 -->
     <Float64 name="coast_max" valueReference="173" declaredType="s" description="A channel the estimate needs that stays missing or rejected longer than this takes the loop to the safe state: the pump speed is ramped to zero, which holds the load (fault bit 64)" causality="parameter" variability="fixed" initial="exact" start="1.0"/>
   </ModelVariables>
