@@ -1030,10 +1030,11 @@ fn outputs_cannot_be_set_in_any_state(face: Face) {
                     v.vr,
                     face.state_name(st)
                 );
+                let ty = Ty::of(v.ty);
                 refused(
                     &f,
-                    f.set_real_vr(v.vr, 0.0),
-                    &face.func("SetReal"),
+                    f.set_any(ty, v.vr, 0.0),
+                    &face.func(&format!("Set{}", ty.op())),
                     &[&words],
                 );
             }
@@ -1113,10 +1114,15 @@ fn non_finite_parameters_and_inputs_are_refused_naming_the_variable(face: Face) 
     let api = Api::rlib(face);
     for w in BOTH {
         let mut f = Fmu::new(api, w);
+        // The controller's measurements are the exception: a NaN there is a
+        // missing measurement when its z_*_valid is false, which the master
+        // may set after it; doStep refuses one marked valid
+        // (measurements_are_checked_at_do_step, below).
         let reals = w
             .variables()
             .iter()
-            .filter(|v| v.ty == VarType::Real && v.causality != Causality::Output);
+            .filter(|v| v.ty == VarType::Real && v.causality != Causality::Output)
+            .filter(|v| !is_measurement(w, v));
         for v in reals {
             for x in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
                 for st in [St::Instantiated, St::InitializationMode] {
@@ -1146,7 +1152,8 @@ fn non_finite_parameters_and_inputs_are_refused_naming_the_variable(face: Face) 
         for input in w
             .variables()
             .iter()
-            .filter(|v| v.causality == Causality::Input)
+            .filter(|v| v.causality == Causality::Input && v.ty == VarType::Real)
+            .filter(|v| !is_measurement(w, v))
         {
             let f = reach(api, w, St::StepComplete);
             refused(
@@ -1156,7 +1163,27 @@ fn non_finite_parameters_and_inputs_are_refused_naming_the_variable(face: Face) 
                 &[&format!("'{}'", input.name), "finite"],
             );
         }
+        // A measurement: NaN is taken, and refused by doStep while its
+        // valid flag is true, naming both.
+        for input in w.variables().iter().filter(|v| is_measurement(w, v)) {
+            let f = reach(api, w, St::StepComplete);
+            ok(f.set_real_vr(input.vr, f64::NAN), &f);
+            f.log.clear();
+            let r = f.step_at(f.t());
+            refused(
+                &f,
+                r,
+                &face.func("DoStep"),
+                &[&format!("'{}'", input.name), &format!("{}_valid", input.name)],
+            );
+        }
     }
+}
+
+/// The controller's measurement inputs, z_pos and z_vel (each with a
+/// z_*_valid flag).
+fn is_measurement(w: Which, v: &eha_fmu::fmi::model::Variable) -> bool {
+    w.info().model_identifier == "EhaController" && (v.name == "z_pos" || v.name == "z_vel")
 }
 
 /// The serialized FMU state of `f` (available in every state, Error too).

@@ -310,11 +310,15 @@ impl Which {
         (5000..).find(|v| !used.contains(v)).unwrap()
     }
 
-    /// The outputs, in table order.
+    /// The Real outputs, in table order (the signals a master reads per
+    /// step; the Integer and Boolean outputs have their own Get).
     pub fn outputs(self) -> Vec<u32> {
         self.variables()
             .iter()
-            .filter(|v| v.causality == eha_fmu::fmi::Causality::Output)
+            .filter(|v| {
+                v.causality == eha_fmu::fmi::Causality::Output
+                    && v.ty == eha_fmu::fmi::VarType::Real
+            })
             .map(|v| v.vr)
             .collect()
     }
