@@ -169,6 +169,7 @@ def test_diverging_and_refused_runs_are_recorded(client, tmp_path, fmus):
         algorithms = ["pid"]
         [fixed]
         plant = { u_max = 1e12 }
+        controller = { u_max = 1e11 }
         [uncertain]
         "controller.pid_kp" = { choices = [20000.0, -1e7] }
         [design]

@@ -153,7 +153,7 @@ def test_other_step_sizes_equal_the_fmi2_loop(factor):
 @pytest.mark.parametrize("name", NAMES)
 def test_fmu_state_rollback_and_serialization(name):
     u = Unit3(fmu3(name), "s", {})
-    outs = [v.valueReference for v in u.md.modelVariables if v.causality == "output"]
+    outs = [v.valueReference for v in u.md.modelVariables if v.causality == "output" and v.type == "Float64"]
     ins = [v.valueReference for v in u.md.modelVariables if v.causality == "input" and v.type == "Float64"]
     h = 1e-3
 
