@@ -171,6 +171,11 @@ def section(progress=True):
                              f"{'in %d ms' % (first - k) if first is not None else 'no'}, safe state "
                              f"{'at %.2f s' % (safe / 1000) if safe is not None else 'never'} | | "
                              f"{fmt(np.max(rb[0][k:])) if rb else 'diverged'} | {f'{np.max(rb[1][k:]):.0f}' if rb else ''} |")
+    lines += ["", "Notes: the position-only filters (SMCF, SMC + KF) see a freeze only as a run of repeated "
+              "positions whose innovations add up, so they report it after 15-16 ms (their innovation RMS is "
+              "4e-6 m against SSMCF's 1e-7 m); the full-state DSMC under Jacobi is never *back* by the 20 % "
+              "criterion because its fault-free loop, chattering at up to 3.2e-4 m, is itself irregular from one "
+              "reversal to the next, so any perturbation moves its later reversal errors by more than that."]
     lines += ["", "Across a velocity reversal (50 ms freeze or dropout starting at "
               f"{', '.join(map(str, ACROSS))} s, 30 ms before the reference's reversal): no measurement shows "
               "the Coulomb friction flip while the sensor is out. Unpredicted, the flip from -a3f to +a3f is a "
