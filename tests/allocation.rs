@@ -134,12 +134,17 @@ fn fmu_do_step_through_a_dropout_does_not_allocate_unless_asked_to_log() {
     for k in 0..2000 {
         let out = (600..650).contains(&k);
         c.set_boolean(8, !out).unwrap();
-        c.set_real(1, if out { f64::NAN } else { 1e-6 * k as f64 }).unwrap();
+        c.set_real(1, if out { f64::NAN } else { 1e-6 * k as f64 })
+            .unwrap();
         c.do_step(k as f64 * 1e-3, 1e-3).unwrap();
         // the layer asks with `wanted` false when logFaults is off
         changes += usize::from(c.take_fault_notice(false).is_some());
     }
     assert_eq!(mine() - before, 0);
     assert_eq!(changes, 0, "nothing formatted when not wanted");
-    assert!(c.get_integer(24) == 50, "fault_missing {}", c.get_integer(24));
+    assert!(
+        c.get_integer(24) == 50,
+        "fault_missing {}",
+        c.get_integer(24)
+    );
 }

@@ -186,7 +186,10 @@ fn every_algorithm_coasts_through_a_dropout_without_diverging() {
             let r = trace(master, algorithm, &window(t, d, "dropout"));
             let (k, end) = (sample(t), sample(t + d));
             let name = format!("{master:?} algorithm {algorithm}");
-            assert!(r.fault[k..end].iter().all(|f| f & bits::POS_MISSING != 0), "{name}");
+            assert!(
+                r.fault[k..end].iter().all(|f| f & bits::POS_MISSING != 0),
+                "{name}"
+            );
             // bounded by four times the fault-free worst case or 1e-4 m
             let worst = max(&r.e[k..end + 200]);
             let bound = (4.0 * max(&clean.e[k..])).max(1e-4);

@@ -1174,7 +1174,10 @@ fn non_finite_parameters_and_inputs_are_refused_naming_the_variable(face: Face) 
                 &f,
                 r,
                 &face.func("DoStep"),
-                &[&format!("'{}'", input.name), &format!("{}_valid", input.name)],
+                &[
+                    &format!("'{}'", input.name),
+                    &format!("{}_valid", input.name),
+                ],
             );
         }
     }

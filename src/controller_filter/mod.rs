@@ -1028,15 +1028,16 @@ impl ControllerFilter {
         let z = Vector2::new(z_pos, vel);
         let (hist, lin, nl) = (&self.history, &self.linear, &self.model);
         let (kept, screen) = (&mut self.next_prior, &mut self.screen);
+        // Algorithm 7: the model's one-step prediction from the last state
+        // used (its screen's prior, and the residual below).
+        let mut full_state_prior = None;
         let (control, correction, xhat, k) = match &mut self.pipeline {
             // SMCF / SSMCF and their Kalman-filter pairings: filter on the
             // applied input, then the law on the state the next input
             // meets, x^_{k+d|k} (delay.rs; x^_{k|k} for d = 0).
             Pipeline::Smcf(p) => p.sample(first, &z, lin, hist, d, &xd_law, &xd_law_next, screen),
             Pipeline::SmcKf(p) => p.sample(first, &z, lin, hist, d, &xd_law, &xd_law_next, screen),
-            Pipeline::Ssmcf(p) => {
-                p.sample(first, &z, hist, d, kept, &xd_law, &xd_law_next, screen)
-            }
+            Pipeline::Ssmcf(p) => p.sample(first, &z, hist, d, kept, &xd_law, &xd_law_next, screen),
             Pipeline::DsmcEkf(p) => {
                 p.sample(first, &z, hist, d, kept, &xd_law, &xd_law_next, screen)
             }
@@ -1045,6 +1046,7 @@ impl ControllerFilter {
                 // is what a measured channel is screened against and what
                 // replaces one that is not used.
                 let prior = self.x_meas_prev.map(|xp| nl.step(&xp, u_applied));
+                full_state_prior = prior;
                 let zs = screen.check(&z, prior.as_ref());
                 match prior {
                     _ if zs[0].is_finite() && zs[1].is_finite() => {
@@ -1065,34 +1067,18 @@ impl ControllerFilter {
             }
             // PID and SPC: screened against the constant-velocity
             // prediction of the last position used (their only model).
-            Pipeline::Pid(p) => {
-                match baseline_position(&mut self.x_meas_prev, nl, u_applied, &z, screen) {
-                    Some(pos) => (
-                        ControlOutput {
-                            u: p.control(xd[0] - pos),
-                            s: 0.0,
-                        },
-                        Correction::Applied,
-                        State::new(pos, vel, 0.0),
-                        State::zeros(),
-                    ),
-                    None => hold(&self.out),
-                }
-            }
-            Pipeline::Spc(p) => {
-                match baseline_position(&mut self.x_meas_prev, nl, u_applied, &z, screen) {
-                    Some(pos) => (
-                        ControlOutput {
-                            u: p.control(xd[0] - pos),
-                            s: 0.0,
-                        },
-                        Correction::Applied,
-                        State::new(pos, vel, 0.0),
-                        State::zeros(),
-                    ),
-                    None => hold(&self.out),
-                }
-            }
+            Pipeline::Pid(p) => baseline_sample(
+                baseline_position(&mut self.x_meas_prev, nl, u_applied, &z, screen),
+                vel,
+                &self.out,
+                |pos| p.control(xd[0] - pos),
+            ),
+            Pipeline::Spc(p) => baseline_sample(
+                baseline_position(&mut self.x_meas_prev, nl, u_applied, &z, screen),
+                vel,
+                &self.out,
+                |pos| p.control(xd[0] - pos),
+            ),
         };
         let safe = self.supervisor.observe(&self.screen);
         // Robustness additions (estimators/disturbance.rs,
@@ -1114,13 +1100,12 @@ impl ControllerFilter {
             // while a channel is not measured: the estimate holds).
             Pipeline::DsmcFullState(law) => {
                 let (c, ts_cb) = law.surface();
-                let residual = match self.x_meas_prev {
-                    Some(xp) if correction == Correction::Applied => {
-                        xhat - self.model.step(&xp, u_applied)
-                    }
+                let residual = match full_state_prior {
+                    Some(p) if correction == Correction::Applied => xhat - p,
                     _ => State::zeros(),
                 };
-                if correction != Correction::MissingMeasurement || self.x_meas_prev.is_some() {
+                // (none before the first measured state: nothing to hold)
+                if correction == Correction::Applied || full_state_prior.is_some() {
                     self.x_meas_prev = Some(xhat);
                 }
                 Some(((c * residual)[0], ts_cb))
@@ -1195,7 +1180,11 @@ impl ControllerFilter {
         // and the inputs before u_k (delay.rs).
         let used = self.screen.used();
         // (A position-only pipeline's bank reads the position alone.)
-        let vel_used = if self.screen.channels() == 2 { used[1] } else { vel };
+        let vel_used = if self.screen.channels() == 2 {
+            used[1]
+        } else {
+            vel
+        };
         if let Delay::Estimated(bank) = &mut self.delay {
             if let Some(change) = bank.update([used[0], vel_used], &self.history) {
                 self.delay_change = Some(change);
@@ -1246,6 +1235,28 @@ fn baseline_position(
     } else {
         *prev = prior;
         None
+    }
+}
+
+/// PID's or SPC's sample: its law on the position used, or without one the
+/// last command held.
+fn baseline_sample(
+    pos: Option<f64>,
+    vel: f64,
+    out: &ControllerOutputs,
+    law: impl FnOnce(f64) -> f64,
+) -> (ControlOutput, Correction, State, State) {
+    match pos {
+        Some(pos) => (
+            ControlOutput {
+                u: law(pos),
+                s: 0.0,
+            },
+            Correction::Applied,
+            State::new(pos, vel, 0.0),
+            State::zeros(),
+        ),
+        None => hold(out),
     }
 }
 

@@ -308,7 +308,6 @@ impl Actuator {
         }
     }
 
-
     /// The command sent for the wanted `u` (`safe`: ramp to zero instead),
     /// and the status bits of the limits that acted.
     pub fn limit(&mut self, u: f64, safe: bool) -> (f64, i32) {
@@ -413,10 +412,6 @@ impl Supervisor {
             self.status = s;
         }
         s
-    }
-
-    pub fn status(&self) -> i32 {
-        self.status
     }
 
     pub fn take_change(&mut self) -> Option<(i32, i32)> {
@@ -531,6 +526,9 @@ mod tests {
         }
         let old_new = sup.take_change().unwrap();
         assert_eq!(old_new.0, 0);
-        assert_eq!(describe(bits::COASTING | bits::SATURATED), "coasting on the prediction, saturated at u_max");
+        assert_eq!(
+            describe(bits::COASTING | bits::SATURATED),
+            "coasting on the prediction, saturated at u_max"
+        );
     }
 }

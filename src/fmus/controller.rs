@@ -12,8 +12,8 @@ use super::{
     variable_table, Signal, Table,
 };
 use crate::controller_filter::config::ControllerConfig;
-use crate::controller_filter::{ControllerFilter, ControllerInputs, StepFault};
 use crate::controller_filter::supervision;
+use crate::controller_filter::{ControllerFilter, ControllerInputs, StepFault};
 use crate::fmi::{Causality, Model, ModelInfo, StepError, VarType, Variability, Variable};
 use crate::models::State;
 use crate::params::{ParamTable, ParamValue};

@@ -12,9 +12,9 @@
 
 use super::linear::LinearEha;
 use super::noise::{quantise, NoiseKind, Prng};
-use super::sensor_faults::{FaultState, SensorFaults};
 use super::nonlinear::NonlinearEha;
 use super::physical::PhysicalEha;
+use super::sensor_faults::{FaultState, SensorFaults};
 use super::State;
 use crate::sample_grid;
 use nalgebra::{Matrix3, Vector3};

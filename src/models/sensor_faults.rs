@@ -70,7 +70,10 @@ impl FaultState {
     }
 
     pub fn is_valid(&self) -> bool {
-        self.rng.is_valid() && self.frozen.is_none_or(|f| f.iter().all(|v| !v.is_infinite()))
+        self.rng.is_valid()
+            && self
+                .frozen
+                .is_none_or(|f| f.iter().all(|v| !v.is_infinite()))
     }
 }
 
@@ -87,12 +90,18 @@ fn channels(name: &'static str, c: i32) -> Result<i32, ConfigError> {
 
 fn window(names: [&'static str; 2], w: [f64; 2]) -> Result<Window, ConfigError> {
     if !w[0].is_finite() {
-        return Err(ConfigError::new(names[0], format!("{} must be finite", w[0])));
+        return Err(ConfigError::new(
+            names[0],
+            format!("{} must be finite", w[0]),
+        ));
     }
     if !(w[1] >= 0.0 && w[1].is_finite()) {
         return Err(ConfigError::new(
             names[1],
-            format!("{} s must be >= 0 (0: off; a long one, e.g. 1e9, for good)", w[1]),
+            format!(
+                "{} s must be >= 0 (0: off; a long one, e.g. 1e9, for good)",
+                w[1]
+            ),
         ));
     }
     Ok(Window {
@@ -139,9 +148,15 @@ impl SensorFaults {
             freeze_channels: channels("fault_freeze_channels", freeze.1)?,
             spike_time: spike[0],
             spike: sizes(["fault_spike_pos", "fault_spike_vel"], [spike[1], spike[2]])?,
-            bias: window(["fault_bias_start", "fault_bias_duration"], [bias[0], bias[1]])?,
+            bias: window(
+                ["fault_bias_start", "fault_bias_duration"],
+                [bias[0], bias[1]],
+            )?,
             bias_size: sizes(["fault_bias_pos", "fault_bias_vel"], [bias[2], bias[3]])?,
-            burst: window(["fault_burst_start", "fault_burst_duration"], [burst[0], burst[1]])?,
+            burst: window(
+                ["fault_burst_start", "fault_burst_duration"],
+                [burst[0], burst[1]],
+            )?,
             burst_size,
         })
     }
@@ -250,11 +265,23 @@ mod tests {
 
     #[test]
     fn bad_parameters_are_named() {
-        let e = SensorFaults::build(([0.0, -1.0], 3), ([0.0, 0.0], 3), [0.0; 3], [0.0; 4], [0.0; 4])
-            .unwrap_err();
+        let e = SensorFaults::build(
+            ([0.0, -1.0], 3),
+            ([0.0, 0.0], 3),
+            [0.0; 3],
+            [0.0; 4],
+            [0.0; 4],
+        )
+        .unwrap_err();
         assert_eq!(e.param, "fault_dropout_duration");
-        let e = SensorFaults::build(([0.0, 0.0], 4), ([0.0, 0.0], 3), [0.0; 3], [0.0; 4], [0.0; 4])
-            .unwrap_err();
+        let e = SensorFaults::build(
+            ([0.0, 0.0], 4),
+            ([0.0, 0.0], 3),
+            [0.0; 3],
+            [0.0; 4],
+            [0.0; 4],
+        )
+        .unwrap_err();
         assert_eq!(e.param, "fault_dropout_channels");
     }
 }
