@@ -47,8 +47,11 @@ PEERS="$PY benches/python/peers.py --fmu $OUT/fmu"
 $PEERS nullfmu "$OUT/nullfmu.so" "$OUT/null"
 
 step "native traces (eha run) and the numerical check of the Python ports"
+# The ports are the seed's loop, without the input-delay compensation
+# (src/controller_filter/delay.rs): the traces they are checked on run with
+# input_delay = 0.
 for s in smcf_linear default dsmc_ekf; do
-  "$EHA" run "scenarios/$s.toml" --out "$OUT" >/dev/null 2>&1
+  "$EHA" run "scenarios/$s.toml" --set controller.input_delay=0 --out "$OUT" >/dev/null 2>&1
 done
 $PEERS check "$OUT"
 

@@ -69,6 +69,14 @@ def load_config(scenario):
 
     with open(os.path.join(ROOT, "scenarios", f"{scenario}.toml"), "rb") as f:
         cfg.update(tomllib.load(f).get("controller", {}))
+    # -1 is "the algorithm's default" (ControllerConfig::dob_gain_in_use,
+    # friction_comp_in_use in src/controller_filter/config.rs): the values
+    # the Rust step uses
+    a = cfg["algorithm"]
+    if cfg["dob_gain"] == -1.0:
+        cfg["dob_gain"] = {1: 0.0, 3: 0.0, 7: 0.3}.get(a, 0.7)
+    if cfg["friction_comp"] == -1.0:
+        cfg["friction_comp"] = 0.0 if a in (1, 3, 7) else 0.4
     return cfg
 
 
