@@ -1,5 +1,6 @@
 //! A native FMI 2.0 Co-Simulation master that loads FMU binaries with dlopen
-//! and drives them through the C ABI only, to measure what the FMI layer
+//! (the project's loader, src/cosim/library.rs) and drives them through the
+//! C ABI only, to measure what the FMI layer
 //! costs (issue 6). It compares, in one process and interleaved repetition
 //! by repetition:
 //!
@@ -7,7 +8,7 @@
 //!   our EhaController, on the do-nothing C FMU (benches/nullfmu/nullfmu.c),
 //!   and our pure core step (`ControllerFilter::step`) on the same inputs;
 //! * closed-loop steps: the native loop (`Loop::step`), this master over our
-//!   two FMUs (the Gauss-Seidel order of scripts/cosim.py), and this master
+//!   two FMUs (the Gauss-Seidel order of eha_fmu.cosim), and this master
 //!   over two null FMUs.
 //!
 //! ```text
@@ -27,140 +28,15 @@
 
 use eha_fmu::controller_filter::config::ControllerConfig;
 use eha_fmu::controller_filter::{ControllerFilter, ControllerInputs};
+use eha_fmu::cosim::description::{Description, Kind};
+use eha_fmu::cosim::library::{Fmu as Library, Instance, Vr};
 use eha_fmu::simulation::closed_loop::{run, Loop};
 use eha_fmu::simulation::scenario::Scenario;
-use std::ffi::{c_char, c_int, c_uint, c_void, CStr, CString};
 use std::hint::black_box;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-// ----- the C ABI (fmi2FunctionTypes.h), as a master sees it -----------------
-
-type Component = *mut c_void;
-type Status = c_int;
-type Vr = c_uint;
-
-/// fmi2CallbackFunctions. The logger is variadic in C; it is passed as a
-/// plain pointer to a non-variadic function of the same fixed arguments,
-/// which the x86-64 and AArch64 calling conventions make compatible.
-#[repr(C)]
-struct Callbacks {
-    logger: *const c_void,
-    allocate_memory: unsafe extern "C" fn(usize, usize) -> *mut c_void,
-    free_memory: unsafe extern "C" fn(*mut c_void),
-    step_finished: *const c_void,
-    component_environment: *mut c_void,
-}
-
-unsafe extern "C" fn logger(
-    _env: *mut c_void,
-    name: *const c_char,
-    status: c_int,
-    category: *const c_char,
-    message: *const c_char,
-) {
-    let s = |p: *const c_char| {
-        if p.is_null() {
-            String::new()
-        } else {
-            CStr::from_ptr(p).to_string_lossy().into_owned()
-        }
-    };
-    eprintln!(
-        "[{}] status {status} {}: {}",
-        s(name),
-        s(category),
-        s(message)
-    );
-}
-
-unsafe extern "C" fn allocate(n: usize, size: usize) -> *mut c_void {
-    libc::calloc(n, size)
-}
-
-unsafe extern "C" fn release(p: *mut c_void) {
-    libc::free(p)
-}
-
-type InstantiateFn = unsafe extern "C" fn(
-    *const c_char,
-    c_int,
-    *const c_char,
-    *const c_char,
-    *const Callbacks,
-    c_int,
-    c_int,
-) -> Component;
-type ComponentFn = unsafe extern "C" fn(Component) -> Status;
-type SetupFn = unsafe extern "C" fn(Component, c_int, f64, f64, c_int, f64) -> Status;
-type GetRealFn = unsafe extern "C" fn(Component, *const Vr, usize, *mut f64) -> Status;
-type SetRealFn = unsafe extern "C" fn(Component, *const Vr, usize, *const f64) -> Status;
-type SetIntFn = unsafe extern "C" fn(Component, *const Vr, usize, *const c_int) -> Status;
-type DoStepFn = unsafe extern "C" fn(Component, f64, f64, c_int) -> Status;
-
-/// One FMU binary, loaded once; its entry points.
-struct Library {
-    path: PathBuf,
-    instantiate: InstantiateFn,
-    free_instance: unsafe extern "C" fn(Component),
-    setup_experiment: SetupFn,
-    enter_initialization_mode: ComponentFn,
-    exit_initialization_mode: ComponentFn,
-    terminate: ComponentFn,
-    get_real: GetRealFn,
-    set_real: SetRealFn,
-    set_integer: SetIntFn,
-    set_boolean: SetIntFn,
-    do_step: DoStepFn,
-}
-
-unsafe fn symbol<T: Copy>(handle: *mut c_void, name: &str) -> T {
-    let c = CString::new(name).unwrap();
-    let p = libc::dlsym(handle, c.as_ptr());
-    assert!(!p.is_null(), "symbol {name} not found");
-    std::mem::transmute_copy(&p)
-}
-
-impl Library {
-    fn open(path: &Path) -> Library {
-        let c = CString::new(path.to_str().unwrap()).unwrap();
-        unsafe {
-            let h = libc::dlopen(c.as_ptr(), libc::RTLD_NOW | libc::RTLD_LOCAL);
-            if h.is_null() {
-                panic!(
-                    "dlopen {}: {}",
-                    path.display(),
-                    CStr::from_ptr(libc::dlerror()).to_string_lossy()
-                );
-            }
-            // The handle is never closed: the libraries live as long as the process.
-            Library {
-                path: path.to_path_buf(),
-                instantiate: symbol(h, "fmi2Instantiate"),
-                free_instance: symbol(h, "fmi2FreeInstance"),
-                setup_experiment: symbol(h, "fmi2SetupExperiment"),
-                enter_initialization_mode: symbol(h, "fmi2EnterInitializationMode"),
-                exit_initialization_mode: symbol(h, "fmi2ExitInitializationMode"),
-                terminate: symbol(h, "fmi2Terminate"),
-                get_real: symbol(h, "fmi2GetReal"),
-                set_real: symbol(h, "fmi2SetReal"),
-                set_integer: symbol(h, "fmi2SetInteger"),
-                set_boolean: symbol(h, "fmi2SetBoolean"),
-                do_step: symbol(h, "fmi2DoStep"),
-            }
-        }
-    }
-}
-
-static CALLBACKS: Callbacks = Callbacks {
-    logger: logger as *const c_void,
-    allocate_memory: allocate,
-    free_memory: release,
-    step_finished: std::ptr::null(),
-    component_environment: std::ptr::null_mut(),
-};
-// Only read by the FMUs; the raw pointers in it are null or functions.
-unsafe impl Sync for Callbacks {}
+// ----- the C ABI: the project's own loader (src/cosim/library.rs) ---------
 
 /// A parameter value to set during initialization.
 #[derive(Clone, Copy, Debug)]
@@ -170,158 +46,96 @@ enum Value {
     Boolean(bool),
 }
 
-/// One instance, with a status check after every call (as a real master does).
+/// One instance, with a status check after every call (as a real master
+/// does); a failed call ends the benchmark with the loader's message.
 struct Fmu<'a> {
-    lib: &'a Library,
-    c: Component,
+    inst: Instance<'a>,
 }
 
-fn ok(st: Status, what: &str) {
-    if st != 0 {
-        panic!("{what} returned status {st}");
+fn ok(r: Result<(), String>) {
+    if let Err(e) = r {
+        panic!("{e}");
     }
 }
 
+/// A binary with the description of `md` (the null FMU takes any
+/// description and the token "{null}").
+fn open(lib: &Path, md: &Description) -> Library {
+    Library::from_parts(lib, md.clone()).unwrap_or_else(|e| panic!("{e}"))
+}
+
 impl<'a> Fmu<'a> {
-    fn new(lib: &'a Library, name: &str, guid: &str, params: &[(Vr, Value)]) -> Fmu<'a> {
-        let name_c = CString::new(name).unwrap();
-        let guid_c = CString::new(guid).unwrap();
-        let dir = lib.path.parent().unwrap().canonicalize().unwrap();
-        let dir = dir.display();
-        let uri = CString::new(format!("file://{dir}/")).unwrap();
-        unsafe {
-            let c = (lib.instantiate)(
-                name_c.as_ptr(),
-                1, // fmi2CoSimulation
-                guid_c.as_ptr(),
-                uri.as_ptr(),
-                &CALLBACKS,
-                0,
-                0,
-            );
-            assert!(!c.is_null(), "fmi2Instantiate {name} failed");
-            ok(
-                (lib.setup_experiment)(c, 0, 0.0, 0.0, 0, 0.0),
-                "setupExperiment",
-            );
-            ok(
-                (lib.enter_initialization_mode)(c),
-                "enterInitializationMode",
-            );
-            for &(vr, v) in params {
-                let st = match v {
-                    Value::Real(x) => (lib.set_real)(c, &vr, 1, &x),
-                    Value::Integer(i) => (lib.set_integer)(c, &vr, 1, &i),
-                    Value::Boolean(b) => (lib.set_boolean)(c, &vr, 1, &(b as c_int)),
-                };
-                ok(st, "set parameter");
-            }
-            ok((lib.exit_initialization_mode)(c), "exitInitializationMode");
-            Fmu { lib, c }
+    fn new(lib: &'a Library, name: &str, params: &[(Vr, Value)]) -> Fmu<'a> {
+        let mut inst = lib.instantiate(name).unwrap_or_else(|e| panic!("{e}"));
+        for &(vr, v) in params {
+            ok(match v {
+                Value::Real(x) => inst.set_real(&[vr], &[x]),
+                Value::Integer(i) => inst.set_integer(&[vr], &[i]),
+                Value::Boolean(b) => inst.set_boolean(&[vr], &[b]),
+            });
         }
+        ok(inst.exit_initialization_mode());
+        Fmu { inst }
     }
 
     #[inline(always)]
     fn set_real(&mut self, vr: &[Vr], v: &[f64]) {
-        ok(
-            unsafe { (self.lib.set_real)(self.c, vr.as_ptr(), vr.len(), v.as_ptr()) },
-            "fmi2SetReal",
-        );
+        ok(self.inst.set_real(vr, v));
     }
 
     #[inline(always)]
     fn get_real(&mut self, vr: &[Vr], v: &mut [f64]) {
-        ok(
-            unsafe { (self.lib.get_real)(self.c, vr.as_ptr(), vr.len(), v.as_mut_ptr()) },
-            "fmi2GetReal",
-        );
+        ok(self.inst.get_real(vr, v));
     }
 
     /// doStep from the communication point k h (no accumulated drift).
     #[inline(always)]
     fn do_step(&mut self, k: u64, h: f64) {
-        let t = k as f64 * h;
-        ok(unsafe { (self.lib.do_step)(self.c, t, h, 1) }, "fmi2DoStep");
-    }
-}
-
-impl Drop for Fmu<'_> {
-    fn drop(&mut self) {
-        unsafe {
-            (self.lib.terminate)(self.c);
-            (self.lib.free_instance)(self.c);
-        }
+        ok(self.inst.do_step(k as f64 * h, h));
     }
 }
 
 // ----- metadata from the committed modelDescription.xml -----------------------
 
-fn attr<'s>(tag: &'s str, name: &str) -> Option<&'s str> {
-    let key = format!(" {name}=\"");
-    let i = tag.find(&key)? + key.len();
-    Some(&tag[i..i + tag[i..].find('"')?])
-}
-
-struct Description {
-    guid: String,
-    /// name -> (value reference, type element)
-    vars: Vec<(String, Vr, String)>,
-}
-
 fn description(path: &Path) -> Description {
     let xml = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    let guid = attr(&xml, "guid").expect("guid").to_string();
-    let vars = xml
-        .split("<ScalarVariable")
-        .skip(1)
-        .map(|chunk| {
-            let name = attr(chunk, "name").unwrap().to_string();
-            let vr = attr(chunk, "valueReference").unwrap().parse().unwrap();
-            let body = &chunk[chunk.find('>').unwrap()..];
-            let ty = body[body.find('<').unwrap() + 1..]
-                .split([' ', '/', '>'])
-                .next()
-                .unwrap()
-                .to_string();
-            (name, vr, ty)
-        })
-        .collect();
-    Description { guid, vars }
+    Description::parse(&xml).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
 }
 
-impl Description {
-    fn vr(&self, name: &str) -> Option<Vr> {
-        self.vars.iter().find(|(n, _, _)| n == name).map(|v| v.1)
-    }
+/// The null FMU in the place of `md`'s model: its variables, the null token.
+fn as_null(md: &Description) -> Description {
+    let mut n = md.clone();
+    n.token = "{null}".into();
+    n
+}
 
-    /// The parameters of one scenario section, as the fmpy master sets them.
-    fn params(&self, table: Option<&toml::Value>) -> Vec<(Vr, Value)> {
-        let Some(t) = table.and_then(|t| t.as_table()) else {
-            return Vec::new();
-        };
-        t.iter()
-            .map(|(k, v)| {
-                let (_, vr, ty) = self
-                    .vars
-                    .iter()
-                    .find(|(n, _, _)| n == k)
-                    .unwrap_or_else(|| panic!("no variable {k}"));
-                let val = match ty.as_str() {
-                    "Real" => {
-                        Value::Real(v.as_float().or(v.as_integer().map(|i| i as f64)).unwrap())
-                    }
-                    "Integer" => Value::Integer(v.as_integer().unwrap() as i32),
-                    _ => Value::Boolean(v.as_bool().unwrap()),
-                };
-                (*vr, val)
-            })
-            .collect()
-    }
+fn vr_of(md: &Description, name: &str) -> Option<Vr> {
+    md.var(name).map(|v| v.vr)
+}
+
+/// The parameters of one scenario section, as the fmpy master sets them.
+fn params(md: &Description, table: Option<&toml::Value>) -> Vec<(Vr, Value)> {
+    let Some(t) = table.and_then(|t| t.as_table()) else {
+        return Vec::new();
+    };
+    t.iter()
+        .map(|(k, v)| {
+            let var = md.var(k).unwrap_or_else(|| panic!("no variable {k}"));
+            let val = match var.kind {
+                Kind::Real => {
+                    Value::Real(v.as_float().or(v.as_integer().map(|i| i as f64)).unwrap())
+                }
+                Kind::Integer => Value::Integer(v.as_integer().unwrap() as i32),
+                _ => Value::Boolean(v.as_bool().unwrap()),
+            };
+            (var.vr, val)
+        })
+        .collect()
 }
 
 // ----- measurements -----------------------------------------------------------
 
-/// The signals scripts/cosim.py exchanges, by name (value references are
+/// The signals eha_fmu.cosim exchanges, by name (value references are
 /// read from modelDescription.xml).
 const CTRL_IN: [&str; 3] = ["z_pos", "z_vel", "z_acc"];
 const CTRL_OUT: [&str; 11] = [
@@ -342,10 +156,10 @@ struct Wiring {
 impl Wiring {
     fn new(cd: &Description, pd: &Description) -> Wiring {
         Wiring {
-            z_in: CTRL_IN.iter().filter_map(|n| cd.vr(n)).collect(),
-            c_out: CTRL_OUT.map(|n| cd.vr(n).expect(n)),
-            u_in: [pd.vr("u").expect("u")],
-            p_out: PLANT_OUT.map(|n| pd.vr(n).expect(n)),
+            z_in: CTRL_IN.iter().filter_map(|n| vr_of(cd, n)).collect(),
+            c_out: CTRL_OUT.map(|n| vr_of(cd, n).expect(n)),
+            u_in: [vr_of(pd, "u").expect("u")],
+            p_out: PLANT_OUT.map(|n| vr_of(pd, n).expect(n)),
         }
     }
 }
@@ -368,7 +182,7 @@ struct CoSim<'a> {
 }
 
 impl CoSim<'_> {
-    /// One communication step in the order of scripts/cosim.py.
+    /// One communication step in the order of eha_fmu.cosim.
     #[inline(always)]
     fn step(&mut self) -> f64 {
         let mut x = [0.0; 5];
@@ -422,10 +236,14 @@ fn json_times(name: &str, v: &[(f64, f64)]) -> String {
 }
 
 fn all(p: &Paths, json: &Path, reps: usize, loops: bool) {
-    let ours = Library::open(&p.lib);
-    let null = Library::open(&p.null);
     let cd = description(&p.md.join("EhaController.xml"));
     let pd = description(&p.md.join("EhaPlant.xml"));
+    // One library opened under each model's description (dlopen of the
+    // same path shares one copy, as before; the GUID selects the model).
+    let ours = open(&p.lib, &cd);
+    let ours_plant = open(&p.lib, &pd);
+    let null = open(&p.null, &as_null(&cd));
+    let null_plant = open(&p.null, &as_null(&pd));
     let mut out: Vec<String> = Vec::new();
 
     // 1. The call triple, on the measurements of a recorded closed loop.
@@ -440,8 +258,8 @@ fn all(p: &Paths, json: &Path, reps: usize, loops: bool) {
     let n_z = zp.len();
     const N: usize = 20_000;
     let mut core = ControllerFilter::new(&ControllerConfig::default()).unwrap();
-    let mut fc = Fmu::new(&ours, "controller", &cd.guid, &[]);
-    let mut fnull = Fmu::new(&null, "null", "{null}", &[]);
+    let mut fc = Fmu::new(&ours, "controller", &[]);
+    let mut fnull = Fmu::new(&null, "null", &[]);
     let (mut kc, mut ko, mut kn) = (0usize, 0u64, 0u64);
     let (mut t_core, mut t_ours, mut t_null) = (Vec::new(), Vec::new(), Vec::new());
     // The triple's calls one at a time, on the same instances (a Get or
@@ -559,19 +377,14 @@ fn all(p: &Paths, json: &Path, reps: usize, loops: bool) {
         const LN: usize = 20_000;
         let mut lp = Loop::new(&s).unwrap();
         let mut cs = CoSim {
-            ctrl: Fmu::new(
-                &ours,
-                "controller",
-                &cd.guid,
-                &cd.params(t.get("controller")),
-            ),
-            plant: Fmu::new(&ours, "plant", &pd.guid, &pd.params(t.get("plant"))),
+            ctrl: Fmu::new(&ours, "controller", &params(&cd, t.get("controller"))),
+            plant: Fmu::new(&ours_plant, "plant", &params(&pd, t.get("plant"))),
             w: &w,
             k: 0,
         };
         let mut ns = CoSim {
-            ctrl: Fmu::new(&null, "null_controller", "{null}", &[]),
-            plant: Fmu::new(&null, "null_plant", "{null}", &[]),
+            ctrl: Fmu::new(&null, "null_controller", &[]),
+            plant: Fmu::new(&null_plant, "null_plant", &[]),
             w: &w,
             k: 0,
         };
@@ -607,7 +420,7 @@ fn all(p: &Paths, json: &Path, reps: usize, loops: bool) {
             // x_fmu is the plant output read at the start of the last step.
             let mut x = [0.0; 5];
             cs.plant.get_real(&w.p_out, &mut x);
-            identical &= x[0] == lp.plant.true_state()[0] && x_fmu.is_finite();
+            identical &= x[0] == lp.core.plant.true_state()[0] && x_fmu.is_finite();
         }
         for v in [&mut t_nat, &mut t_ours, &mut t_null] {
             v.remove(0);
@@ -663,15 +476,11 @@ fn scale(p: &Paths, mode: &str, seconds: f64) {
             let cd = description(&p.md.join("EhaController.xml"));
             let pd = description(&p.md.join("EhaPlant.xml"));
             let w = Wiring::new(&cd, &pd);
-            let lib = Library::open(&p.lib);
+            let lib = open(&p.lib, &cd);
+            let lib_plant = open(&p.lib, &pd);
             let mut cs = CoSim {
-                ctrl: Fmu::new(
-                    &lib,
-                    "controller",
-                    &cd.guid,
-                    &cd.params(t.get("controller")),
-                ),
-                plant: Fmu::new(&lib, "plant", &pd.guid, &pd.params(t.get("plant"))),
+                ctrl: Fmu::new(&lib, "controller", &params(&cd, t.get("controller"))),
+                plant: Fmu::new(&lib_plant, "plant", &params(&pd, t.get("plant"))),
                 w: &w,
                 k: 0,
             };

@@ -32,6 +32,7 @@ use eha_fmu::fmi::fmi2::types::*;
 use eha_fmu::fmi::instance::Instance;
 use eha_fmu::fmi::model::{Causality, ModelInfo, VarType, Variable};
 use eha_fmu::fmi::state_machine::FmiState;
+use eha_fmu::fmi2Instantiate;
 
 // ----- input ---------------------------------------------------------------------
 

@@ -5,7 +5,7 @@
 #   2. the FMI call triple of our controller FMU vs a do-nothing C FMU
 #      (benches/nullfmu/nullfmu.c), from a native master (benches/fmi_master.rs) and fmpy,
 #      and what its overhead is made of (scripts/bench_ablation.sh);
-#   3. closed-loop throughput: native loop, native master, fmpy master (scripts/cosim.py),
+#   3. closed-loop throughput: native loop, native master, fmpy master (eha_fmu.cosim),
 #      with a perf profile of the fmpy master when perf is available;
 #   4. scaling with simulated time (1, 10, 100 s), peak RSS, allocations per step.
 # Writes docs/performance.md (generated: do not edit it by hand). Raw data: out/bench/.
@@ -48,7 +48,7 @@ $PEERS nullfmu "$OUT/nullfmu.so" "$OUT/null"
 
 step "native traces (eha run) and the numerical check of the Python ports"
 # The ports are the seed's loop, without the input-delay compensation
-# (src/controller_filter/delay.rs): the traces they are checked on run with
+# (crates/eha-core/src/controller_filter/delay.rs): the traces they are checked on run with
 # input_delay = 0.
 for s in smcf_linear default dsmc_ekf; do
   "$EHA" run "scenarios/$s.toml" --set controller.input_delay=0 --out "$OUT" >/dev/null 2>&1
@@ -107,11 +107,14 @@ grep -E "^test |test result" "$OUT/allocation.txt" >&2 || true
 echo "{\"total_s\": $(($(date +%s) - start)), \"load_start\": \"$load_start\"}" >"$OUT/timing.json"
 step "report"
 $PEERS report "$OUT" docs/performance.md
-# The campaign throughput section: measured by scripts/campaign_bench.py (minutes;
+# The campaign throughput section: measured by eha_fmu.campaign.bench (minutes;
 # CAMPAIGN_BENCH=1 re-measures it here), otherwise put back from its last data.
 if [ "${CAMPAIGN_BENCH:-0}" = 1 ]; then
-  $PY scripts/campaign_bench.py
+  $PY -m eha_fmu.campaign.bench
 elif [ -f docs/metrics/campaign_bench.json ]; then
-  $PY scripts/campaign_bench.py --section
+  $PY -m eha_fmu.campaign.bench --section
 fi
+# The core on a Cortex-M7 (qemu): its section, from tests/mcu.rs
+EHA_MCU_REPORT=docs/performance.md cargo test --release --locked --test mcu >"$OUT/mcu.txt" 2>&1 ||
+  { cat "$OUT/mcu.txt" >&2; exit 1; }
 echo "wrote docs/performance.md ($(($(date +%s) - start)) s)"

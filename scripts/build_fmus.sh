@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Build the FMU libraries for every platform this machine can build, and
 # package
-#   fmu/EhaController.fmu, fmu/EhaPlant.fmu            FMI 2.0
-#   fmu/fmi3/EhaController.fmu, fmu/fmi3/EhaPlant.fmu  FMI 3.0
+#   fmu/EhaController.fmu, fmu/EhaPlant.fmu, fmu/EhaLoad.fmu            FMI 2.0
+#   fmu/fmi3/EhaController.fmu, fmu/fmi3/EhaPlant.fmu, fmu/fmi3/EhaLoad.fmu  FMI 3.0
 # each carrying every platform built:
 #
 #   FMI 2.0 folder   FMI 3.0 folder   platform
@@ -24,11 +24,11 @@
 # can only be checked statically here).
 # fmu/platforms.txt lists what was built and how; tests/platform.rs reads it.
 #
-# Then the closed loop of the FMI 2.0 pair as fmu/EhaLoop.ssp (one parameter
+# Then the closed loop of the FMI 2.0 FMUs as fmu/EhaLoop.ssp (one parameter
 # set per scenario).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-# cargo-zigbuild and zig (ziglang) come from scripts/requirements.txt
+# cargo-zigbuild and zig (ziglang) come from the build extra of pyproject.toml
 [ -d venv/bin ] && export PATH="$PWD/venv/bin:$PATH"
 if [ "${CI:-}" = true ]; then : "${EHA_SKIP_MACOS:=1}"; fi
 
@@ -61,7 +61,7 @@ build() {
     if [ $v = 2 ]; then folder=$f2; else folder=$f3; fi
     [ "$folder" = - ] && continue
     echo "build_fmus: FMI $v.0 $folder ($note)" >&2
-    "$@" --profile fmu --locked --lib --target "$triple" --no-default-features --features "fmi$v"
+    "$@" --profile fmu --locked -p eha_fmu --lib --target "$triple" --no-default-features --features "fmi$v"
     mkdir -p "target/fmu-libs/fmi$v/$folder"
     cp "target/${triple%.2.17}/fmu/$file" "target/fmu-libs/fmi$v/$folder/$file"
     if [ $v = 2 ]; then specs2+=("$folder=target/fmu-libs/fmi2/$folder/$file"); else specs3+=("$folder=target/fmu-libs/fmi3/$folder/$file"); fi
@@ -73,7 +73,7 @@ build() {
 if zig_ok; then
   build linux64 x86_64-linux x86_64-unknown-linux-gnu.2.17 "glibc2.17 cargo-zigbuild" cargo zigbuild
 else
-  skip "linux64 against glibc 2.17" "no cargo-zigbuild/zig (pip install -r scripts/requirements.txt); packaging native builds, which need this machine's glibc $(ldd --version | head -1 | awk '{print $NF}')"
+  skip "linux64 against glibc 2.17" "no cargo-zigbuild/zig (pip install -e '.[build]'); packaging native builds, which need this machine's glibc $(ldd --version | head -1 | awk '{print $NF}')"
   build linux64 x86_64-linux x86_64-unknown-linux-gnu "native-glibc" cargo build
 fi
 
@@ -93,7 +93,7 @@ elif have aarch64-linux-gnu-gcc; then
   CARGO_TARGET_AARCH64_UNKNOWN_LINUX_GNU_LINKER=aarch64-linux-gnu-gcc \
     build aarch64-linux aarch64-linux aarch64-unknown-linux-gnu "gcc-aarch64-linux-gnu" cargo build
 else
-  skip aarch64-linux "no linker (pip install -r scripts/requirements.txt for zig, or apt-get install gcc-aarch64-linux-gnu)"
+  skip aarch64-linux "no linker (pip install -e '.[build]' for zig, or apt-get install gcc-aarch64-linux-gnu)"
 fi
 
 for mac in "darwin64 x86_64-apple-darwin" "aarch64-darwin aarch64-apple-darwin"; do
@@ -103,7 +103,7 @@ for mac in "darwin64 x86_64-apple-darwin" "aarch64-darwin aarch64-apple-darwin";
   elif ! have_target "$2"; then
     skip "$1" "no Rust target (rustup target add $2)"
   elif ! zig_ok; then
-    skip "$1" "no cargo-zigbuild/zig (pip install -r scripts/requirements.txt)"
+    skip "$1" "no cargo-zigbuild/zig (pip install -e '.[build]')"
   else
     build "$1" - "$2" "cargo-zigbuild, static checks only" cargo zigbuild
   fi

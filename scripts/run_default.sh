@@ -6,4 +6,4 @@ cd "$(dirname "$0")/.."
 scripts/system_deps.sh
 scripts/venv.sh
 scripts/build_fmus.sh
-venv/bin/python scripts/cosim.py "$@"
+venv/bin/eha-cosim "$@"

@@ -5,7 +5,8 @@
 # in tests/fmi_crate.rs) and the cross-platform tools of tests/platform.rs
 # and scripts/build_fmus.sh: MinGW (win64 linker, C master), wine64 (runs
 # it), gcc-aarch64-linux-gnu with the arm64 C library, qemu-user (runs
-# them), plus the Rust targets of every shipped platform (rustup).
+# them), qemu-system-arm (the core on a Cortex-M7: tests/mcu.rs), plus the
+# Rust targets of every shipped platform and thumbv7em-none-eabihf (rustup).
 # Installs what is missing when run as root; otherwise says what to install.
 set -euo pipefail
 missing=()
@@ -19,9 +20,10 @@ if [ "${1:-}" = "--tests" ]; then
   command -v aarch64-linux-gnu-gcc >/dev/null || lean+=(gcc-aarch64-linux-gnu)
   dpkg -s libc6-dev-arm64-cross >/dev/null 2>&1 || lean+=(libc6-dev-arm64-cross)
   command -v qemu-aarch64 >/dev/null || lean+=(qemu-user)
+  command -v qemu-system-arm >/dev/null || lean+=(qemu-system-arm)
   if command -v rustup >/dev/null; then
     cargo clippy --version >/dev/null 2>&1 || rustup component add clippy
-    want=(x86_64-pc-windows-gnu aarch64-unknown-linux-gnu x86_64-apple-darwin aarch64-apple-darwin)
+    want=(x86_64-pc-windows-gnu aarch64-unknown-linux-gnu x86_64-apple-darwin aarch64-apple-darwin thumbv7em-none-eabihf)
     have=$(rustup target list --installed)
     for t in "${want[@]}"; do
       grep -qx "$t" <<<"$have" || rustup target add "$t"

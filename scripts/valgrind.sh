@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Memory check of both FMUs under valgrind (memcheck):
-#  1. the fmpy co-simulation of the default scenario (scripts/cosim.py, cut
+#  1. the fmpy co-simulation of the default scenario (eha_fmu.cosim, cut
 #     to a short stop time), which loads, runs, frees and unloads both FMUs;
 #  2. with --rust, also the Rust robustness tests (tests/fmi_robustness.rs),
 #     which call every function in every state, dlopen the built library and
@@ -47,8 +47,9 @@ VG=(valgrind --tool=memcheck --leak-check=full --show-leak-kinds=definite
 # crate's symbols in a test binary.
 verdict() {
   venv/bin/python - "$@" <<'EOF'
-import sys, xml.etree.ElementTree as ET
-ours = ("EhaController.so", "EhaPlant.so", "libeha_fmu.so")
+import os, sys, xml.etree.ElementTree as ET
+ours = ("EhaController.so", "EhaPlant.so", "EhaLoad.so", "libeha_fmu.so")
+SRC = (os.path.join(os.getcwd(), "src"), os.path.join(os.getcwd(), "crates"))
 total = mine = 0
 for path in sys.argv[1:]:
     try:
@@ -61,7 +62,8 @@ for path in sys.argv[1:]:
         def is_ours(f):
             obj = (f.findtext("obj") or "")
             fn = (f.findtext("fn") or "")
-            return obj.endswith(ours) or fn.startswith(("eha_fmu::", "fmi2")) or "/work/" in (f.findtext("dir") or "") and "/src/" in (f.findtext("dir") or "")
+            # a frame whose source file is in this checkout's src/ or crates/
+            return obj.endswith(ours) or fn.startswith(("eha_fmu::", "eha_core::", "fmi_cs::", "fmi2", "fmi3")) or (f.findtext("dir") or "").startswith(SRC)
         if any(is_ours(f) for f in frames):
             mine += 1
             kind = err.findtext("kind")
@@ -90,7 +92,7 @@ EOF
 echo "== fmpy co-simulation of the default scenario, stop time $stop s, under valgrind"
 start=$(date +%s)
 PYTHONMALLOC=malloc "${VG[@]}" --xml=yes --xml-file="$tmp/cosim.xml" \
-  venv/bin/python scripts/cosim.py "$tmp/short.toml" --no-plots --out "$tmp/out" >"$tmp/cosim.log" 2>&1 \
+  venv/bin/eha-cosim "$tmp/short.toml" --no-plots --out "$tmp/out" >"$tmp/cosim.log" 2>&1 \
   || { cat "$tmp/cosim.log"; echo "the co-simulation failed under valgrind" >&2; exit 1; }
 grep -q "fmpy co-simulation" "$tmp/cosim.log" || { cat "$tmp/cosim.log"; exit 1; }
 echo "   ran in $(( $(date +%s) - start )) s"

@@ -8,7 +8,12 @@
 //! * `EhaLoopFullState.ssd` — the same system plus plant x_acc ->
 //!   controller z_acc for algorithm 7 (a variant: SSP 1.0 section 6 lets a
 //!   package carry further .ssd files in its root next to the default one);
-//! * `resources/EhaController.fmu`, `resources/EhaPlant.fmu` — the FMUs;
+//! * `EhaLoopLoad.ssd` — the loop with a third component, EhaLoad (a mass
+//!   on a compliant coupling): plant x_pos, x_vel -> load; load f_ext ->
+//!   plant f_ext (the plant's load port), stepped at the communication step
+//!   the coupling needs (LOAD_STEP);
+//! * `resources/EhaController.fmu`, `resources/EhaPlant.fmu`,
+//!   `resources/EhaLoad.fmu` — the FMUs;
 //! * `resources/<scenario>.ssv` — one parameter set per scenario file, the
 //!   controller and plant parameters the scenario sets, named
 //!   `controller.<variable>` and `plant.<variable>`.
@@ -17,6 +22,13 @@
 //! files; the XML goes through quick-xml. The package is deterministic (zip
 //! entries are stored and carry the 1980 DOS epoch, no generation date is
 //! written), so two builds from the same sources are byte-identical.
+//!
+//! `scenario` packages one scenario's loop instead, foreign FMUs included.
+
+// Any scenario's loop (foreign FMUs included) reads its FMUs through the
+// importer's code (src/cosim), a Unix host tool like it.
+#[cfg(unix)]
+pub mod scenario;
 
 use std::collections::BTreeSet;
 use std::io::{self, Write};
@@ -47,7 +59,7 @@ pub struct Component {
     pub info: &'static ModelInfo,
 }
 
-pub fn components() -> [Component; 2] {
+pub fn components() -> [Component; 3] {
     [
         Component {
             name: "controller",
@@ -59,8 +71,37 @@ pub fn components() -> [Component; 2] {
             section: "plant",
             info: &crate::fmus::plant::INFO,
         },
+        Component {
+            name: "load",
+            section: "load",
+            info: &crate::fmus::load::INFO,
+        },
     ]
 }
+
+/// The load's coupling to the plant's load port: position and velocity
+/// out, the load's force on the actuator back.
+pub const LOAD_PORT: [Connection; 3] = [
+    ("plant", "x_pos", "load", "x_pos"),
+    ("plant", "x_vel", "load", "x_vel"),
+    ("load", "f_ext", "plant", "f_ext"),
+];
+
+/// The plant's load port as an input of the system (SSD connector of the
+/// system itself, connected to plant.f_ext) in the variants without a
+/// load: unconnected, it is 0 by SSP's default, and a larger system can
+/// connect its own load to it. Left unconnected inside, fmpy.ssp 0.3's
+/// get_connections would wire plant.f_ext to the previous input's source
+/// (controller.u, a force of u newtons): it reuses the last start
+/// connector for an input without a connection.
+pub const PORT_INPUT: (&str, &str, &str) = ("f_ext", "plant", "f_ext");
+
+/// The communication step of the three-component loop: the load's
+/// coupling (1e6 N/m between 10 kg and the 20 kg actuator) is an explicit
+/// coupling across each step, stable and within 1e-6 m of a step of
+/// Ts / 10 at Ts / 2 (docs/robustness.md, "The coupled load loop"); the
+/// controller still samples at Ts (several communication steps per sample).
+pub const LOAD_STEP: f64 = 5e-4;
 
 /// (start element, start connector, end element, end connector).
 pub type Connection = (&'static str, &'static str, &'static str, &'static str);
@@ -89,15 +130,25 @@ pub struct Variant {
     /// Parameters this variant needs whatever the scenario (inline
     /// ParameterValues on the system).
     pub fixed: &'static [(&'static str, i32)],
+    /// The components it holds (by name), and its communication step
+    /// (None: the controller's default step, Ts).
+    pub elements: &'static [&'static str],
+    pub step: Option<f64>,
+    /// Inputs of the system itself: (its connector, element, element's
+    /// input connected from it).
+    pub system_inputs: &'static [(&'static str, &'static str, &'static str)],
 }
 
-pub const VARIANTS: [Variant; 2] = [
+pub const VARIANTS: [Variant; 3] = [
     Variant {
         file: "SystemStructure.ssd",
         name: "EhaLoop",
         description: "EHA closed loop: EhaPlant z_pos, z_vel -> EhaController; EhaController u -> EhaPlant",
         connections: &LOOP,
         fixed: &[],
+        elements: &["controller", "plant"],
+        step: None,
+        system_inputs: &[PORT_INPUT],
     },
     Variant {
         file: "EhaLoopFullState.ssd",
@@ -105,6 +156,28 @@ pub const VARIANTS: [Variant; 2] = [
         description: "EHA closed loop for algorithm 7 (full-state DSMC): EhaPlant z_pos, z_vel, x_acc -> EhaController z_pos, z_vel, z_acc; EhaController u -> EhaPlant",
         connections: &[LOOP[0], LOOP[1], LOOP[2], LOOP[3], LOOP[4], FULL_STATE],
         fixed: &[("controller.algorithm", FULL_STATE_ALGORITHM)],
+        elements: &["controller", "plant"],
+        step: None,
+        system_inputs: &[PORT_INPUT],
+    },
+    Variant {
+        file: "EhaLoopLoad.ssd",
+        name: "EhaLoopLoad",
+        description: "EHA closed loop with a mechanical load on the plant's load port: EhaPlant z_pos, z_vel -> EhaController; EhaController u -> EhaPlant; EhaPlant x_pos, x_vel -> EhaLoad; EhaLoad f_ext -> EhaPlant",
+        connections: &[
+            LOOP[0],
+            LOOP[1],
+            LOOP[2],
+            LOOP[3],
+            LOOP[4],
+            LOAD_PORT[0],
+            LOAD_PORT[1],
+            LOAD_PORT[2],
+        ],
+        fixed: &[],
+        elements: &["controller", "plant", "load"],
+        step: Some(LOAD_STEP),
+        system_inputs: &[],
     },
 ];
 
@@ -232,9 +305,22 @@ fn check_connection(comps: &[Component], &(se, sc, ee, ec): &Connection) -> Resu
 
 /// The .ssd of `variant`.
 pub fn system_structure(variant: &Variant) -> Result<String, String> {
-    let comps = components();
+    let comps: Vec<Component> = components()
+        .into_iter()
+        .filter(|c| variant.elements.contains(&c.name))
+        .collect();
     for c in variant.connections {
         check_connection(&comps, c)?;
+    }
+    let mut system_inputs = Vec::new();
+    for &(name, element, connector) in variant.system_inputs {
+        let v = variable(find(&comps, element)?, connector)?;
+        if v.causality != Causality::Input {
+            return Err(format!(
+                "system input {name} -> {element}.{connector}: not an input"
+            ));
+        }
+        system_inputs.push((name, element, connector, v));
     }
     let units: BTreeSet<&str> = comps
         .iter()
@@ -261,6 +347,22 @@ pub fn system_structure(variant: &Variant) -> Result<String, String> {
                 ("description", variant.description.into()),
             ];
             nested(w, "ssd:System", &system, |w| {
+                if !system_inputs.is_empty() {
+                    nested(w, "ssd:Connectors", &vec![], |w| {
+                        for (name, _, _, v) in &system_inputs {
+                            let mut attrs: Attrs =
+                                vec![("name", (*name).into()), ("kind", "input".into())];
+                            if !v.description.is_empty() {
+                                attrs.push(("description", v.description.clone()));
+                            }
+                            nested(w, "ssd:Connector", &attrs, |w| {
+                                let (t, a) = type_element(v);
+                                empty(w, t, &a)
+                            })?;
+                        }
+                        Ok(())
+                    })?;
+                }
                 nested(w, "ssd:ParameterBindings", &vec![], |w| {
                     // The default scenario's values, then what the variant
                     // itself needs; a scenario's .ssv replaces the first.
@@ -341,6 +443,15 @@ pub fn system_structure(variant: &Variant) -> Result<String, String> {
                         ];
                         empty(w, "ssd:Connection", &attrs)?;
                     }
+                    // from the system's own connector: no startElement
+                    for (name, element, connector, _) in &system_inputs {
+                        let attrs: Attrs = vec![
+                            ("startConnector", (*name).into()),
+                            ("endElement", (*element).into()),
+                            ("endConnector", (*connector).into()),
+                        ];
+                        empty(w, "ssd:Connection", &attrs)?;
+                    }
                     Ok(())
                 })?;
                 // OMSimulator makes a system with a FixedStepMaster "oms-ma"
@@ -353,7 +464,12 @@ pub fn system_structure(variant: &Variant) -> Result<String, String> {
                             nested(w, "oms:SimulationInformation", &vec![], |w| {
                                 let m: Attrs = vec![
                                     ("description", "oms-ma".into()),
-                                    ("stepSize", format_real(controller.default_step_size)),
+                                    (
+                                        "stepSize",
+                                        format_real(
+                                            variant.step.unwrap_or(controller.default_step_size),
+                                        ),
+                                    ),
                                 ];
                                 empty(w, "oms:FixedStepMaster", &m)
                             })
@@ -607,7 +723,8 @@ mod tests {
     #[test]
     fn the_default_system_declares_every_variable_and_the_three_connections() {
         let xml = system_structure(&VARIANTS[0]).unwrap();
-        for c in components() {
+        assert!(!xml.contains("EhaLoad"), "the default loop has no load");
+        for c in components().into_iter().filter(|c| c.name != "load") {
             for v in (c.info.variables)() {
                 assert!(
                     xml.contains(&format!(
@@ -621,7 +738,10 @@ mod tests {
                 );
             }
         }
-        assert_eq!(xml.matches("<ssd:Connection ").count(), 5);
+        assert_eq!(xml.matches("<ssd:Connection ").count(), 6);
+        assert!(xml.contains(
+            "<ssd:Connection startConnector=\"f_ext\" endElement=\"plant\" endConnector=\"f_ext\"/>"
+        ));
         assert!(xml.contains(
             "<ssd:Connection startElement=\"controller\" startConnector=\"u\" endElement=\"plant\" endConnector=\"u\"/>"
         ));
@@ -634,9 +754,26 @@ mod tests {
     }
 
     #[test]
+    fn the_load_variant_adds_the_load_and_its_three_connections() {
+        let xml = system_structure(&VARIANTS[2]).unwrap();
+        for v in (crate::fmus::load::INFO.variables)() {
+            assert!(xml.contains(&format!("<ssd:Connector name=\"{}\"", v.name)));
+        }
+        assert!(xml.contains("source=\"resources/EhaLoad.fmu\""));
+        assert_eq!(xml.matches("<ssd:Component ").count(), 3);
+        assert_eq!(xml.matches("<ssd:Connection ").count(), 8);
+        for (se, sc, ee, ec) in LOAD_PORT {
+            assert!(xml.contains(&format!(
+                "<ssd:Connection startElement=\"{se}\" startConnector=\"{sc}\" endElement=\"{ee}\" endConnector=\"{ec}\"/>"
+            )));
+        }
+        assert!(xml.contains("<oms:FixedStepMaster description=\"oms-ma\" stepSize=\"0.0005\"/>"));
+    }
+
+    #[test]
     fn the_full_state_variant_adds_z_acc_and_selects_algorithm_7() {
         let xml = system_structure(&VARIANTS[1]).unwrap();
-        assert_eq!(xml.matches("<ssd:Connection ").count(), 6);
+        assert_eq!(xml.matches("<ssd:Connection ").count(), 7);
         assert!(xml.contains(
             "startElement=\"plant\" startConnector=\"x_acc\" endElement=\"controller\" endConnector=\"z_acc\""
         ));

@@ -148,3 +148,44 @@ fn fmu_do_step_through_a_dropout_does_not_allocate_unless_asked_to_log() {
         c.get_integer(24)
     );
 }
+
+#[test]
+fn steps_with_a_load_and_the_load_fmu_do_not_allocate() {
+    // The three-component loop through the adapters: the plant with its
+    // test load and end stops, f_ext from EhaLoad, the load's own steps.
+    let mut c = (eha_fmu::fmus::controller::INFO.instantiate)();
+    let mut p = (eha_fmu::fmus::plant::INFO.instantiate)();
+    let mut l = (eha_fmu::fmus::load::INFO.instantiate)();
+    let vr = |info: &eha_fmu::fmi::ModelInfo, name: &str| {
+        (info.variables)()
+            .iter()
+            .find(|v| v.name == name)
+            .unwrap()
+            .vr
+    };
+    let plant = &eha_fmu::fmus::plant::INFO;
+    p.set_real(vr(plant, "load_step_force"), 200.0).unwrap();
+    p.set_real(vr(plant, "load_step_time"), 0.5).unwrap();
+    p.set_real(vr(plant, "load_sine_amplitude"), 100.0).unwrap();
+    p.set_real(vr(plant, "load_sine_freq"), 3.0).unwrap();
+    p.set_boolean(vr(plant, "end_stops"), true).unwrap();
+    p.set_real(vr(plant, "x_max"), 5e-3).unwrap();
+    c.exit_initialization(0.0).unwrap();
+    p.exit_initialization(0.0).unwrap();
+    l.exit_initialization(0.0).unwrap();
+    let before = mine();
+    for k in 0..2000 {
+        let t = k as f64 * 1e-3;
+        c.set_real(1, p.get_real(13)).unwrap();
+        c.set_real(2, p.get_real(14)).unwrap();
+        l.set_real(1, p.get_real(10)).unwrap();
+        l.set_real(2, p.get_real(11)).unwrap();
+        p.set_real(2, l.get_real(10)).unwrap();
+        c.do_step(t, 1e-3).unwrap();
+        p.set_real(1, c.get_real(10)).unwrap();
+        p.do_step(t, 1e-3).unwrap();
+        l.do_step(t, 1e-3).unwrap();
+    }
+    assert_eq!(mine() - before, 0);
+    assert!(p.get_real(18).abs() > 50.0, "the load moved the pressure");
+}

@@ -22,7 +22,11 @@ fn text(b: &[u8]) -> String {
 const SUBCOMMANDS: &[(&str, &[&str])] = &[
     ("run", &["--out", "--set"]),
     ("params", &[]),
-    ("campaign", &["--check", "--describe"]),
+    (
+        "campaign",
+        &["--check", "--describe", "--engine", "--fmu-dir"],
+    ),
+    ("cosim", &["--master", "--out", "--step", "--fmu-dir"]),
     ("surface", &[]),
     ("ekf-check", &[]),
     ("kf-check", &[]),

@@ -449,7 +449,7 @@ fn calls(w: Which) -> (Vec<(&'static str, Call)>, Vec<(&'static str, Call)>) {
 fn check_call_sequence_table(api: Api) -> usize {
     let mut failures = Vec::new();
     let mut cells = 0;
-    for w in BOTH {
+    for w in MODELS {
         let helper = Helper::new(api, w);
         let (provided, not_provided) = calls(w);
         let all = provided
@@ -485,7 +485,7 @@ fn check_call_sequence_table(api: Api) -> usize {
 fn every_function_in_every_state_follows_the_fmi3_table() {
     let cells = check_call_sequence_table(rlib3());
     let (p, n) = calls(Which::Controller);
-    assert_eq!(cells, 2 * STATES.len() * (p.len() + n.len()));
+    assert_eq!(cells, MODELS.len() * STATES.len() * (p.len() + n.len()));
     // Every function with an instance but fmi3FreeInstance.
     let instantiate = SYMBOLS3
         .iter()
@@ -672,7 +672,7 @@ fn instantiation_refuses_what_the_fmu_cannot_do_and_says_why() {
 
 #[test]
 fn n_values_the_time_and_the_model_structure_are_checked() {
-    for w in BOTH {
+    for w in MODELS {
         let f = reach(rlib3(), w, St::StepComplete);
         let a = a3(&f);
         let out = w.outputs()[0];
@@ -738,7 +738,7 @@ fn n_values_the_time_and_the_model_structure_are_checked() {
 
 #[test]
 fn a_discarded_step_sets_terminate_simulation_and_blocks_further_steps() {
-    for w in BOTH {
+    for w in MODELS {
         let mut f = Fmu::new(rlib3(), w);
         f.init_with(diverging(w));
         assert_eq!(f.step(), fmi3Discard, "{}", f.log.text());

@@ -303,7 +303,7 @@ fn check_call_sequence_table(api: Api2) -> usize {
     let api = Api::Fmi2(api);
     let mut failures = Vec::new();
     let mut cells = 0;
-    for w in BOTH {
+    for w in MODELS {
         let helper = Helper::new(api, w);
         for st in STATES {
             for func in FUNCS {
@@ -330,7 +330,7 @@ fn check_call_sequence_table(api: Api2) -> usize {
 #[test]
 fn every_function_in_every_state_follows_the_standard_table() {
     let cells = check_call_sequence_table(Api2::rlib());
-    assert_eq!(cells, 2 * STATES.len() * FUNCS.len());
+    assert_eq!(cells, MODELS.len() * STATES.len() * FUNCS.len());
 }
 
 #[test]
@@ -341,7 +341,7 @@ fn the_built_library_follows_the_standard_table() {
 
 #[test]
 fn terminate_after_an_error_is_accepted_on_purpose() {
-    for w in BOTH {
+    for w in MODELS {
         let mut f = reach(rlib2(), w, St::Error);
         assert_eq!(f.terminate(), fmi2OK, "{}", f.log.text());
         assert_eq!(f.get_vr(w.outputs()[0]).0, fmi2OK);
@@ -357,7 +357,7 @@ on_both_faces!(
 fn free_instance_from_every_state_and_null(face: Face) {
     let lib = Library::open(face);
     for api in [Api::rlib(face), lib.api] {
-        for w in BOTH {
+        for w in MODELS {
             for st in STATES {
                 let f = reach(api, w, st);
                 // An outstanding FMU state is the importer's to free; free it first.
@@ -381,7 +381,7 @@ fn version_and_instantiation_from_start_and_end(face: Face) {
                 Ok("default")
             );
         }
-        for w in BOTH {
+        for w in MODELS {
             drop(Fmu::new(api, w));
         }
     }
@@ -452,7 +452,7 @@ fn null_component_and_foreign_pointers_are_refused() {
 #[test]
 fn instantiate_refuses_bad_arguments_and_says_why() {
     let api = Api2::rlib();
-    for w in BOTH {
+    for w in MODELS {
         let log = Log::default();
         let cb = callbacks(&log);
         let guid = std::ffi::CString::new(w.guid()).unwrap();
@@ -923,7 +923,7 @@ on_both_faces!(null_pointer_arguments_are_refused_naming_the_argument);
 fn null_pointer_arguments_are_refused_naming_the_argument(face: Face) {
     let lib = Library::open(face);
     for api in [Api::rlib(face), lib.api] {
-        for w in BOTH {
+        for w in MODELS {
             let helper = Helper::new(api, w);
             let mut cases = null_cases_common(face, w, &helper);
             cases.extend(match api {
@@ -955,7 +955,7 @@ on_both_faces!(
 
 fn zero_references_are_ok_even_with_null_arrays(face: Face) {
     let api = Api::rlib(face);
-    for w in BOTH {
+    for w in MODELS {
         for st in [St::InitializationMode, St::StepComplete] {
             let f = reach(api, w, st);
             for ty in Ty::ALL {
@@ -971,7 +971,7 @@ fn zero_references_are_ok_even_with_null_arrays(face: Face) {
 
 fn unknown_references_are_refused_naming_the_reference(face: Face) {
     let api = Api::rlib(face);
-    for w in BOTH {
+    for w in MODELS {
         for vr in face.unknown_vrs(w) {
             let word = format!("unknown value reference {vr}");
             for ty in Ty::ALL {
@@ -988,7 +988,7 @@ fn unknown_references_are_refused_naming_the_reference(face: Face) {
 
 fn wrong_types_are_refused_naming_the_variable(face: Face) {
     let api = Api::rlib(face);
-    for w in BOTH {
+    for w in MODELS {
         for v in w.variables() {
             let words = |as_: Ty| {
                 format!(
@@ -1016,7 +1016,7 @@ fn wrong_types_are_refused_naming_the_variable(face: Face) {
 
 fn outputs_cannot_be_set_in_any_state(face: Face) {
     let api = Api::rlib(face);
-    for w in BOTH {
+    for w in MODELS {
         for st in [St::Instantiated, St::InitializationMode, St::StepComplete] {
             for v in w
                 .variables()
@@ -1056,7 +1056,7 @@ fn set_same(f: &Fmu, v: &eha_fmu::fmi::model::Variable) -> (String, Status) {
 
 fn fixed_parameters_are_frozen_after_initialization_tunable_ones_are_not(face: Face) {
     let api = Api::rlib(face);
-    for w in BOTH {
+    for w in MODELS {
         let mut f = Fmu::new(api, w);
         let params = w
             .variables()
@@ -1112,7 +1112,7 @@ on_both_faces!(
 
 fn non_finite_parameters_and_inputs_are_refused_naming_the_variable(face: Face) {
     let api = Api::rlib(face);
-    for w in BOTH {
+    for w in MODELS {
         let mut f = Fmu::new(api, w);
         // The controller's measurements are the exception: a NaN there is a
         // missing measurement when its z_*_valid is false, which the master
@@ -1478,7 +1478,7 @@ fn a_diverging_closed_loop_is_reported_with_discard_and_terminated(face: Face) {
 
 fn a_step_beyond_the_work_bound_is_refused_not_hung(face: Face) {
     let api = Api::rlib(face);
-    for w in BOTH {
+    for w in MODELS {
         // h = 1e300 with no stop time: far more samples than one doStep executes.
         let f = reach(api, w, St::StepComplete);
         let r = f.do_step(f.t(), 1e300);
@@ -1613,7 +1613,7 @@ fn closed_loop_rollback_and_serialization_are_bitwise_exact(face: Face) {
 
 fn a_state_restores_the_fmi_state_too_and_recovers_from_errors(face: Face) {
     let api = Api::rlib(face);
-    for w in BOTH {
+    for w in MODELS {
         let mut f = reach(api, w, St::StepComplete);
         let s = f.get_state();
         let bits = f.output_bits();
@@ -1648,7 +1648,7 @@ fn a_state_restores_the_fmi_state_too_and_recovers_from_errors(face: Face) {
 fn bad_serialized_bytes_are_refused_never_crash(face: Face) {
     let api = Api::rlib(face);
     let mut serialized = Vec::new();
-    for w in BOTH {
+    for w in MODELS {
         let mut f = Fmu::new(api, w);
         f.init();
         for _ in 0..10 {
@@ -1658,9 +1658,9 @@ fn bad_serialized_bytes_are_refused_never_crash(face: Face) {
         serialized.push(f.serialize(s));
         f.free_state(s);
     }
-    for (i, w) in BOTH.into_iter().enumerate() {
+    for (i, w) in MODELS.into_iter().enumerate() {
         let good = &serialized[i];
-        let other = &serialized[1 - i];
+        let other = &serialized[(i + 1) % MODELS.len()];
         // Deserializing stays legal in the Error state: one instance.
         let f = reach(api, w, St::StepComplete);
         let bad = |bytes: &[u8], why: &str, word: &str| {
@@ -1723,7 +1723,7 @@ fn tampered_states_with_a_valid_checksum_never_crash_or_hang(face: Face) {
     std::thread::spawn(move || {
         let api = Api::rlib(face);
         let mut counts = [0usize; 2];
-        for w in BOTH {
+        for w in MODELS {
             let mut f = Fmu::new(api, w);
             f.init();
             for _ in 0..10 {
@@ -1900,7 +1900,7 @@ fn reset_restores_everything(face: Face) {
     );
 
     // Reset from every state, then a normal run.
-    for w in BOTH {
+    for w in MODELS {
         for st in STATES {
             let mut f = reach(api, w, st);
             assert_eq!(f.reset(), Status::OK, "{st:?}: {}", f.log.text());

@@ -347,3 +347,166 @@ fn design_checks_by_hand() {
     .unwrap_err();
     assert!(e.contains("--mu"), "{e}");
 }
+
+#[test]
+fn design_writes_friction_comp_from_the_reversal_term() {
+    use eha_fmu::identify::design::{friction_comp, THESIS_REVERSAL};
+    // The physical plant without stiction: every reversal is clean, so the
+    // log determines c = a3f / M = 2.3 and the design keeps the SSMCF's
+    // default share of it, 0.4 / 2.3 (src/identify/design.rs).
+    let seed = seeds()[0];
+    let (_, log) = experiment(&[("model", I(3)), ("stiction", B(false))], seed);
+    let id = identify(&log, &Options::default()).unwrap();
+    let c = id.coefficient("reversal").unwrap();
+    assert!(c.identifiable, "{c:?}");
+    let d = design(&id, &Requirements::default()).unwrap();
+    let want = c.estimate * 0.4 / THESIS_REVERSAL;
+    assert!(
+        (d.friction_comp - want).abs() <= 1e-12 * want,
+        "{} vs {want}",
+        d.friction_comp
+    );
+    // c within 10 % of the truth: the feedforward within 10 % of 0.4.
+    assert!((d.friction_comp - 0.4).abs() < 0.04, "{}", d.friction_comp);
+    assert!(d.friction_comp_source.contains("identified reversal term"));
+    let written = d.controller_params();
+    assert!(written.contains(&("friction_comp", R(d.friction_comp))));
+    // The reduced plant has no reversal jump: the log does not determine
+    // c, the algorithm's default stays (-1) and the design says why.
+    let (_, log) = experiment(&[("model", I(2))], seed);
+    let id = identify(&log, &Options::default()).unwrap();
+    let (fc, why) = friction_comp(&id, 2);
+    assert_eq!(fc, -1.0, "{why}");
+    assert!(why.contains("not identifiable"), "{why}");
+    let d = design(&id, &Requirements::default()).unwrap();
+    assert!(d.controller_params().contains(&("friction_comp", R(-1.0))));
+}
+
+/// `eha excitation --log` writes the design beside the log, `eha identify`
+/// reads the pump limit from it and prints `not identifiable` for what the
+/// log does not determine, `eha design` takes the limit from `--u-max` or
+/// the report and says which.
+#[test]
+fn pump_limit_and_not_identifiable_through_the_command_line() {
+    use std::process::Command;
+    let dir = std::env::temp_dir().join(format!("eha_identify_cli_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let eha = |args: &[&str]| {
+        let o = Command::new(env!("CARGO_BIN_EXE_eha"))
+            .args(args)
+            .output()
+            .unwrap();
+        let out = String::from_utf8_lossy(&o.stdout).into_owned();
+        assert!(
+            o.status.success(),
+            "eha {args:?}: {out}{}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        out
+    };
+    let p = |f: &str| dir.join(f).to_string_lossy().into_owned();
+    let design = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/scenarios/identify/excitation.toml"
+    );
+    eha(&["excitation", design, "--log", &p("log.csv")]);
+    assert!(dir.join("log.scenario.toml").exists());
+    let out = eha(&["identify", &p("log.csv"), "--out", &p("id")]);
+    // The committed design runs the reduced plant at EhaPlant's default
+    // pump limit (it does not set u_max).
+    assert!(
+        out.contains("pump limit 314.159") && out.contains("rad/s (from the log's scenario"),
+        "{out}"
+    );
+    // The reduced plant has no reversal jump: its row says so.
+    let row = out.lines().find(|l| l.starts_with("| reversal |")).unwrap();
+    assert!(row.contains("| not identifiable |"), "{row}");
+    let report = std::fs::read_to_string(dir.join("id/identified.report.toml")).unwrap();
+    assert!(report.contains("status = \"not identifiable\""), "{report}");
+    assert!(report.contains("pump_limit = 314.159"), "{report}");
+    let rep = p("id/identified.report.toml");
+    let out = eha(&["design", &rep, "--out", &p("d1.toml")]);
+    assert!(
+        out.contains("pump limit 314.159") && out.contains("rad/s (from the log's scenario"),
+        "{out}"
+    );
+    assert!(
+        out.contains("friction_comp -1.0000 m/s2 (-1, the algorithm's default (0.4): the reversal term is not identifiable"),
+        "{out}"
+    );
+    let written = std::fs::read_to_string(dir.join("d1.toml")).unwrap();
+    assert!(written.contains("u_max = 314.159"), "{written}");
+    assert!(written.contains("friction_comp = -1.0\n"), "{written}");
+    let out = eha(&["design", &rep, "--out", &p("d2.toml"), "--u-max", "250"]);
+    assert!(out.contains("pump limit 250 rad/s (from --u-max)"), "{out}");
+    let written = std::fs::read_to_string(dir.join("d2.toml")).unwrap();
+    assert!(written.contains("u_max = 250.0\n"), "{written}");
+    // Without a scenario beside the log: EhaPlant's default, said so.
+    std::fs::remove_file(dir.join("log.scenario.toml")).unwrap();
+    let out = eha(&["identify", &p("log.csv"), "--out", &p("id2")]);
+    assert!(out.contains("pump limit: not known"), "{out}");
+    let out = eha(&[
+        "design",
+        &p("id2/identified.report.toml"),
+        "--out",
+        &p("d3.toml"),
+    ]);
+    assert!(out.contains("from EhaPlant's default"), "{out}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// The measurement behind the design's friction_comp (docs/identify.md):
+/// the designed loop on physical plants with stiction, max |e_pos| with the
+/// design's friction_comp, without feedforward, with the SSMCF default 0.4
+/// and with the whole identified c. Run:
+/// `cargo test --release --test identify friction_comp_choices -- --ignored --nocapture`
+#[test]
+#[ignore]
+fn friction_comp_choices() {
+    let plants: Vec<(&str, Vec<(&str, ParamValue)>)> = vec![
+        ("thesis", vec![]),
+        (
+            "mass 26.9 kg, a3f 55 N",
+            vec![("mass", R(26.9)), ("a3f", R(55.0))],
+        ),
+        (
+            "a3f 80 N, a1f 3e4",
+            vec![("a3f", R(80.0)), ("a1f", R(3.0e4))],
+        ),
+        (
+            "a3f 30 N, bulk modulus 3e8",
+            vec![("a3f", R(30.0)), ("bulk_modulus", R(3.0e8))],
+        ),
+    ];
+    println!("| plant | seed | c estimate | c identifiable | design's friction_comp | max \\|e_pos\\| design's | 0 | 0.4 (default) | c |");
+    println!("|---|---|---|---|---|---|---|---|---|");
+    for (name, changes) in &plants {
+        for seed in [7001u64, 7002, 7003] {
+            let mut plant = vec![("model", I(3)), ("stiction", B(true))];
+            plant.extend(changes.iter().cloned());
+            let (d, log) = experiment(&plant, seed);
+            let id = identify(&log, &Options::default()).unwrap();
+            let des = design(&id, &Requirements::default()).unwrap();
+            let c = id.coefficient("reversal").unwrap();
+            let mut errs = Vec::new();
+            for fc in [des.friction_comp, 0.0, 0.4, c.estimate.max(0.0)] {
+                let mut s = Scenario::default();
+                des.apply(&mut s.controller).unwrap();
+                s.controller.friction_comp = fc;
+                s.plant = d.scenario.plant.clone();
+                s.plant.seed = seed as i32 + 1;
+                errs.push(match run(&s, |_| {}) {
+                    Ok(trace) => format!("{:.2e} m", Metrics::of(&trace).tracking_max[0]),
+                    Err(_) => "diverged".into(),
+                });
+            }
+            println!(
+                "| {name} | {seed} | {:.3} | {} | {:.3} | {} |",
+                c.estimate,
+                c.identifiable,
+                des.friction_comp,
+                errs.join(" | ")
+            );
+        }
+    }
+}

@@ -28,7 +28,9 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::{Mutex, OnceLock};
 
-const MODELS: [&str; 2] = ["EhaController", "EhaPlant"];
+/// Every exported model; the static checks (glibc, export and import tables,
+/// Mach-O headers) cover each, the closed loop runs the first two.
+const MODELS: [&str; 3] = ["EhaController", "EhaPlant", "EhaLoad"];
 
 /// The FMI 2.0 Co-Simulation functions (fmi2Functions.h): 25 common + 9.
 const FMI2_FUNCTIONS: [&str; 34] = [
@@ -69,7 +71,7 @@ const FMI2_FUNCTIONS: [&str; 34] = [
 ];
 
 /// The FMI 3.0 functions (fmi3Functions.h): every interface type's, since
-/// the standard requires each to be exported (src/fmi/fmi3/exports.rs).
+/// the standard requires each to be exported (crates/fmi-cs/src/fmi3/exports.rs).
 const FMI3_FUNCTIONS: [&str; 75] = [
     // inquire, logging, instantiation, life cycle
     "fmi3GetVersion",
@@ -330,8 +332,14 @@ impl Case {
         p.exists().then_some(p)
     }
 
-    /// The binaries of this platform for both models, or a skip.
-    fn binaries(&self, check: &str) -> Option<[PathBuf; 2]> {
+    /// The closed loop's binaries (controller, plant), or a skip.
+    fn loop_binaries(&self, check: &str) -> Option<[PathBuf; 2]> {
+        let [controller, plant, _] = self.binaries(check)?;
+        Some([controller, plant])
+    }
+
+    /// The binaries of this platform for every model, or a skip.
+    fn binaries(&self, check: &str) -> Option<[PathBuf; 3]> {
         if self.fmi.unzipped().is_none() {
             let dir = Path::new("fmu").join(self.fmi.sub);
             self.skip(
@@ -343,8 +351,12 @@ impl Case {
             );
             return None;
         }
-        match (self.binary(MODELS[0]), self.binary(MODELS[1])) {
-            (Some(c), Some(p)) => Some([c, p]),
+        match (
+            self.binary(MODELS[0]),
+            self.binary(MODELS[1]),
+            self.binary(MODELS[2]),
+        ) {
+            (Some(c), Some(p), Some(l)) => Some([c, p, l]),
             _ => {
                 self.skip(
                     check,
@@ -831,7 +843,7 @@ fn host_paths(libs: [PathBuf; 2]) -> [String; 2] {
 fn native_closed_loop(fmi: Fmi) {
     let check = "closed loop reproduces the golden traces";
     let case = Case::new("native", fmi, "linux64");
-    let Some(libs) = case.binaries(check) else {
+    let Some(libs) = case.loop_binaries(check) else {
         return;
     };
     if !have("gcc") {
@@ -883,7 +895,7 @@ static WINE: Mutex<()> = Mutex::new(());
 fn wine_closed_loop(fmi: Fmi) {
     let check = "closed loop reproduces the golden traces; 300 unloads free the tables";
     let case = Case::new("win64", fmi, "win64");
-    let Some(libs) = case.binaries(check) else {
+    let Some(libs) = case.loop_binaries(check) else {
         return;
     };
     let cc = "x86_64-w64-mingw32-gcc";
@@ -965,7 +977,7 @@ fn x86_64_windows_fmi3_closed_loop_under_wine() {
 fn qemu_closed_loop(fmi: Fmi) {
     let check = "closed loop reproduces the golden traces";
     let case = Case::new("aarch64", fmi, "aarch64-linux");
-    let Some(libs) = case.binaries(check) else {
+    let Some(libs) = case.loop_binaries(check) else {
         return;
     };
     let cc = "aarch64-linux-gnu-gcc";

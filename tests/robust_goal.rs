@@ -3,7 +3,7 @@
 //! lose it: periodic reference, "low" noise, the controller at its defaults
 //! (nominal reduced model inside), on the reduced plant (each coefficient of
 //! 2.3 scaled) and on the physical plant with stiction (each physical
-//! parameter scaled). The defaults were chosen by scripts/tune_robust.py on
+//! parameter scaled). The defaults were chosen by eha-tune on
 //! a seeded design; these corners are a fixed check, not what was tuned on.
 //! Also: the new mechanisms each earn their place (switched off, the same
 //! corners get worse).

@@ -1,5 +1,5 @@
 //! Sample timing under masters that add up their time (SPEC 5
-//! communication semantics, src/sample_grid.rs).
+//! communication semantics, crates/eha-core/src/sample_grid.rs).
 //!
 //! Each master drives the FMU adapters (EhaController, EhaPlant) through
 //! 10^6 communication steps of h = Ts, Ts / 2 or 3 Ts, with its clock

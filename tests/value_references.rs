@@ -8,10 +8,11 @@ use eha_fmu::fmi::{Causality, ModelInfo, Variable};
 use eha_fmu::fmus::value_references::UNASSIGNED;
 use std::collections::BTreeMap;
 
-fn models() -> [&'static ModelInfo; 2] {
+fn models() -> [&'static ModelInfo; 3] {
     [
         &eha_fmu::fmus::controller::INFO,
         &eha_fmu::fmus::plant::INFO,
+        &eha_fmu::fmus::load::INFO,
     ]
 }
 
@@ -140,7 +141,7 @@ fn tables() -> Vec<(&'static str, &'static [Variable])> {
 fn every_variable_keeps_its_released_reference() {
     let p = problems(&released(), &tables());
     assert!(p.is_empty(), "{}", p.join("\n"));
-    // Every released line names a variable of one of the two models.
+    // Every released line names a variable of one of the models.
     for (m, _) in released().keys() {
         assert!(
             models().iter().any(|i| i.model_name == m),
@@ -152,12 +153,14 @@ fn every_variable_keeps_its_released_reference() {
 #[test]
 fn the_reference_list_has_no_stale_or_duplicate_entries() {
     use eha_fmu::controller_filter::config::ControllerConfig;
-    use eha_fmu::fmus::value_references::{CONTROLLER, PLANT};
+    use eha_fmu::fmus::value_references::{CONTROLLER, LOAD, PLANT};
+    use eha_fmu::models::mechanical_load::LoadConfig;
     use eha_fmu::models::plant_config::PlantConfig;
     use eha_fmu::params::ParamTable;
     for (list, specs, model) in [
         (CONTROLLER, ControllerConfig::specs(), "EhaController"),
         (PLANT, PlantConfig::specs(), "EhaPlant"),
+        (LOAD, LoadConfig::specs(), "EhaLoad"),
     ] {
         for (i, (name, vr)) in list.iter().enumerate() {
             assert!(

@@ -8,7 +8,7 @@ instead of our Rust step and our FMUs, measured against them.
   form), plus the bare EKF predict + update;
 * filterpy's ExtendedKalmanFilter on the same model (predict + update);
 * fmpy's FMU2Slave driving our controller FMU and the do-nothing C FMU
-  (benches/nullfmu/nullfmu.c) with the same calls, and scripts/cosim.py's
+  (benches/nullfmu/nullfmu.c) with the same calls, and eha_fmu.cosim's
   `run` over our FMUs and over null FMUs.
 
     peers.py [--fmu DIR] SUBCOMMAND ...   (DIR: our FMUs, default fmu/)
@@ -35,7 +35,9 @@ import zipfile
 
 import numpy as np
 
-ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+from eha_fmu import paths
+
+ROOT = paths.root()
 # What our FMI layer may add over the pure core step, as a multiple of a
 # do-nothing FMU's whole set + doStep + get triple (the platform issue's
 # part 5).
@@ -43,11 +45,10 @@ FMI_OVERHEAD_TARGET = 2.0
 # Our FMUs (--fmu DIR): scripts/bench.sh packages its own copies, so that a
 # concurrent rebuild of fmu/ cannot change them during a run.
 FMU_DIR = os.path.join(ROOT, "fmu")
-sys.path.insert(0, os.path.join(ROOT, "scripts"))
 
 # ----- configuration: the FMU's start values, then the scenario's overrides ----
 
-PARAM_SETS = {  # src/models/nonlinear.rs ParameterSet::coefficients: a3, a2, a11, a12, a13, b
+PARAM_SETS = {  # crates/eha-core/src/models/nonlinear.rs ParameterSet::coefficients: a3, a2, a11, a12, a13, b
     1: [-71.0, 39000.0, 2100.0, 1610.0, 3.5, 13.1],
     2: [-71.0, 78100.0, 2100.0, 1610.0, 3.5, 13.1],
     3: [-71.0, 39000.0, 2100.0, 1610.0, 3.5, 535.0],
@@ -70,7 +71,7 @@ def load_config(scenario):
     with open(os.path.join(ROOT, "scenarios", f"{scenario}.toml"), "rb") as f:
         cfg.update(tomllib.load(f).get("controller", {}))
     # -1 is "the algorithm's default" (ControllerConfig::dob_gain_in_use,
-    # friction_comp_in_use in src/controller_filter/config.rs): the values
+    # friction_comp_in_use in crates/eha-core/src/controller_filter/config.rs): the values
     # the Rust step uses
     a = cfg["algorithm"]
     if cfg["dob_gain"] == -1.0:
@@ -83,13 +84,13 @@ def load_config(scenario):
 def surface_c(cfg):
     if cfg["surface"] == 0:
         return np.array([cfg["c_pos"], cfg["c_vel"], cfg["c_acc"]])
-    # The LQ design (DARE, src/surface.rs) is configuration, not per-step
+    # The LQ design (DARE, crates/eha-core/src/surface.rs) is configuration, not per-step
     # work: take it from the Rust implementation.
-    eha = os.environ.get("EHA", os.path.join(ROOT, "target", "release", "eha"))
+    eha = os.environ.get("EHA") or paths.eha_bin()
     out = subprocess.run([eha, "surface", repr(cfg["Ts"]),
                           repr(cfg["q_pos"]), repr(cfg["q_vel"]), repr(cfg["q_acc"])],
                          check=True, capture_output=True, text=True).stdout
-    line = next(l for l in out.splitlines() if l.startswith("c "))
+    line = next(ln for ln in out.splitlines() if ln.startswith("c "))
     return np.array([float(x) for x in line.split()[1:4]])
 
 
@@ -104,7 +105,7 @@ def sat(v, psi):
 
 
 class Periodic:
-    """src/reference.rs, ReferenceKind::Periodic, integrated by the Euler rows."""
+    """crates/eha-core/src/reference.rs, ReferenceKind::Periodic, integrated by the Euler rows."""
 
     def __init__(self, amplitude, period, ts):
         self.ts = ts
@@ -131,7 +132,7 @@ class Periodic:
 
 
 class NonlinearEuler:
-    """src/models/nonlinear.rs with tanh(lambda x2) friction, Euler at Ts."""
+    """crates/eha-core/src/models/nonlinear.rs with tanh(lambda x2) friction, Euler at Ts."""
 
     def __init__(self, cfg):
         c = PARAM_SETS[cfg["param_set"]] if cfg["param_set"] else [cfg[n] for n in ("a3", "a2", "a11", "a12", "a13", "b")]
@@ -160,7 +161,7 @@ class NonlinearEuler:
 
 
 class Misawa:
-    """src/control/misawa.rs, E(24)-(28), with K_{k+1} = 0 (gain_feedforward = 0)."""
+    """crates/eha-core/src/control/misawa.rs, E(24)-(28), with K_{k+1} = 0 (gain_feedforward = 0)."""
 
     def __init__(self, cfg, model):
         self.m = model
@@ -187,7 +188,7 @@ class Misawa:
 
 
 class InputDisturbance:
-    """src/estimators/disturbance.rs: the integral input-disturbance estimate."""
+    """crates/eha-core/src/estimators/disturbance.rs: the integral input-disturbance estimate."""
 
     def __init__(self, gain):
         self.gain, self.value = gain, 0.0
@@ -199,7 +200,7 @@ class InputDisturbance:
 
 
 class ReversalCompensation:
-    """src/control/friction.rs: the Coulomb impulse at the reference's reversals."""
+    """crates/eha-core/src/control/friction.rs: the Coulomb impulse at the reference's reversals."""
 
     def __init__(self, coulomb_acc, samples, b, ts):
         self.coulomb_acc, self.samples, self.b, self.ts = coulomb_acc, max(samples, 1), b, ts
@@ -252,7 +253,7 @@ class Controller:
 
 
 class Smcf(Controller):
-    """VSF (src/estimators/vsf.rs, H = [1 0 0]) + linear SMC (src/control/smc.rs)."""
+    """VSF (crates/eha-core/src/estimators/vsf.rs, H = [1 0 0]) + linear SMC (crates/eha-core/src/control/smc.rs)."""
 
     def __init__(self, cfg):
         super().__init__(cfg)
@@ -293,7 +294,7 @@ class Smcf(Controller):
 
 
 class Ssmcf(Controller):
-    """Revised SVSF (src/estimators/svsf.rs) + Misawa's DSMC."""
+    """Revised SVSF (crates/eha-core/src/estimators/svsf.rs) + Misawa's DSMC."""
 
     def __init__(self, cfg):
         super().__init__(cfg)
@@ -336,7 +337,7 @@ class Ssmcf(Controller):
 
 
 class Ekf:
-    """src/estimators/ekf.rs with M = 2 (position and velocity measured)."""
+    """crates/eha-core/src/estimators/ekf.rs with M = 2 (position and velocity measured)."""
 
     H = np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
 
@@ -559,7 +560,7 @@ def nullfmu(so, out_dir):
 
 
 def fmpy_bench(null_dir, out_path, reps=15, n=5000, loop_reps=5):
-    import cosim
+    from eha_fmu import cosim
 
     res = {}
     ours_dir = FMU_DIR
@@ -592,7 +593,7 @@ def fmpy_bench(null_dir, out_path, reps=15, n=5000, loop_reps=5):
         u.close()
     res["triple"] = {"steps_per_rep": n, "ours_ns": triple["ours"], "null_ns": triple["null"],
                      "ours_cpu_ns": triple["ours_cpu"], "null_cpu_ns": triple["null_cpu"]}
-    # scripts/cosim.py run(): whole calls, and their loops alone (from the
+    # eha_fmu.cosim run(): whole calls, and their loops alone (from the
     # end of the second Unit's set-up to the first close, see `loop_window`).
     loops = {}
     for scenario in ("default", "smcf_linear"):
@@ -657,7 +658,7 @@ def rss_kb():
 
 
 def scale(seconds):
-    import cosim
+    from eha_fmu import cosim
 
     sc = cosim.load_scenario(os.path.join(ROOT, "scenarios", "default.toml"))
     sc["stop_time"] = float(seconds)
@@ -676,7 +677,7 @@ def scale(seconds):
 def profile(scenario, seconds, out_path):
     """One cosim.run and its loop window in CLOCK_MONOTONIC (perf record -k
     CLOCK_MONOTONIC stamps its samples on the same clock)."""
-    import cosim
+    from eha_fmu import cosim
 
     sc = cosim.load_scenario(os.path.join(ROOT, "scenarios", f"{scenario}.toml"))
     sc["stop_time"] = float(seconds)
@@ -714,7 +715,7 @@ def criterion_samples(name):
 
 
 def machine():
-    cpu, cores, siblings = "unknown", None, None
+    cpu, cores = "unknown", None
     with open("/proc/cpuinfo") as f:
         text = f.read()
     m = re.search(r"^model name\s*:\s*(.+)$", text, re.M)
@@ -817,7 +818,7 @@ def report(d, out_md):
     try:
         with open(os.path.join(d, "git.txt")) as f:
             git = f.read().split("\n")
-        commit, changed = git[0].strip(), [l[3:].strip() for l in git[1:] if l.strip()]
+        commit, changed = git[0].strip(), [ln[3:].strip() for ln in git[1:] if ln.strip()]
     except OSError:
         commit, changed = mach["commit"], []
     w(f"* source: commit {commit} at the start of the run"
@@ -891,7 +892,7 @@ def report(d, out_md):
     met_time = all(v[0] <= 200 for v in per_step.values())
     met_ratio = all(v[1] >= 100 for v in per_step.values())
     w("**Target: native step ≤ 200 ns and ≥ 100× faster than the Python peers.**")
-    for rn, (t, ratio, worst, _) in per_step.items():
+    for rn, (t, ratio, _worst, _) in per_step.items():
         w(f"* `{rn}`: {t:.0f} ns — {'≤' if t <= 200 else '**>**'} 200 ns; slowest-peer ratio {ratio:.0f}× "
           f"({'met' if ratio >= 100 else '**not met**'})")
     met_for = [k.replace("peer_", "") for k, v in per_step.items() if v[0] <= 200]
@@ -912,7 +913,7 @@ def report(d, out_md):
     w("## 2. FMI call cost: our controller FMU vs a do-nothing FMU")
     w("")
     w("One call triple = `fmi2SetReal` (z_pos, z_vel, z_acc) + `fmi2DoStep` (h = Ts: one controller")
-    w("sample) + `fmi2GetReal` (the 11 outputs scripts/cosim.py reads), on the measurements of a recorded")
+    w("sample) + `fmi2GetReal` (the 11 outputs eha_fmu.cosim reads), on the measurements of a recorded")
     w("default closed loop (SSMCF). The null FMU (benches/nullfmu/nullfmu.c, built by the script with")
     w("gcc -O2) copies values in and out of an array and does nothing else. *Overhead* of our FMU = (our")
     w("triple) − (our pure core step, `ControllerFilter::step_with` on the same inputs, same process):")
@@ -1016,8 +1017,8 @@ def report(d, out_md):
     w("## 3. Closed-loop throughput")
     w("")
     w("Closed-loop steps per second and real-time factor (simulated time / wall time) at Ts = 1 ms. The")
-    w("native master runs the Gauss–Seidel order of scripts/cosim.py over both FMUs through the C ABI;")
-    w("the fmpy master is `scripts/cosim.py run` (its per-step figure times the loop alone, from the end")
+    w("native master runs the Gauss–Seidel order of eha_fmu.cosim over both FMUs through the C ABI;")
+    w("the fmpy master is `eha_fmu.cosim run` (its per-step figure times the loop alone, from the end")
     w("of the second FMU's initialisation to the first `close`). Null rows: the same masters over two")
     w("null FMUs (our modelDescription.xml files with the null binary: the masters' own floor).")
     w("")
@@ -1049,7 +1050,7 @@ def report(d, out_md):
     w("")
     d_nat = thr[("default", "native master, our FMUs")]
     l_nat = thr[("smcf_linear", "native master, our FMUs")]
-    w(f"**Target: native master ≥ 1e6 steps/s** — default scenario (SSMCF, nonlinear plant with 10 RK4")
+    w("**Target: native master ≥ 1e6 steps/s** — default scenario (SSMCF, nonlinear plant with 10 RK4")
     w(f"substeps): {1e9 / d_nat:,.0f} steps/s, **{'met' if d_nat <= 1000 else 'not met'}**; smcf_linear (SMCF,")
     w(f"linear plant, exact ZOH): {1e9 / l_nat:,.0f} steps/s, **{'met' if l_nat <= 1000 else 'not met'}**.")
     w("")

@@ -8,6 +8,10 @@
 //!   overrides) and prints one JSON metrics line per run (see
 //!   simulation::campaign); `eha campaign --describe [SCENARIO.toml]` prints
 //!   a scenario's parameters;
+//! * `eha cosim [SCENARIO.toml] [--master ORDER] [--out DIR]` runs the
+//!   scenario's FMUs (ours or foreign, `[fmus]`) in the Rust FMU master
+//!   (src/cosim/) and writes DIR/NAME_fmu.csv as eha-cosim does;
+//!   `eha campaign ... --engine fmu` runs a batch on it;
 //! * `eha surface TS Q_POS Q_VEL Q_ACC`, `eha ekf-check IN.csv OUT.csv` and
 //!   `eha kf-check IN.csv OUT.csv` print the LQ surface and run the filters
 //!   for cross-checks (scipy, filterpy);
@@ -66,6 +70,14 @@ enum Command {
     /// order, refused and diverged runs included (src/simulation/campaign.rs).
     /// Exit 2 when the batch itself is malformed (nothing runs then).
     Campaign(CampaignArgs),
+    /// Co-simulate a scenario's FMUs in the Rust FMU master
+    ///
+    /// Our two FMUs, or those the scenario's [fmus] section names (FMI 2.0
+    /// or 3.0 Co-Simulation, connected by our names through its maps; every
+    /// check is made before anything runs). Prints the connections made and
+    /// the metrics table and writes DIR/NAME_fmu.csv, the columns and rows
+    /// eha-cosim writes (src/cosim/).
+    Cosim(CosimArgs),
     /// Print the LQ sliding surface for Q = diag(Q_POS, Q_VEL, Q_ACC) at TS
     ///
     /// Two lines: `c C1 C2 C3` (the surface) and `p P11 P12 P21 P22` (the
@@ -132,6 +144,47 @@ struct CampaignArgs {
     /// [default scenario: the embedded default]
     #[arg(long, value_name = "SCENARIO.toml")]
     describe: Option<Option<PathBuf>>,
+    /// The loop that runs each run: the native closed loop, or the FMUs
+    /// through the Rust FMU master (the base scenario's [fmus], else ours)
+    #[arg(
+        long,
+        value_enum,
+        default_value = "native",
+        conflicts_with = "describe"
+    )]
+    engine: Engine,
+    /// The folder of our FMUs [default: $EHA_FMU_DIR, else fmu/ of the checkout]
+    #[arg(long, value_name = "DIR")]
+    fmu_dir: Option<PathBuf>,
+    /// The folder the base scenario's relative [fmus] paths start from
+    /// [default: the base file's folder]
+    #[arg(long, value_name = "DIR")]
+    base_dir: Option<PathBuf>,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum Engine {
+    Native,
+    Fmu,
+}
+
+#[derive(Args)]
+struct CosimArgs {
+    /// The scenario [default: the embedded default on our two FMUs]
+    #[arg(value_name = "SCENARIO.toml")]
+    scenario: Option<PathBuf>,
+    /// Master order [default: the scenario's, else gauss-seidel]
+    #[arg(long, value_name = "ORDER", value_parser = ["gauss-seidel", "jacobi"])]
+    master: Option<String>,
+    /// Directory the trace CSV is written to
+    #[arg(long, value_name = "DIR", default_value = "out")]
+    out: PathBuf,
+    /// Communication step h [default: the controller's Ts]
+    #[arg(long, value_name = "H")]
+    step: Option<f64>,
+    /// The folder of our FMUs [default: $EHA_FMU_DIR, else fmu/ of the checkout]
+    #[arg(long, value_name = "DIR")]
+    fmu_dir: Option<PathBuf>,
 }
 
 // Every number may be negative (allow_negative_numbers; the list `--q`:
@@ -220,10 +273,11 @@ struct DesignArgs {
     /// Controller sample time, s [default: the log's, from the report]
     #[arg(long, value_name = "S", allow_negative_numbers = true)]
     ts: Option<f64>,
-    /// Pump limit, rad/s: a warning when the equivalent control needs more
-    #[arg(long, value_name = "U", allow_negative_numbers = true,
-          default_value_t = design::Requirements::default().u_max)]
-    u_max: f64,
+    /// Pump limit, rad/s, written as the controller's u_max (a warning when
+    /// the equivalent control needs more) [default: the report's, from the
+    /// log's scenario, else EhaPlant's 314.16]
+    #[arg(long, value_name = "U", allow_negative_numbers = true)]
+    u_max: Option<f64>,
     /// Sliding bandwidth, Hz: the surface's continuous poles at
     /// s^2 + 2 zeta w s + w^2 (the LQ weights follow from it)
     #[arg(long, value_name = "F", allow_negative_numbers = true, conflicts_with = "q",
@@ -300,6 +354,7 @@ fn main() -> ExitCode {
             ExitCode::SUCCESS
         }
         Command::Campaign(a) => campaign_cmd(&a),
+        Command::Cosim(a) => cosim_cmd(&a),
         Command::Surface(a) => surface_cmd(&a),
         Command::EkfCheck(a) => match ekf_check(&a) {
             Ok(()) => ExitCode::SUCCESS,
@@ -464,10 +519,25 @@ fn identify_cmd(a: &IdentifyArgs) -> ExitCode {
         Ok(l) => l,
         Err(e) => return fail("identify", format!("{log_path}: {e}"), 1),
     };
-    let id = match fit::identify(&log, &a.options()) {
+    // The pump limit: --u-max, else the scenario beside the log (both
+    // also refuse rows at the limit); the report keeps it for `eha design`.
+    let mut options = a.options();
+    let mut limit_source = a.u_max.map(|_| "--u-max".to_string());
+    if a.u_max.is_none() {
+        match eha_fmu::identify::log::scenario_pump_limit(&a.log) {
+            Ok(Some((u, path))) => {
+                options.u_max = Some(u);
+                limit_source = Some(format!("the log's scenario {}", path.display()));
+            }
+            Ok(None) => {}
+            Err(e) => return fail("identify", e, 1),
+        }
+    }
+    let mut id = match fit::identify(&log, &options) {
         Ok(id) => id,
         Err(e) => return fail("identify", format!("{log_path}: {e}"), 1),
     };
+    id.pump_limit_source = limit_source.clone().unwrap_or_default();
     let (out, name) = (&a.out, a.name.as_str());
     let source = a
         .log
@@ -507,10 +577,24 @@ fn identify_cmd(a: &IdentifyArgs) -> ExitCode {
     );
     println!("| coefficient | estimate | 95 % interval | unit |\n|---|---|---|---|");
     for c in &id.coefficients {
+        // An interval that contains 0 does not determine the coefficient
+        // (not even its sign): said instead of the interval.
+        let interval = if c.identifiable {
+            format!("[{:.6e}, {:.6e}]", c.ci95_low, c.ci95_high)
+        } else {
+            "not identifiable".to_string()
+        };
         println!(
-            "| {} | {:.6e} | [{:.6e}, {:.6e}] | {} |",
-            c.name, c.estimate, c.ci95_low, c.ci95_high, c.unit
+            "| {} | {:.6e} | {interval} | {} |",
+            c.name, c.estimate, c.unit
         );
+    }
+    match (id.pump_limit, &limit_source) {
+        (Some(u), Some(src)) => println!("pump limit {u} rad/s (from {src})"),
+        _ => println!(
+            "pump limit: not known (no --u-max, no {} beside the log); saturation not checked",
+            eha_fmu::identify::log::scenario_path(&a.log).display()
+        ),
     }
     println!(
         "linear (at |x2| = {:.3e} m/s): omega_n = {:.4} rad/s, zeta = {:.4}, gain = {:.4}",
@@ -538,10 +622,12 @@ fn identify_cmd(a: &IdentifyArgs) -> ExitCode {
 
 impl DesignArgs {
     /// The requirements, the sample time defaulting to the log's.
-    fn requirements(&self, log_ts: f64) -> design::Requirements {
+    fn requirements(&self, id: &fit::Identification) -> design::Requirements {
+        let (u_max, u_max_source) = design::pump_limit(self.u_max, id);
         design::Requirements {
-            ts: self.ts.unwrap_or(log_ts),
-            u_max: self.u_max,
+            ts: self.ts.unwrap_or(id.ts),
+            u_max,
+            u_max_source,
             bandwidth_hz: self.bandwidth_hz,
             damping: self.damping,
             q: self.q,
@@ -567,7 +653,7 @@ fn design_cmd(a: &DesignArgs) -> ExitCode {
         Ok(id) => id,
         Err(e) => return fail("design", format!("{report_path}: {e}"), 1),
     };
-    let des = match design::design(&id, &a.requirements(id.ts)) {
+    let des = match design::design(&id, &a.requirements(&id)) {
         Ok(d) => d,
         Err(e) => return fail("design", e, 1),
     };
@@ -601,6 +687,10 @@ fn design_cmd(a: &DesignArgs) -> ExitCode {
         return fail("design", format!("{}: {e}", out.display()), 1);
     }
     print!("{}", output::designed_scenario(&des, &source));
+    println!(
+        "pump limit {} rad/s (from {})\nfriction_comp {:.4} m/s2 ({})",
+        des.u_max, des.u_max_source, des.friction_comp, des.friction_comp_source
+    );
     println!(
         "controller: {}\nreport: {}",
         out.display(),
@@ -643,7 +733,13 @@ fn excitation_cmd(a: &ExcitationArgs) -> ExitCode {
             Ok(l) => l,
             Err(e) => return fail("excitation", e, 1),
         };
-        if let Err(e) = std::fs::write(l, log.to_csv()) {
+        // The design beside the log: `eha identify` reads the pump limit
+        // from it (src/identify/log.rs, scenario_path).
+        let scenario = eha_fmu::identify::log::scenario_path(l);
+        let written = std::fs::write(l, log.to_csv()).and_then(|_| {
+            std::fs::read_to_string(&a.design).and_then(|t| std::fs::write(&scenario, t))
+        });
+        if let Err(e) = written {
             return fail("excitation", format!("{}: {e}", l.display()), 1);
         }
         println!("log: {} ({} samples)", l.display(), log.len());
@@ -745,6 +841,9 @@ fn campaign_cmd(a: &CampaignArgs) -> ExitCode {
     } else {
         std::fs::read_to_string(path).map_err(|e| format!("{path}: {e}"))
     };
+    if a.engine == Engine::Fmu {
+        return fmu_campaign(a, text);
+    }
     let runs = match text.and_then(|t| parse_batch(&t, |p| Scenario::load(Path::new(p)))) {
         Ok(r) => r,
         Err(e) => {
@@ -762,4 +861,104 @@ fn campaign_cmd(a: &CampaignArgs) -> ExitCode {
         Ok(()) => ExitCode::SUCCESS,
         Err(_) => ExitCode::from(1),
     }
+}
+
+/// `eha campaign --engine fmu`: the FMUs loaded once, every run's names
+/// checked before the first runs (exit 2 naming what is wrong).
+fn fmu_campaign(a: &CampaignArgs, text: Result<String, String>) -> ExitCode {
+    use eha_fmu::cosim::campaign::{execute, parse_batch};
+    let dir = a
+        .fmu_dir
+        .clone()
+        .unwrap_or_else(eha_fmu::cosim::default_fmu_dir);
+    let prepared = text.and_then(|t| {
+        let runs = parse_batch(&t, &dir, a.base_dir.as_deref())?;
+        let Some(first) = runs.first() else {
+            return Ok(None);
+        };
+        let engine = eha_fmu::cosim::Engine::load(&first.scenario.fmus)?;
+        for r in &runs {
+            engine
+                .check_names(&r.scenario)
+                .map_err(|e| format!("run {}: {e}", r.id))?;
+        }
+        Ok(Some((engine, runs)))
+    });
+    let (engine, runs) = match prepared {
+        Ok(Some(p)) => p,
+        Ok(None) => return ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    let mut out = std::io::BufWriter::new(std::io::stdout().lock());
+    for r in &runs {
+        if writeln!(out, "{}", execute(&engine, r, a.check).to_json()).is_err() {
+            return ExitCode::from(1);
+        }
+    }
+    match out.flush() {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(_) => ExitCode::from(1),
+    }
+}
+
+/// `eha cosim`: one scenario through the Rust FMU master.
+fn cosim_cmd(a: &CosimArgs) -> ExitCode {
+    use eha_fmu::cosim::{
+        default_fmu_dir, write_cosim_csv, Engine as Master, FmuScenario, RunError,
+    };
+    use eha_fmu::simulation::scenario::MasterOrder;
+    let dir = a.fmu_dir.clone().unwrap_or_else(default_fmu_dir);
+    let sc = match &a.scenario {
+        Some(p) => FmuScenario::load(p, &dir),
+        None => FmuScenario::parse("", None, &dir),
+    };
+    let prepared = sc.and_then(|mut sc| {
+        if let Some(m) = &a.master {
+            sc.master = MasterOrder::parse(m)?;
+        }
+        sc.step = a.step;
+        let engine = Master::load(&sc.fmus)?;
+        engine.check_names(&sc)?;
+        Ok((sc, engine))
+    });
+    let (sc, engine) = match prepared {
+        Ok(p) => p,
+        Err(e) => return fail("cosim", e, 2),
+    };
+    eprintln!("connections:\n{}", engine.describe_connections());
+    let name = sc.name.clone();
+    let tty = std::io::IsTerminal::is_terminal(&std::io::stderr());
+    let trace = engine.run(&sc, |k, n| {
+        if tty {
+            eprint!("\r{name}: {:3.0} %", 100.0 * k as f64 / n as f64);
+        }
+    });
+    if tty {
+        eprintln!("\r{name}: 100 %");
+    }
+    let trace = match trace {
+        Ok(t) => t,
+        Err(e @ RunError::Refused(_)) => return fail("cosim", e, 2),
+        Err(e) => return fail("cosim", e, 1),
+    };
+    if let Err(e) = std::fs::create_dir_all(&a.out) {
+        return fail("cosim", format!("{}: {e}", a.out.display()), 1);
+    }
+    let csv = a.out.join(format!("{name}_fmu.csv"));
+    if let Err(e) = write_cosim_csv(&trace, &csv) {
+        return fail("cosim", format!("{}: {e}", csv.display()), 1);
+    }
+    print!(
+        "{}",
+        Metrics::of(&trace).table(&format!(
+            "{name} (Rust FMU co-simulation, {}, {} steps)",
+            sc.master.name(),
+            trace.rows()
+        ))
+    );
+    println!("trace: {}", csv.display());
+    ExitCode::SUCCESS
 }

@@ -9,6 +9,11 @@
 //!   fmu_package package OUTDIR FOLDER=LIB...   the same for FMI 2.0
 //!   fmu_package package LIB.so OUTDIR the same with linux64=LIB.so
 //!   fmu_package ssp FMUDIR SCENARIODIR OUT.ssp  the closed loop as an SSP package (src/ssp.rs)
+//!   fmu_package ssp-scenario SCENARIO.toml OUT.ssp [--fmu-dir DIR]
+//!                                     one scenario's loop, foreign FMUs of its [fmus] included,
+//!                                     as an SSP package (src/ssp/scenario.rs); DIR holds our
+//!                                     FMUs for the roles [fmus] does not name (default: as
+//!                                     eha cosim's, EHA_FMU_DIR, else fmu/ of the checkout)
 //!
 //! One shared library per platform serves both models (instantiation selects
 //! by GUID / instantiation token); each archive carries it once per platform
@@ -216,8 +221,35 @@ fn main() -> ExitCode {
                 Err(e) => fail(e),
             }
         }
+        ["ssp-scenario", scenario, out, rest @ ..] => {
+            let fmu_dir = match rest {
+                [] => eha_fmu::cosim::default_fmu_dir(),
+                ["--fmu-dir", d] => PathBuf::from(d),
+                _ => {
+                    return fail(format!(
+                        "ssp-scenario: unexpected arguments {rest:?} (only --fmu-dir DIR)"
+                    ))
+                }
+            };
+            match eha_fmu::ssp::scenario::write_package(
+                Path::new(scenario),
+                &fmu_dir,
+                Path::new(out),
+            ) {
+                Ok(p) => {
+                    // as eha cosim prints them: our names, theirs in parentheses
+                    eprintln!("connections:");
+                    for c in &p.connections {
+                        eprintln!("{c}");
+                    }
+                    println!("{out}");
+                    ExitCode::SUCCESS
+                }
+                Err(e) => fail(format!("ssp-scenario: {e}")),
+            }
+        }
         _ => {
-            eprintln!("usage: fmu_package write DIR | check DIR | package-fmi VERSION OUTDIR FOLDER=LIB... | package OUTDIR FOLDER=LIB... | package LIB.so OUTDIR | ssp FMUDIR SCENARIODIR OUT.ssp");
+            eprintln!("usage: fmu_package write DIR | check DIR | package-fmi VERSION OUTDIR FOLDER=LIB... | package OUTDIR FOLDER=LIB... | package LIB.so OUTDIR | ssp FMUDIR SCENARIODIR OUT.ssp | ssp-scenario SCENARIO.toml OUT.ssp [--fmu-dir DIR]");
             ExitCode::from(2)
         }
     }

@@ -1,4 +1,4 @@
-//! The two FMUs: thin adapters between the numerical core and the generic
+//! The three FMUs: thin adapters between the numerical core and the generic
 //! FMI 2.0 layer. Each has one variable table — its inputs and outputs
 //! listed here, its parameters taken from the core's parameter table — from
 //! which its modelDescription.xml is generated.
@@ -7,6 +7,7 @@
 //! from 1, outputs from 10, parameters from 100, never renumbered.
 
 pub mod controller;
+pub mod load;
 pub mod plant;
 pub mod value_references;
 
@@ -144,6 +145,7 @@ extern "C" fn free_tables() {
     // SAFETY: after the library's destructors, no code of it runs any more.
     unsafe {
         controller::TABLE.free();
+        load::TABLE.free();
         plant::TABLE.free();
     }
 }
@@ -228,26 +230,10 @@ pub fn bool_of(v: Option<ParamValue>) -> bool {
 }
 
 /// Every parameter of a deserialized configuration is one Set* could have
-/// stored: reals finite (the table's type checks; ranges are the build's).
+/// stored (eha_core::params::check_restored).
 pub fn check_params<T: ParamTable>(cfg: &T) -> Result<(), String> {
-    for (i, spec) in T::specs().iter().enumerate() {
-        match cfg.get(i) {
-            Some(ParamValue::Real(x)) if !x.is_finite() => {
-                return Err(format!(
-                    "the serialized model state is not valid: parameter '{}' = {x:?} is not finite",
-                    spec.name
-                ))
-            }
-            Some(_) => {}
-            None => {
-                return Err(format!(
-                    "the serialized model state is not valid: parameter '{}' has no value",
-                    spec.name
-                ))
-            }
-        }
-    }
-    Ok(())
+    eha_core::params::check_restored(cfg)
+        .map_err(|e| format!("the serialized model state is not valid: {e}"))
 }
 
 /// Serialize any serde value for the FMU state payload.
@@ -318,5 +304,11 @@ mod tests {
             m.deserialize(&snapshot).unwrap();
             assert_eq!(m.signals(), &at_snapshot[..], "{name}: restored");
         }
+    }
+
+    #[test]
+    fn the_fast_get_set_path_agrees_with_the_checked_path() {
+        // fmi_cs's own test runs it on its test models; these are ours
+        crate::fmi::access::check_fast_path(crate::exported_models());
     }
 }

@@ -87,6 +87,33 @@ const SIGNALS: &[Signal] = &[
         unit: "",
         description: "z_vel is a measurement (as z_pos_valid)",
     },
+    Signal {
+        name: "f_ext",
+        vr: 2,
+        ty: VarType::Real,
+        causality: Causality::Input,
+        variability: Variability::Continuous,
+        unit: "N",
+        description: "External force on the load, positive in +x, held over the step (physical model only: a non-zero f_ext on model 1 or 2 is refused at doStep); the test load load_* is added to it",
+    },
+    Signal {
+        name: "dp",
+        vr: 17,
+        ty: VarType::Real,
+        causality: Causality::Output,
+        variability: Variability::Continuous,
+        unit: "Pa",
+        description: "Chamber pressure difference dP (physical model's state; 0 for models 1 and 2, which have no pressure state)",
+    },
+    Signal {
+        name: "f_hyd",
+        vr: 18,
+        ty: VarType::Real,
+        causality: Causality::Output,
+        variability: Variability::Continuous,
+        unit: "N",
+        description: "Hydraulic force A dP on the load (0 for models 1 and 2, as dp)",
+    },
 ];
 
 pub(super) static TABLE: Table = Table::new();
@@ -107,16 +134,20 @@ fn instantiate() -> Box<dyn Model> {
 pub static INFO: ModelInfo = ModelInfo {
     model_identifier: "EhaPlant",
     model_name: "EhaPlant",
-    description: "Electrohydraulic actuator: linear, nonlinear reduced or physical model with noise, encoder quantisation, pump saturation and injectable sensor faults (dropout, freeze, spike, bias, noise burst)",
+    description: "Electrohydraulic actuator: linear, nonlinear reduced or physical model with noise, encoder quantisation, pump saturation, injectable sensor faults (dropout, freeze, spike, bias, noise burst) and a load port (external force in, pressure and hydraulic force out, stroke end stops)",
     variables,
     instantiate,
     default_step_size: 1e-3,
     default_stop_time: 8.0,
 };
 
-/// `io` holds the input u (vr 1), then the outputs (vr 10..=14): the order
-/// of SIGNALS, which is the variable table's.
-const N_SIGNALS: usize = 6;
+/// `io` holds the input u (vr 1), the outputs vr 10..=14, the input f_ext
+/// (vr 2) and the outputs dp, f_hyd (vr 17, 18): the Real rows of SIGNALS
+/// in their order, which is the variable table's.
+const N_SIGNALS: usize = 9;
+/// Positions in `io`.
+const F_EXT: usize = 6;
+const DP: usize = 7;
 
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct EhaPlant {
@@ -147,17 +178,30 @@ impl EhaPlant {
     /// True state and held measurement; before ExitInitializationMode the
     /// initial state, measured exactly.
     fn refresh_outputs(&mut self) {
-        let out = match &self.plant {
+        let (out, load) = match &self.plant {
             Some(p) => {
                 let (x, z) = (p.true_state(), p.measurement());
-                [x[0], x[1], x[2], z[0], z[1]]
+                (
+                    [x[0], x[1], x[2], z[0], z[1]],
+                    [p.pressure(), p.hydraulic_force()],
+                )
             }
             None => {
+                // The initial pressure the physical model starts from,
+                // dP = (M a0 + F(v0)) / A (PhysicalEha::internal).
                 let x0 = &self.cfg.x0;
-                [x0[0], x0[1], x0[2], x0[0], x0[1]]
+                let load = match self.cfg.build() {
+                    Ok(spec) if spec.kind == crate::models::plant::PlantKind::Physical => {
+                        let s = spec.physical.internal(&nalgebra::Vector3::from(*x0));
+                        [s[2], spec.physical.area * s[2]]
+                    }
+                    _ => [0.0, 0.0],
+                };
+                ([x0[0], x0[1], x0[2], x0[0], x0[1]], load)
             }
         };
-        self.io[1..].copy_from_slice(&out);
+        self.io[1..F_EXT].copy_from_slice(&out);
+        self.io[DP..].copy_from_slice(&load);
     }
 
     fn set_param(&mut self, vr: u32, value: ParamValue) -> Result<(), String> {
@@ -184,7 +228,9 @@ impl Model for EhaPlant {
     fn get_real(&self, vr: u32) -> f64 {
         match vr {
             1 => self.io[0],
+            2 => self.io[F_EXT],
             10..=14 => self.io[(vr - 9) as usize],
+            17 | 18 => self.io[DP + (vr - 17) as usize],
             _ => param(vr).map_or(f64::NAN, |i| real_of(self.cfg.get(i))),
         }
     }
@@ -209,6 +255,13 @@ impl Model for EhaPlant {
                 return Err(format!("input 'u' = {value}: inputs must be finite"));
             }
             self.io[0] = value;
+            return Ok(());
+        }
+        if vr == 2 {
+            if !value.is_finite() {
+                return Err(format!("input 'f_ext' = {value}: inputs must be finite"));
+            }
+            self.io[F_EXT] = value;
             return Ok(());
         }
         self.set_param(vr, ParamValue::Real(value))
@@ -249,6 +302,10 @@ impl Model for EhaPlant {
             )));
         }
         check_step_work("integration substeps", h / dt, dt, h).map_err(StepError::Error)?;
+        // f_ext reaches the plant here (the layer may have written it into
+        // `io` directly): a model without a force balance refuses it.
+        p.set_external_force(self.io[F_EXT])
+            .map_err(StepError::Error)?;
         // The step ends where the master says, t + h, not at the plant's
         // time + h: substep and sample instants are decided from the
         // communication point by sample_grid (Plant::advance_to), so a
@@ -302,6 +359,12 @@ impl Model for EhaPlant {
         }
         if !m.io[0].is_finite() {
             return Err(invalid(format!("input u = {:?} is not finite", m.io[0])));
+        }
+        if !m.io[F_EXT].is_finite() {
+            return Err(invalid(format!(
+                "input f_ext = {:?} is not finite",
+                m.io[F_EXT]
+            )));
         }
         // The outputs are the plant's, whatever the bytes said.
         m.refresh_outputs();

@@ -160,4 +160,33 @@ pub const PLANT: &[(&str, u32)] = &[
     ("fault_burst_duration", 153),
     ("fault_burst_pos", 154),
     ("fault_burst_vel", 155),
+    ("load_step_force", 156),
+    ("load_step_time", 157),
+    ("load_ramp_rate", 158),
+    ("load_ramp_start", 159),
+    ("load_ramp_duration", 160),
+    ("load_sine_amplitude", 161),
+    ("load_sine_freq", 162),
+    ("load_sine_start", 163),
+    ("end_stops", 164),
+    ("x_min", 165),
+    ("x_max", 166),
+    ("stop_stiffness", 167),
+    ("stop_damping", 168),
+];
+
+/// EhaLoad's parameters.
+pub const LOAD: &[(&str, u32)] = &[
+    ("mass", 100),
+    ("coupling_stiffness", 101),
+    ("coupling_damping", 102),
+    ("ground_stiffness", 103),
+    ("ground_damping", 104),
+    ("force", 105),
+    ("force_sine_amplitude", 106),
+    ("force_sine_freq", 107),
+    ("max_step", 108),
+    ("y0_pos", 109),
+    ("substeps", 110),
+    ("extrapolate", 111),
 ];

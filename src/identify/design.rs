@@ -33,6 +33,7 @@
 
 use super::fit::Identification;
 use crate::controller_filter::config::ControllerConfig;
+use crate::models::plant_config::PUMP_SPEED_LIMIT;
 use crate::params::{ParamTable, ParamValue};
 use crate::reference::{Reference, ReferenceKind};
 use crate::simulation::closed_loop::run;
@@ -40,10 +41,86 @@ use crate::simulation::metrics::Metrics;
 use crate::simulation::scenario::Scenario;
 use serde::{Deserialize, Serialize};
 
+/// What the pump limit is when neither `--u-max` nor the log's scenario
+/// gives one.
+pub const DEFAULT_PUMP_LIMIT_SOURCE: &str =
+    "EhaPlant's default (neither --u-max nor a scenario beside the log)";
+
+/// The pump limit the design uses and where it comes from: `--u-max` if
+/// given, else the one `eha identify` read from the log's scenario (in the
+/// report), else EhaPlant's default 3000 rpm.
+pub fn pump_limit(cli: Option<f64>, id: &Identification) -> (f64, String) {
+    match (cli, id.pump_limit) {
+        (Some(u), _) => (u, "--u-max".into()),
+        (None, Some(u)) => (u, id.pump_limit_source.clone()),
+        (None, None) => (PUMP_SPEED_LIMIT, DEFAULT_PUMP_LIMIT_SOURCE.into()),
+    }
+}
+
+/// The thesis EHA's reversal term a3f / M = 46 N / 20 kg = 2.3 m/s^2
+/// (SPEC 2.2), the plant the algorithms' default friction_comp was chosen
+/// on (`ControllerConfig::friction_comp_in_use`).
+pub const THESIS_REVERSAL: f64 = 46.0 / 20.0;
+
+/// friction_comp from the identified reversal term c, and why.
+///
+/// friction_comp is in the reversal term's own unit: the controller feeds
+/// the pressure step of an acceleration jump of 2 friction_comp forward at
+/// the reference's reversals (crates/eha-core/src/control/friction.rs), and the plant's
+/// jump is 2 a3f / M = 2 c (SPEC 5.2; the term B(8) drops). The designed
+/// SSMCF also runs its disturbance estimate (dob_gain), which rebuilds part
+/// of that step by feedback: its default friction_comp, 0.4, was chosen
+/// with it on the thesis EHA, whose c is 2.3, so the feedforward carries the
+/// share 0.4 / 2.3 of the jump. The design keeps that share for the
+/// identified c: friction_comp = c 0.4 / 2.3 (the default on the thesis
+/// EHA; measured in docs/identify.md against the full c and against the
+/// default). A reversal term the log does not determine (its interval
+/// contains 0: with stiction most reversals stick and are left out of the
+/// fit; the reduced plant has none) leaves the algorithm's default (-1),
+/// measured better than 0 on four of the five physical logs where that happened
+/// (friction_comp_choices in tests/identify.rs, docs/identify.md).
+pub fn friction_comp(id: &Identification, algorithm: i32) -> (f64, String) {
+    let default = ControllerConfig {
+        algorithm,
+        friction_comp: -1.0,
+        ..ControllerConfig::default()
+    }
+    .friction_comp_in_use();
+    match id.coefficient("reversal") {
+        Some(r) if r.identifiable && r.estimate > 0.0 => (
+            r.estimate * default / THESIS_REVERSAL,
+            format!(
+                "identified reversal term {:.4} m/s2 x {default} / {THESIS_REVERSAL} (the algorithm's default share on the thesis EHA)",
+                r.estimate
+            ),
+        ),
+        Some(r) if r.identifiable => (
+            0.0,
+            format!(
+                "off: the identified reversal term {:.4e} m/s2 is not positive (Coulomb friction opposes the motion)",
+                r.estimate
+            ),
+        ),
+        Some(_) => (
+            -1.0,
+            format!(
+                "-1, the algorithm's default ({default}): the reversal term is not identifiable from the log"
+            ),
+        ),
+        None => (0.0, "off: the report has no reversal term".into()),
+    }
+}
+
+/// The algorithm designed: the SSMCF (DSMC + SVSF), E.
+pub const ALGORITHM: i32 = 2;
+
 #[derive(Clone, Debug, PartialEq)]
 pub struct Requirements {
     pub ts: f64,
+    /// Pump limit, rad/s, and where it came from (`--u-max`, the log's
+    /// scenario or EhaPlant's default: `pump_limit`).
     pub u_max: f64,
+    pub u_max_source: String,
     /// Sliding bandwidth (Hz) and damping, or explicit LQ weights.
     pub bandwidth_hz: f64,
     pub damping: f64,
@@ -63,7 +140,8 @@ impl Default for Requirements {
     fn default() -> Self {
         Requirements {
             ts: 1e-3,
-            u_max: 1e4,
+            u_max: PUMP_SPEED_LIMIT,
+            u_max_source: DEFAULT_PUMP_LIMIT_SOURCE.into(),
             bandwidth_hz: 16.0,
             damping: 1.0,
             q: None,
@@ -106,6 +184,13 @@ pub struct ControllerDesign {
     /// |u| the equivalent control needs at the envelope, rad/s.
     pub u_needed: f64,
     pub u_max: f64,
+    #[serde(default)]
+    pub u_max_source: String,
+    /// The reversal feedforward written (`friction_comp`) and why.
+    #[serde(default)]
+    pub friction_comp: f64,
+    #[serde(default)]
+    pub friction_comp_source: String,
     /// Acceleration jump at a reversal, 2 c (not covered by Sigma).
     pub reversal_jump: f64,
     pub svsf_psi_pos: f64,
@@ -264,6 +349,7 @@ pub fn design(id: &Identification, req: &Requirements) -> Result<ControllerDesig
     let pos_bound = 3f64.sqrt() * id.pos_noise_sigma;
     let vel_bound = 3f64.sqrt() * id.vel_noise_sigma;
     let b2 = beta * beta;
+    let fc = friction_comp(id, ALGORITHM);
     let with_sigma = |sigma: f64| -> ControllerDesign {
         let eps = req.eps_fraction * sigma;
         let kc = sigma + 2.0 * eps; // E(26)
@@ -294,6 +380,9 @@ pub fn design(id: &Identification, req: &Requirements) -> Result<ControllerDesig
             envelope_acc: a,
             u_needed,
             u_max: req.u_max,
+            u_max_source: req.u_max_source.clone(),
+            friction_comp: fc.0,
+            friction_comp_source: fc.1.clone(),
             reversal_jump: 2.0 * id.value("reversal"),
             svsf_psi_pos: 2.0 * pos_bound.max(1e-12),
             svsf_psi_vel: 2.0 * vel_bound.max(1e-12),
@@ -367,7 +456,7 @@ impl ControllerDesign {
         use ParamValue::{Integer as I, Real as R};
         vec![
             ("Ts", R(self.ts)),
-            ("algorithm", I(2)),
+            ("algorithm", I(ALGORITHM)),
             ("param_set", I(0)),
             ("a3", R(a3)),
             ("a2", R(a2)),
@@ -388,6 +477,8 @@ impl ControllerDesign {
             ("svsf_psi_vel", R(self.svsf_psi_vel)),
             ("ekf_r_pos", R(self.ekf_r_pos)),
             ("ekf_r_vel", R(self.ekf_r_vel)),
+            ("u_max", R(self.u_max)),
+            ("friction_comp", R(self.friction_comp)),
             ("reference", I(self.reference)),
             ("ref_amplitude", R(self.ref_amplitude)),
             ("ref_period", R(self.ref_period)),
@@ -410,6 +501,11 @@ fn simulate(d: &ControllerDesign, coeffs: [f64; 6], id: &Identification) -> f64 
     if d.apply(&mut s.controller).is_err() {
         return f64::INFINITY;
     }
+    // The designed friction_comp stays in: on the reduced model (no
+    // reversal jump) its feedforward is a disturbance at each reversal,
+    // which Sigma then covers. Measured (friction_comp_choices in
+    // tests/identify.rs, thesis EHA with stiction, seed 7001): 4.6e-6 m on
+    // the plant, against 2.3e-5 m when Sigma was chosen without it.
     s.stop_time = (2.0 * d.ref_period).clamp(1.0, 16.0);
     let p = &mut s.plant;
     p.ts = d.ts;

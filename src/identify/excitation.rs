@@ -244,7 +244,7 @@ pub fn run(design: &Design) -> Result<super::log::Log, String> {
     use crate::simulation::closed_loop::{inputs_of, Loop};
     let r = design.reference();
     let mut lp = Loop::new(&design.scenario).map_err(|e| e.to_string())?;
-    let ts = lp.ts;
+    let ts = lp.core.ts;
     let u_max = design.scenario.plant.u_max;
     let n = r.len();
     let (mut time, mut u, mut zp, mut zv) = (
@@ -254,7 +254,7 @@ pub fn run(design: &Design) -> Result<super::log::Log, String> {
         Vec::with_capacity(n),
     );
     for (k, xd) in r.iter().enumerate() {
-        let x = lp.plant.true_state();
+        let x = lp.core.plant.true_state();
         if x[0].abs() > design.excitation.stroke_limit {
             return Err(format!(
                 "t = {:.4} s: |x| = {:.3e} m left the stroke limit {:.3e} m: lower the stroke or make the loop stiffer",
@@ -263,12 +263,13 @@ pub fn run(design: &Design) -> Result<super::log::Log, String> {
                 design.excitation.stroke_limit
             ));
         }
-        let z = lp.plant.measurement();
+        let z = lp.core.plant.measurement();
         let inputs = ControllerInputs {
             xd: nalgebra::Vector3::from(*xd),
-            ..inputs_of(&lp.plant)
+            ..inputs_of(&lp.core.plant)
         };
         let uk = lp
+            .core
             .controller
             .step_with(&inputs)
             .map_err(|e| format!("controller at sample {k}: {e:?}"))?
@@ -280,7 +281,7 @@ pub fn run(design: &Design) -> Result<super::log::Log, String> {
                 uk.abs()
             ));
         }
-        if !lp.plant.advance(uk, ts) {
+        if !lp.core.plant.advance(uk, ts) {
             return Err(format!("plant diverged at sample {k}"));
         }
         time.push(k as f64 * ts);

@@ -31,9 +31,15 @@
 //!
 //! Confidence intervals: the filtered residuals are coloured (the filter has
 //! memory), so the ordinary (Phi^T Phi)^-1 s^2 would be too narrow; the
-//! covariance is the Newey-West (Bartlett kernel) sandwich with a lag of the
-//! filter's settling time. The conditioning is that of the regressor matrix
-//! with unit-norm columns.
+//! statistical covariance is the Newey-West (Bartlett kernel) sandwich with
+//! a lag of the filter's settling time. It takes (2.3) as exact, which the
+//! physical plant is not near v = 0 (stick-slip, the reversal
+//! reconstruction): the structural part comes from refits that are each
+//! consistent if (2.3) holds (`sensitivity_variants`, `structural_error`),
+//! and the 95 % interval is +-1.96 sqrt(statistical^2 + structural^2).
+//! Measured coverage: docs/identify.md (tests/identify_coverage.rs). An
+//! interval containing 0 is reported `not identifiable`. The conditioning
+//! is that of the regressor matrix with unit-norm columns.
 
 use super::log::Log;
 use super::svf::{Hold, Svf};
@@ -95,10 +101,29 @@ pub struct Coefficient {
     pub name: String,
     pub unit: String,
     pub estimate: f64,
+    /// sqrt(statistical^2 + structural^2): what the interval is made of.
     pub std_error: f64,
+    /// Newey-West standard error of the main fit (the model taken as exact).
+    #[serde(default)]
+    pub statistical_std_error: f64,
+    /// The model's structural error, from the refits of `sensitivity`.
+    #[serde(default)]
+    pub structural_std_error: f64,
     /// 95 % interval (normal, +-1.96 standard errors).
     pub ci95_low: f64,
     pub ci95_high: f64,
+    /// False when the interval contains zero: the log does not determine
+    /// the coefficient (not even its sign); printed `not identifiable`.
+    #[serde(default = "yes")]
+    pub identifiable: bool,
+    /// "identified", or "not identifiable" (then the interval is only
+    /// what it is: it does not determine the coefficient).
+    #[serde(default)]
+    pub status: String,
+}
+
+fn yes() -> bool {
+    true
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -132,6 +157,18 @@ pub struct LinearModel {
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SensitivityFit {
+    pub name: String,
+    /// Variants of one group probe the same choice (see `identify`).
+    pub group: usize,
+    pub estimates: Vec<f64>,
+    pub std_errors: Vec<f64>,
+    /// Statistical standard error of the difference to the main fit.
+    #[serde(default)]
+    pub difference_std_errors: Vec<f64>,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Identification {
     pub ts: f64,
     pub samples: usize,
@@ -152,6 +189,17 @@ pub struct Identification {
     pub max_abs_u: f64,
     pub max_abs_vel: f64,
     pub unused_columns: Vec<String>,
+    /// The pump limit of the experiment, rad/s, and where it came from
+    /// (`eha identify --u-max` or the scenario beside the log; None: not
+    /// known). `eha design` uses it unless given `--u-max`.
+    #[serde(default)]
+    pub pump_limit: Option<f64>,
+    #[serde(default)]
+    pub pump_limit_source: String,
+    /// The refits of the structural term: each variant's estimates and
+    /// statistical standard errors in `PARAMS` order (empty: not fitted).
+    #[serde(default)]
+    pub sensitivity: Vec<SensitivityFit>,
     /// The held-out free runs: (time, z_pos, predicted pos, velocity,
     /// predicted vel, window index) per sample (not in the report file).
     #[serde(skip, default)]
@@ -308,7 +356,283 @@ pub fn simulate_window(
     out
 }
 
-pub fn identify(log: &Log, opt: &Options) -> Result<Identification, FitError> {
+/// Velocity reversals between samples k and k + 1 (opposite non-zero
+/// signs): (clean, crowded). A clean one has the same sign on the four
+/// samples before and the four after, so the stencils of the reconstruction
+/// around it (`regressors`) see this reversal only; a crowded one does not
+/// (left out of the fit).
+fn clean_reversals(v: &[f64]) -> (Vec<usize>, Vec<usize>) {
+    let n = v.len();
+    let (mut clean, mut crowded) = (Vec::new(), Vec::new());
+    for k in 0..n.saturating_sub(1) {
+        let (a, b) = (sgn(v[k]), sgn(v[k + 1]));
+        if a == 0.0 || b == 0.0 || a == b {
+            continue;
+        }
+        let ok = k >= 3
+            && k + 4 < n
+            && (k - 3..=k).all(|i| sgn(v[i]) == a)
+            && (k + 1..=k + 4).all(|i| sgn(v[i]) == b);
+        if ok {
+            clean.push(k);
+        } else {
+            crowded.push(k);
+        }
+    }
+    (clean, crowded)
+}
+
+/// Per sample, the regressors and the left side of the filtered equation
+/// (module notes): phi = (-s L[v], -L[v], -s L[v|v|/2], -L[v|v|], -L[sgn v],
+/// L[u], -s L[sgn v]), y = s^2 L[v].
+struct Rows {
+    phi: Vec<[f64; 7]>,
+    y: Vec<f64>,
+}
+
+/// The velocity at a reversal is not smooth: the Coulomb force flips with
+/// sgn v, so v' jumps by -c (s1 - s0) when the sign goes from s0 to s1
+/// (c = a3f / M, the reversal term; SPEC 5.2). The cubic through four
+/// samples rounds that kink off, and the error is filtered into every
+/// velocity regressor: with c = 2.5 m/s^2 it left residuals of 4 % of the
+/// reversal impulse at each fast reversal of the physical plant, enough to
+/// move a13 by ten times its value and a2 by 3 % (noise-free logs; the
+/// error grows as lambda^2, so the estimates drifted with --filter-hz).
+///
+/// So around each clean reversal at t_k + theta Ts the velocity is
+/// reconstructed as v(t) = w(t) + K(t), K(t) = (J / 2) |t - t_k - theta Ts|
+/// with the slope jump J = -c (s1 - s0): w = v - K is smooth (its cubic
+/// through four samples is accurate) and K carries the kink exactly. theta
+/// is where that reconstruction crosses zero (bisection: the cubic of w at
+/// theta, a function of theta through K, is v_k at 0 and v_k+1 at 1). On
+/// the three sample intervals whose stencils straddle the reversal the
+/// filter input is integrated from this reconstruction (`Svf::input_on`),
+/// for v and for v|v|/2 and v|v| computed from it (they are smooth on each
+/// side of the reversal only), and the sign switches at theta. With c = 0
+/// (the reduced model) the reconstruction is the plain cubic, and theta
+/// the cubic's zero instead of the linear interpolation's.
+fn regressors(svf: &Svf, v: &[f64], u: &[f64], clean: &[usize], c: f64) -> Rows {
+    use std::collections::HashMap;
+    let ts = svf.ts;
+    let mut sv = HashMap::new();
+    let mut cross = HashMap::new();
+    for &k in clean {
+        let d = sgn(v[k + 1]) - sgn(v[k]);
+        let jump = -c * d;
+        // K at sample i (index) for a kink at k + theta.
+        let kink = |i: f64, theta: f64| 0.5 * jump * ts * (i - (k as f64 + theta)).abs();
+        let w = |i: usize, theta: f64| v[i] - kink(i as f64, theta);
+        let cubic_at = |j: usize, theta: f64| {
+            super::svf::cubic_through(
+                w(j - 1, theta),
+                w(j, theta),
+                w(j + 1, theta),
+                w(j + 2, theta),
+            )
+        };
+        let eval = |q: &[f64; 4], x: f64| q[0] + x * (q[1] + x * (q[2] + x * q[3]));
+        let h = |theta: f64| eval(&cubic_at(k, theta), theta);
+        let (mut lo, mut hi) = (0.0, 1.0);
+        let (mut flo, _) = (h(lo), h(hi));
+        for _ in 0..60 {
+            let mid = 0.5 * (lo + hi);
+            let fm = h(mid);
+            if (fm < 0.0) == (flo < 0.0) {
+                lo = mid;
+                flo = fm;
+            } else {
+                hi = mid;
+            }
+        }
+        let theta = 0.5 * (lo + hi);
+        cross.insert(k, theta);
+        for j in k - 1..=k + 1 {
+            let q = cubic_at(j, theta);
+            let rec = move |x: f64| eval(&q, x) + kink(j as f64 + x, theta);
+            // The pieces on which the reconstruction is smooth.
+            let pieces: &[(f64, f64)] = if j == k {
+                &[(0.0, theta), (theta, 1.0)]
+            } else {
+                &[(0.0, 1.0)]
+            };
+            let mut gv = nalgebra::Vector3::zeros();
+            for &(a, b) in pieces {
+                gv += svf.input_on(rec, a, b);
+            }
+            sv.insert(j, gv);
+        }
+    }
+    let abs_v: Vec<f64> = v.iter().map(|x| x * x.abs()).collect();
+    let half_abs: Vec<f64> = abs_v.iter().map(|x| 0.5 * x).collect();
+    let fv = svf.filter_with(v, Hold::Cubic, &sv);
+    let fg = svf.filter(&half_abs, Hold::Cubic);
+    let fh = svf.filter(&abs_v, Hold::Cubic);
+    let fs = svf.filter_sign_with(v, &cross);
+    let fu = svf.filter(u, Hold::Zero);
+    let phi = (0..v.len())
+        .map(|k| {
+            [
+                -fv[k][1], -fv[k][0], -fg[k][1], -fh[k][0], -fs[k][0], fu[k][0], -fs[k][1],
+            ]
+        })
+        .collect();
+    Rows {
+        phi,
+        y: fv.iter().map(|f| f[2]).collect(),
+    }
+}
+
+/// The least-squares solution on the rows `idx` with unit-norm columns;
+/// `fixed_c`: the reversal term held at that value (its column moved to
+/// the left side).
+struct Ls {
+    theta: Vec<f64>,
+    norms: Vec<f64>,
+    /// The columns estimated (all, or all but the reversal term).
+    free: Vec<usize>,
+    /// (X^T X)^-1 of the scaled free columns.
+    xtx_inv: DMatrix<f64>,
+    condition: f64,
+}
+
+fn least_squares(
+    rows: &Rows,
+    idx: &[usize],
+    max_condition: f64,
+    fixed_c: Option<f64>,
+) -> Result<Ls, FitError> {
+    const P: usize = 7;
+    let free: Vec<usize> = match fixed_c {
+        Some(_) => (0..P - 1).collect(),
+        None => (0..P).collect(),
+    };
+    let q = free.len();
+    // Normal equations of the columns scaled to unit norm: their condition
+    // number is the square of the regressor matrix's, at most 1e8 under
+    // the default limit, so f64 loses at most 8 of its 16 digits (a fit
+    // that passes the check has a condition number of 20 to 100).
+    let mut g = [[0.0; P]; P];
+    let mut r = [0.0; P];
+    for &k in idx {
+        let phi = &rows.phi[k];
+        let yk = rows.y[k] - fixed_c.map_or(0.0, |c| c * phi[P - 1]);
+        for (a, &ja) in free.iter().enumerate() {
+            r[a] += phi[ja] * yk;
+            for (b, &jb) in free.iter().enumerate().skip(a) {
+                g[a][b] += phi[ja] * phi[jb];
+            }
+        }
+    }
+    let mut norms = vec![1.0; P];
+    for (a, &j) in free.iter().enumerate() {
+        norms[j] = g[a][a].sqrt();
+        if !(norms[j] > 0.0) {
+            return Err(FitError::Excitation(format!(
+                "the regressor of {} is identically zero",
+                PARAMS[j].0
+            )));
+        }
+    }
+    let gram = DMatrix::from_fn(q, q, |a, b| {
+        let (a, b) = (a.min(b), a.max(b));
+        g[a][b] / (norms[free[a]] * norms[free[b]])
+    });
+    let rhs = DVector::from_fn(q, |a, _| r[a] / norms[free[a]]);
+    // Singular values of the scaled regressor matrix: the square roots of
+    // the Gram matrix's eigenvalues.
+    let eig = gram.clone().symmetric_eigen();
+    let (imin, lmin) = eig.eigenvalues.argmin();
+    let lmax = eig.eigenvalues.max();
+    let condition = (lmax / lmin.max(0.0)).sqrt();
+    if !(condition <= max_condition) {
+        let dir = eig.eigenvectors.column(imin);
+        let mut order: Vec<usize> = (0..q).collect();
+        order.sort_by(|&i, &j| dir[j].abs().total_cmp(&dir[i].abs()));
+        let weakest = order[..2]
+            .iter()
+            .map(|&c| PARAMS[free[c]].0)
+            .collect::<Vec<_>>()
+            .join(" against ");
+        return Err(FitError::IllConditioned {
+            condition,
+            limit: max_condition,
+            weakest,
+        });
+    }
+    let chol = gram
+        .cholesky()
+        .ok_or_else(|| FitError::Excitation("singular regressor matrix".into()))?;
+    let beta = chol.solve(&rhs);
+    let xtx_inv = chol.inverse();
+    let mut theta = vec![fixed_c.unwrap_or(0.0); P];
+    for (c, &j) in free.iter().enumerate() {
+        theta[j] = beta[c] / norms[j];
+    }
+    Ok(Ls {
+        theta,
+        norms,
+        free,
+        xtx_inv,
+        condition,
+    })
+}
+
+/// One equation-error fit among those the method leaves open: each is
+/// consistent if the reduced model holds, so their spread measures how far
+/// it does not (see `identify`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Variant {
+    /// SVF cut-off as a multiple of `Options::filter_hz`.
+    pub bandwidth: f64,
+    /// Rows left out after each excluded run, as a multiple of the filter's
+    /// settling time.
+    pub settle: f64,
+    /// Also leave out the rows within the settling time after each clean
+    /// reversal, with the reversal term held at this value (those rows carry
+    /// all of its information).
+    pub without_reversals: Option<f64>,
+    /// With `without_reversals`: the rows left out after each, lambda t.
+    pub reversal_window: f64,
+    /// Also leave out the rows where |v| is below this quantile of |v| over
+    /// the log (0: none), with the settling time after each.
+    pub slow_quantile: f64,
+}
+
+impl Variant {
+    pub const MAIN: Variant = Variant {
+        bandwidth: 1.0,
+        settle: 1.0,
+        without_reversals: None,
+        reversal_window: 0.0,
+        slow_quantile: 0.0,
+    };
+}
+
+/// What every variant shares: the velocity and the noise levels.
+struct Prepared {
+    v: Vec<f64>,
+    source: &'static str,
+    pos_sigma: f64,
+    vel_sigma: f64,
+    band: f64,
+    split: usize,
+}
+
+/// One variant's fit.
+struct VariantFit {
+    theta: Vec<f64>,
+    /// Influence per sample (`influence`) and the Newey-West lag.
+    psi: Vec<[f64; 7]>,
+    lag: usize,
+    rows: Rows,
+    est: Vec<usize>,
+    hold: Vec<usize>,
+    excluded: Vec<bool>,
+    condition: f64,
+    reversals: usize,
+}
+
+fn prepare(log: &Log, opt: &Options) -> Result<Prepared, FitError> {
     if !(opt.holdout > 0.0 && opt.holdout < 0.9) {
         return Err(FitError::BadOption(format!(
             "--holdout {} must lie in (0, 0.9)",
@@ -357,19 +681,62 @@ pub fn identify(log: &Log, opt: &Options) -> Result<Identification, FitError> {
             "column 'u' is constant over the whole log".into(),
         ));
     }
-    let lambda = 2.0 * std::f64::consts::PI * opt.filter_hz;
-    let svf = Svf::new(lambda, ts);
-    let settle = svf.settle_samples();
+    Ok(Prepared {
+        v,
+        source,
+        pos_sigma,
+        vel_sigma,
+        band: (3.0 * vel_sigma).max(1e-6),
+        split: ((1.0 - opt.holdout) * n as f64) as usize,
+    })
+}
+
+/// `c_start`: the reversal term the kink reconstruction starts from (0,
+/// or the main fit's for a variant).
+fn fit_variant(
+    log: &Log,
+    prep: &Prepared,
+    opt: &Options,
+    var: &Variant,
+    c_start: f64,
+) -> Result<VariantFit, FitError> {
+    let n = log.len();
+    let ts = log.ts;
+    let v = &prep.v;
+    let band = if var.slow_quantile > 0.0 {
+        let mut a: Vec<f64> = v.iter().map(|x| x.abs()).collect();
+        a.sort_by(f64::total_cmp);
+        prep.band
+            .max(a[((a.len() - 1) as f64 * var.slow_quantile) as usize])
+    } else {
+        prep.band
+    };
+    let split = prep.split;
+    let hz = opt.filter_hz * var.bandwidth;
+    if !(hz > 0.0 && hz < 0.25 / ts) {
+        return Err(FitError::BadOption(format!(
+            "filter cut-off {hz} Hz outside (0, {})",
+            0.25 / ts
+        )));
+    }
+    let svf = Svf::new(2.0 * std::f64::consts::PI * hz, ts);
+    let settle = (svf.settle_samples() as f64 * var.settle).ceil() as usize;
 
     // Rows where the equation does not hold: the actuator stuck or dwelling
     // (with Coulomb friction the physical EHA sticks at most reversals
     // until the pressure overcomes a3f, SPEC 2.3; there v = 0 and the
     // reduced equation's b u is not balanced). Evidence: over 3 samples
     // the position moves less than 4 noise bounds (sqrt(3) sigma each),
-    // or |v| stays within 3 noise sigma for 5 samples. Such runs and the
+    // or |v| is within 3 noise sigma at a sample. Such runs and the
     // filter's settling time after each are left out.
-    let band = (3.0 * vel_sigma).max(1e-6);
-    let still = (4.0 * 3f64.sqrt() * pos_sigma).max(1e-9);
+    // A single sample in the band is enough: there the sign of v (the
+    // regressors of a13 and the reversal term) is the noise's, and sticks
+    // of a few milliseconds, too short for the position test, break the
+    // force balance as much as long ones. Requiring 5 samples in a row (the
+    // first rule) left them in: on the physical plant with stiction a3 came
+    // out 1.3 % and a11 1.0 % off (16 seeds, z about 2.4), against 0.1 %
+    // with the single-sample rule.
+    let still = (4.0 * 3f64.sqrt() * prep.pos_sigma).max(1e-9);
     let mut flag = vec![false; n];
     for k in 0..n.saturating_sub(2) {
         let w = &log.z_pos[k..k + 3];
@@ -379,21 +746,30 @@ pub fn identify(log: &Log, opt: &Options) -> Result<Identification, FitError> {
             flag[k..k + 3].fill(true);
         }
     }
-    let mut k = 0;
-    while k < n {
-        if v[k].abs() <= band {
-            let start = k;
-            while k < n && v[k].abs() <= band {
-                k += 1;
-            }
-            if k - start >= 5 {
-                flag[start..k].fill(true);
-            }
-        } else {
-            k += 1;
+    for (f, x) in flag.iter_mut().zip(v) {
+        if x.abs() <= band {
+            *f = true;
         }
     }
+    // Reversals through the band are flagged above; the others are the
+    // clean ones the kink reconstruction handles (`regressors`), or, with
+    // another reversal too close, flagged here.
+    let (clean, crowded) = clean_reversals(v);
+    for k in crowded {
+        flag[k] = true;
+        flag[k + 1] = true;
+    }
+    let clean: Vec<usize> = clean
+        .into_iter()
+        .filter(|&k| !flag[k] && !flag[k + 1])
+        .collect();
     let mut excluded = vec![false; n];
+    if var.reversal_window > 0.0 {
+        let r = (var.reversal_window / svf.lambda / ts).ceil() as usize;
+        for &k in &clean {
+            excluded[k - 1..(k + 1 + r).min(n)].fill(true);
+        }
+    }
     excluded[..settle.min(n)].fill(true);
     // The cubic reconstruction clamps at the last two samples.
     excluded[n.saturating_sub(2)..].fill(true);
@@ -410,26 +786,10 @@ pub fn identify(log: &Log, opt: &Options) -> Result<Identification, FitError> {
         }
     }
 
-    let abs_v: Vec<f64> = v.iter().map(|x| x * x.abs()).collect();
-    let half_abs: Vec<f64> = abs_v.iter().map(|x| 0.5 * x).collect();
-    let fv = svf.filter(&v, Hold::Cubic);
-    let fg = svf.filter(&half_abs, Hold::Cubic);
-    let fh = svf.filter(&abs_v, Hold::Cubic);
-    let fs = svf.filter_sign(&v);
-    let fu = svf.filter(&log.u, Hold::Zero);
-    let row = |k: usize| -> ([f64; 7], f64) {
-        (
-            [
-                -fv[k][1], -fv[k][0], -fg[k][1], -fh[k][0], -fs[k][0], fu[k][0], -fs[k][1],
-            ],
-            fv[k][2],
-        )
-    };
-
-    let split = ((1.0 - opt.holdout) * n as f64) as usize;
     let est: Vec<usize> = (0..split).filter(|&k| !excluded[k]).collect();
     let hold: Vec<usize> = (split..n).filter(|&k| !excluded[k]).collect();
-    if est.len() < 200 || hold.len() < 100 {
+    let variant = *var != Variant::MAIN;
+    if est.len() < 200 || (hold.len() < 100 && !variant) {
         return Err(FitError::Excitation(format!(
             "only {} estimation and {} held-out rows remain after leaving out the filter start and {} rows where the actuator dwells or sticks at |v| <= {band:.2e} m/s: the actuator must keep moving",
             est.len(),
@@ -437,7 +797,7 @@ pub fn identify(log: &Log, opt: &Options) -> Result<Identification, FitError> {
             excluded.iter().filter(|e| **e).count()
         )));
     }
-    let rev = reversals(&v[..split], band);
+    let rev = reversals(&v[..split], prep.band);
     if rev < opt.min_reversals {
         return Err(FitError::Excitation(format!(
             "{rev} velocity reversals in the estimation part (rows 2..{}, column '{}'); the friction terms a11, a12, a13 and the reversal term need at least {}",
@@ -447,90 +807,172 @@ pub fn identify(log: &Log, opt: &Options) -> Result<Identification, FitError> {
         )));
     }
 
-    let p = PARAMS.len();
-    let mut a = DMatrix::zeros(est.len(), p);
-    let mut y = DVector::zeros(est.len());
-    for (i, &k) in est.iter().enumerate() {
-        let (phi, yk) = row(k);
-        for j in 0..p {
-            a[(i, j)] = phi[j];
+    // The reversal kinks need c, the fit gives it: start from c = 0 (the
+    // reduced model's), refit with the kinks of the latest c until it
+    // settles (two or three passes: the kinks move the regressors of a few
+    // rows near each reversal only). Without the reversal rows c is held.
+    let (rows, ls) = match var.without_reversals {
+        Some(c) => {
+            let rows = regressors(&svf, v, &log.u, &clean, c);
+            let ls = least_squares(&rows, &est, opt.max_condition, Some(c))?;
+            (rows, ls)
         }
-        y[i] = yk;
-    }
-    let norms: Vec<f64> = (0..p).map(|j| a.column(j).norm()).collect();
-    for (j, nj) in norms.iter().enumerate() {
-        if !(*nj > 0.0) {
-            return Err(FitError::Excitation(format!(
-                "the regressor of {} is identically zero",
-                PARAMS[j].0
-            )));
+        None => {
+            let mut c_kink = c_start;
+            let mut rows = regressors(&svf, v, &log.u, &clean, c_kink);
+            let mut ls = least_squares(&rows, &est, opt.max_condition, None)?;
+            for _ in 0..4 {
+                let c = ls.theta[6];
+                if !c.is_finite() || (c - c_kink).abs() <= 1e-4 * c.abs().max(1e-3) {
+                    break;
+                }
+                c_kink = c;
+                rows = regressors(&svf, v, &log.u, &clean, c_kink);
+                ls = least_squares(&rows, &est, opt.max_condition, None)?;
+            }
+            (rows, ls)
         }
-    }
-    let mut scaled = a.clone();
-    for (j, nj) in norms.iter().enumerate() {
-        scaled.column_mut(j).scale_mut(1.0 / nj);
-    }
-    let svd = scaled.clone().svd(true, true);
-    let smax = svd.singular_values.max();
-    let (imin, smin) = svd.singular_values.argmin();
-    let condition = smax / smin;
-    if !(condition <= opt.max_condition) {
-        let vt = svd.v_t.as_ref().expect("V^T requested");
-        let dir = vt.row(imin);
-        let mut idx: Vec<usize> = (0..p).collect();
-        idx.sort_by(|&i, &j| dir[j].abs().total_cmp(&dir[i].abs()));
-        let weakest = idx[..2]
-            .iter()
-            .map(|&j| PARAMS[j].0)
-            .collect::<Vec<_>>()
-            .join(" against ");
-        return Err(FitError::IllConditioned {
-            condition,
-            limit: opt.max_condition,
-            weakest,
-        });
-    }
-    let beta = svd
-        .solve(&y, 0.0)
-        .map_err(|e| FitError::BadOption(format!("least squares failed: {e}")))?;
-    let theta: Vec<f64> = (0..p).map(|j| beta[j] / norms[j]).collect();
+    };
+    let psi = influence(&rows, &est, &ls);
+    Ok(VariantFit {
+        theta: ls.theta,
+        psi,
+        lag: settle,
+        rows,
+        est,
+        hold,
+        excluded,
+        condition: ls.condition,
+        reversals: rev,
+    })
+}
 
-    // Newey-West covariance of beta, then back to theta's units.
-    let resid = &y - &scaled * &beta;
-    let lag = settle;
-    let mut s = DMatrix::<f64>::zeros(p, p);
-    for l in 0..=lag {
-        let w = if l == 0 {
-            1.0
-        } else {
-            1.0 - l as f64 / (lag + 1) as f64
-        };
-        let mut g = DMatrix::<f64>::zeros(p, p);
-        for i in l..est.len() {
-            let ri = scaled.row(i) * resid[i];
-            let rj = scaled.row(i - l) * resid[i - l];
-            g += ri.transpose() * rj;
-        }
-        if l == 0 {
-            s += g;
-        } else {
-            s += (&g + g.transpose()) * w;
+/// The fit's influence per sample: theta - theta_ls is, to first order,
+/// the sum over the estimation rows of psi_k = (X^T X)^-1 x_k e_k (in
+/// theta's units; zero on the rows not used). The covariance of a fit, and
+/// that of the difference of two fits on the same log, are the Newey-West
+/// covariances of these sums (`newey_west`).
+fn influence(rows: &Rows, idx: &[usize], ls: &Ls) -> Vec<[f64; 7]> {
+    const P: usize = 7;
+    let free = &ls.free;
+    let mut psi = vec![[0.0; P]; rows.y.len()];
+    for &k in idx {
+        let phi = &rows.phi[k];
+        let e = rows.y[k] - (0..P).map(|j| phi[j] * ls.theta[j]).sum::<f64>();
+        let g: Vec<f64> = free.iter().map(|&j| phi[j] / ls.norms[j] * e).collect();
+        for (a, &ja) in free.iter().enumerate() {
+            let d: f64 = (0..free.len()).map(|b| ls.xtx_inv[(a, b)] * g[b]).sum();
+            psi[k][ja] = d / ls.norms[ja];
         }
     }
-    let xtx_inv = (scaled.transpose() * &scaled)
-        .try_inverse()
-        .ok_or_else(|| FitError::Excitation("singular regressor matrix".into()))?;
-    let cov = &xtx_inv * s * &xtx_inv;
+    psi
+}
+
+/// Newey-West (Bartlett kernel, lag L samples) covariance of sum_k psi_k:
+/// the filtered residuals are coloured (the filter has memory), so the
+/// ordinary (X^T X)^-1 s^2 would be too narrow. The lag is in time (the
+/// rows used are not contiguous: psi is zero on the others). The Bartlett
+/// weights 1 - |i - j| / (L + 1) are those of the sums over sliding windows
+/// of L + 1 samples, sum_w S_w S_w^T / (L + 1), which costs O(n).
+fn newey_west(psi: &[[f64; 7]], lag: usize) -> [[f64; 7]; 7] {
+    const P: usize = 7;
+    let n = psi.len() as isize;
+    let l = lag as isize;
+    let mut sum = [0.0; P];
+    let mut v = [[0.0; P]; P];
+    // Window [t, t + L] for t = -L .. n - 1.
+    for t in -l..n {
+        let add = t + l;
+        if add < n {
+            for j in 0..P {
+                sum[j] += psi[add as usize][j];
+            }
+        }
+        if t > 0 {
+            for j in 0..P {
+                sum[j] -= psi[(t - 1) as usize][j];
+            }
+        }
+        for a in 0..P {
+            for b in a..P {
+                v[a][b] += sum[a] * sum[b];
+            }
+        }
+    }
+    // Only the upper triangle was summed.
+    let w = (lag + 1) as f64;
+    std::array::from_fn(|a| std::array::from_fn(|b| v[a.min(b)][a.max(b)] / w))
+}
+
+pub fn identify(log: &Log, opt: &Options) -> Result<Identification, FitError> {
+    let prep = prepare(log, opt)?;
+    let main = fit_variant(log, &prep, opt, &Variant::MAIN, 0.0)?;
+    let main_cov = newey_west(&main.psi, main.lag);
+    let n = log.len();
+    let ts = log.ts;
+    let v = &prep.v;
+    let split = prep.split;
+    let (source, pos_sigma, vel_sigma) = (prep.source, prep.pos_sigma, prep.vel_sigma);
+    let p = PARAMS.len();
+    let theta = main.theta.clone();
+    let (est, hold, excluded) = (&main.est, &main.hold, &main.excluded);
+    let condition = main.condition;
+    let rev = main.reversals;
+    let rows = &main.rows;
+    let row = |k: usize| -> ([f64; 7], f64) { (rows.phi[k], rows.y[k]) };
+    let mut sensitivity = Vec::new();
+    for (name, group, var) in sensitivity_variants(theta[6]) {
+        match fit_variant(log, &prep, opt, &var, theta[6]) {
+            Ok(f) => {
+                // The difference to the main fit and its statistical
+                // covariance (the influences on the same samples).
+                let d: Vec<[f64; 7]> = f
+                    .psi
+                    .iter()
+                    .zip(&main.psi)
+                    .map(|(a, b)| std::array::from_fn(|j| a[j] - b[j]))
+                    .collect();
+                let vd = newey_west(&d, f.lag.max(main.lag));
+                let vm = newey_west(&f.psi, f.lag);
+                sensitivity.push(SensitivityFit {
+                    name: name.into(),
+                    group,
+                    estimates: f.theta,
+                    std_errors: (0..p).map(|j| vm[j][j].max(0.0).sqrt()).collect(),
+                    difference_std_errors: (0..p).map(|j| vd[j][j].max(0.0).sqrt()).collect(),
+                })
+            }
+            Err(e) => sensitivity.push(SensitivityFit {
+                name: format!("{name} (not fitted: {e})"),
+                group,
+                estimates: Vec::new(),
+                std_errors: Vec::new(),
+                difference_std_errors: Vec::new(),
+            }),
+        }
+    }
     let coefficients = (0..p)
         .map(|j| {
-            let se = cov[(j, j)].max(0.0).sqrt() / norms[j];
+            let statistical = main_cov[j][j].max(0.0).sqrt();
+            let structural = structural_error(&sensitivity, j, theta[j]);
+            let se = libm::hypot(statistical, structural);
+            let half = 1.96 * se;
             Coefficient {
                 name: PARAMS[j].0.into(),
                 unit: PARAMS[j].1.into(),
                 estimate: theta[j],
                 std_error: se,
-                ci95_low: theta[j] - 1.96 * se,
-                ci95_high: theta[j] + 1.96 * se,
+                statistical_std_error: statistical,
+                structural_std_error: structural,
+                ci95_low: theta[j] - half,
+                ci95_high: theta[j] + half,
+                identifiable: half < theta[j].abs(),
+                status: if half < theta[j].abs() {
+                    "identified"
+                } else {
+                    "not identifiable"
+                }
+                .into(),
             }
         })
         .collect::<Vec<_>>();
@@ -565,7 +1007,7 @@ pub fn identify(log: &Log, opt: &Options) -> Result<Identification, FitError> {
             k0 += h;
             continue;
         }
-        let (v0, a0) = local_cubic(&v, k0, 6, ts);
+        let (v0, a0) = local_cubic(v, k0, 6, ts);
         let sim = simulate_window(
             &model,
             theta[6],
@@ -587,8 +1029,8 @@ pub fn identify(log: &Log, opt: &Options) -> Result<Identification, FitError> {
     }
     let count = (windows * h).max(1) as f64;
     let fit = FitQuality {
-        one_step_nrmse_estimation: nrmse(&est),
-        one_step_nrmse_holdout: nrmse(&hold),
+        one_step_nrmse_estimation: nrmse(est),
+        one_step_nrmse_holdout: nrmse(hold),
         free_run_windows: windows,
         free_run_window_s: h as f64 * ts,
         free_run_pos_rmse: (ep2 / count).sqrt(),
@@ -626,6 +1068,75 @@ pub fn identify(log: &Log, opt: &Options) -> Result<Identification, FitError> {
         max_abs_u: log.u.iter().fold(0.0, |m: f64, x| m.max(x.abs())),
         max_abs_vel: v.iter().fold(0.0, |m: f64, x| m.max(x.abs())),
         unused_columns: log.unused_columns.clone(),
+        pump_limit: opt.u_max,
+        pump_limit_source: if opt.u_max.is_some() {
+            "--u-max".into()
+        } else {
+            String::new()
+        },
+        sensitivity,
         free_run_trace: trace,
     })
+}
+
+/// The structural standard error of coefficient j. Each variant is
+/// consistent if the reduced model holds, so its difference d to the main
+/// fit then has mean zero and the statistical variance s_d^2 of the
+/// influences on the same samples (`difference_std_errors`); what d^2
+/// exceeds s_d^2 by estimates the squared bias the choice it probes
+/// causes (a Hausman-type comparison). Per group the largest excess,
+/// summed over the groups (variants that could not be fitted left out).
+fn structural_error(sensitivity: &[SensitivityFit], j: usize, main: f64) -> f64 {
+    let mut groups: Vec<(usize, f64)> = Vec::new();
+    for f in sensitivity.iter().filter(|f| f.estimates.len() > j) {
+        let d2 = (f.estimates[j] - main).powi(2);
+        let excess = (d2 - f.difference_std_errors[j].powi(2)).max(0.0);
+        match groups.iter_mut().find(|(g, _)| *g == f.group) {
+            Some((_, m)) => *m = m.max(excess),
+            None => groups.push((f.group, excess)),
+        }
+    }
+    groups.iter().map(|(_, m)| m).sum::<f64>().sqrt()
+}
+
+/// The variants refitted for the structural term (see `identify`), in
+/// groups: the structural variance is the largest squared difference
+/// within a group, summed over the groups.
+fn sensitivity_variants(c: f64) -> Vec<(&'static str, usize, Variant)> {
+    let m = Variant::MAIN;
+    let bw = |b: f64| Variant { bandwidth: b, ..m };
+    vec![
+        (
+            "filter cut-off / sqrt 2",
+            0,
+            bw(std::f64::consts::FRAC_1_SQRT_2),
+        ),
+        ("filter cut-off x sqrt 2", 0, bw(std::f64::consts::SQRT_2)),
+        ("settling time x 1.6", 1, Variant { settle: 1.6, ..m }),
+        (
+            "without the rows after clean reversals (lambda t < 5), reversal term held",
+            2,
+            Variant {
+                without_reversals: Some(c),
+                reversal_window: 5.0,
+                ..m
+            },
+        ),
+        (
+            "without the slowest quarter of the samples",
+            4,
+            Variant {
+                slow_quantile: 0.25,
+                ..m
+            },
+        ),
+        (
+            "without the first rows after clean reversals (lambda t < 1)",
+            3,
+            Variant {
+                reversal_window: 1.0,
+                ..m
+            },
+        ),
+    ]
 }

@@ -112,6 +112,38 @@ impl fmt::Display for LogError {
 
 impl std::error::Error for LogError {}
 
+/// The scenario a log was recorded under, written beside it by the
+/// experiment (`eha excitation --log`, `eha-identify-experiment`):
+/// LOG.csv -> LOG.scenario.toml. A rig's log may have one written by hand
+/// (a scenario or an excitation design; `[plant] u_max` is what is read).
+pub fn scenario_path(log: &std::path::Path) -> std::path::PathBuf {
+    log.with_extension("scenario.toml")
+}
+
+/// The pump limit of the log's scenario (`scenario_path`): its `[plant]
+/// u_max`, EhaPlant's default when the scenario leaves it out (the plant
+/// it ran on had that limit). Ok(None): no scenario beside the log.
+pub fn scenario_pump_limit(
+    log: &std::path::Path,
+) -> Result<Option<(f64, std::path::PathBuf)>, String> {
+    let path = scenario_path(log);
+    let text = match std::fs::read_to_string(&path) {
+        Ok(t) => t,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+        Err(e) => return Err(format!("{}: {e}", path.display())),
+    };
+    let mut doc: toml::Table = text
+        .parse()
+        .map_err(|e| format!("{}: not valid TOML: {e}", path.display()))?;
+    // An excitation design is a scenario with an [excitation] table.
+    doc.remove("excitation");
+    let scenario = toml::to_string(&doc)
+        .map_err(|e| e.to_string())
+        .and_then(|t| crate::simulation::scenario::Scenario::parse(&t))
+        .map_err(|e| format!("{}: {e}", path.display()))?;
+    Ok(Some((scenario.plant.u_max, path)))
+}
+
 /// Minimum number of samples a log needs (filter start-up, a held-out part).
 pub const MIN_ROWS: usize = 500;
 

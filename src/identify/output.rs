@@ -9,9 +9,14 @@ use super::fit::Identification;
 fn coefficient_lines(id: &Identification) -> String {
     let mut s = String::new();
     for c in &id.coefficients {
+        let interval = if c.identifiable {
+            format!("95 % [{:.6e}, {:.6e}]", c.ci95_low, c.ci95_high)
+        } else {
+            "not identifiable".into()
+        };
         s.push_str(&format!(
-            "#   {:<9} {:>14.6e} {:<9} 95 % [{:.6e}, {:.6e}]\n",
-            c.name, c.estimate, c.unit, c.ci95_low, c.ci95_high
+            "#   {:<9} {:>14.6e} {:<9} {interval}\n",
+            c.name, c.estimate, c.unit
         ));
     }
     s
@@ -123,8 +128,8 @@ pub fn designed_scenario(d: &ControllerDesign, source: &str) -> String {
         if d.layer_stable { "(stable)" } else { "(UNSTABLE)" }
     ));
     s.push_str(&format!(
-        "# Envelope |x2| <= {:.4e} m/s, |x3| <= {:.4e} m/s2: |u| ~ {:.4e} rad/s of {:.4e}; reversal jump 2 c = {:.4e} m/s2 (not in Sigma).\n",
-        d.envelope_vel, d.envelope_acc, d.u_needed, d.u_max, d.reversal_jump
+        "# Envelope |x2| <= {:.4e} m/s, |x3| <= {:.4e} m/s2: |u| ~ {:.4e} rad/s of {:.4e} (pump limit from {}); reversal jump 2 c = {:.4e} m/s2 (not in Sigma).\n# friction_comp: {}.\n",
+        d.envelope_vel, d.envelope_acc, d.u_needed, d.u_max, d.u_max_source, d.reversal_jump, d.friction_comp_source
     ));
     for w in &d.warnings {
         s.push_str(&format!("# warning: {w}\n"));

@@ -15,6 +15,7 @@
 //!   interpolation of v between the samples of opposite sign.
 
 use nalgebra::{Matrix3, Matrix4, Vector3};
+use std::collections::HashMap;
 
 /// How a signal behaves between its samples.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -24,6 +25,22 @@ pub enum Hold {
     /// The cubic through samples k-1 .. k+2: measured smooth signals.
     Cubic,
 }
+
+/// 10-point Gauss-Legendre nodes (+-X) and weights on [-1, 1].
+const GL_X: [f64; 5] = [
+    0.148_874_338_981_631_2,
+    0.433_395_394_129_247_2,
+    0.679_409_568_299_024_4,
+    0.865_063_366_688_984_5,
+    0.973_906_528_517_171_7,
+];
+const GL_W: [f64; 5] = [
+    0.295_524_224_714_752_9,
+    0.269_266_719_309_996_4,
+    0.219_086_362_515_982,
+    0.149_451_349_150_580_6,
+    0.066_671_344_308_688_1,
+];
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct Svf {
@@ -44,7 +61,11 @@ fn cubic(w: &[f64], k: usize) -> [f64; 4] {
     let n = w.len();
     let at = |i: isize| w[i.clamp(0, n as isize - 1) as usize];
     let k = k as isize;
-    let (m, z, p, q) = (at(k - 1), at(k), at(k + 1), at(k + 2));
+    cubic_through(at(k - 1), at(k), at(k + 1), at(k + 2))
+}
+
+/// The cubic through (-1, m), (0, z), (1, p), (2, q), power basis.
+pub fn cubic_through(m: f64, z: f64, p: f64, q: f64) -> [f64; 4] {
     [
         z,
         -m / 3.0 - z / 2.0 + p - q / 6.0,
@@ -70,23 +91,9 @@ impl Svf {
         let ad = (a * ts).exp();
         // 10-point Gauss-Legendre on [0, Ts]: the integrands are smooth
         // (lambda Ts < 2) and of low degree in tau; exact to rounding.
-        const X: [f64; 5] = [
-            0.148_874_338_981_631_2,
-            0.433_395_394_129_247_2,
-            0.679_409_568_299_024_4,
-            0.865_063_366_688_984_5,
-            0.973_906_528_517_171_7,
-        ];
-        const W: [f64; 5] = [
-            0.295_524_224_714_752_9,
-            0.269_266_719_309_996_4,
-            0.219_086_362_515_982,
-            0.149_451_349_150_580_6,
-            0.066_671_344_308_688_1,
-        ];
         let b = Vector3::new(0.0, 0.0, l);
         let mut gamma = [Vector3::zeros(); 4];
-        for (x, w) in X.iter().zip(W) {
+        for (x, w) in GL_X.iter().zip(GL_W) {
             for sx in [-x, *x] {
                 let s = 0.5 * (1.0 + sx); // tau / Ts
                 let e = (a * (ts * (1.0 - s))).exp() * b;
@@ -126,6 +133,68 @@ impl Svf {
     /// same sign the sign is constant; between samples of opposite sign it
     /// switches at the zero of the linear interpolant.
     pub fn filter_sign(&self, v: &[f64]) -> Filtered {
+        self.filter_sign_with(v, &HashMap::new())
+    }
+
+    /// `filter` with the input over some samples given explicitly: `special`
+    /// maps a sample k to the state increment of [t_k, t_k+1] (from
+    /// `input_on`), used instead of the hold's.
+    pub fn filter_with(
+        &self,
+        w: &[f64],
+        hold: Hold,
+        special: &HashMap<usize, Vector3<f64>>,
+    ) -> Filtered {
+        let mut x = Vector3::zeros();
+        let mut out = Vec::with_capacity(w.len());
+        for k in 0..w.len() {
+            out.push(self.unscale(&x));
+            x = self.ad * x
+                + match (special.get(&k), hold) {
+                    (Some(g), _) => *g,
+                    (None, Hold::Zero) => self.gamma[0] * w[k],
+                    (None, Hold::Cubic) => {
+                        let c = cubic(w, k);
+                        (0..4).map(|j| self.gamma[j] * c[j]).sum::<Vector3<f64>>()
+                    }
+                };
+        }
+        out
+    }
+
+    /// e^{A t}: the characteristic polynomial of A is (s + lambda)^3, so
+    /// N = A + lambda I is nilpotent (N^3 = 0) and
+    /// e^{A t} = e^{-lambda t} (I + N t + (N t)^2 / 2) exactly.
+    fn exp_at(&self, t: f64) -> Matrix3<f64> {
+        let nt = (self.a + Matrix3::identity() * self.lambda) * t;
+        (Matrix3::identity() + nt + nt * nt * 0.5) * libm::exp(-self.lambda * t)
+    }
+
+    /// The state increment over one sample from the input f(sigma), sigma =
+    /// (t - t_k) / Ts, applied on sigma in [s0, s1] (0 <= s0 <= s1 <= 1):
+    /// int e^{A (Ts - t)} B f(t / Ts) dt over [s0 Ts, s1 Ts], by 10-point
+    /// Gauss-Legendre (f smooth on [s0, s1]: exact to rounding for
+    /// polynomials of low degree, as the gammas).
+    pub fn input_on(&self, f: impl Fn(f64) -> f64, s0: f64, s1: f64) -> Vector3<f64> {
+        let b = Vector3::new(0.0, 0.0, self.lambda);
+        let (mid, half) = (0.5 * (s0 + s1), 0.5 * (s1 - s0));
+        let mut g = Vector3::zeros();
+        if half <= 0.0 {
+            return g;
+        }
+        for (x, w) in GL_X.iter().zip(GL_W) {
+            for sx in [-x, *x] {
+                let s = mid + half * sx;
+                g += self.exp_at(self.ts * (1.0 - s)) * b * (f(s) * w * half * self.ts);
+            }
+        }
+        g
+    }
+
+    /// `filter_sign` with the crossing instants of some samples given:
+    /// `crossing` maps k to theta, the switch at t_k + theta Ts, used
+    /// instead of the linear interpolation.
+    pub fn filter_sign_with(&self, v: &[f64], crossing: &HashMap<usize, f64>) -> Filtered {
         let sg = |x: f64| crate::models::sgn(x);
         let mut x = Vector3::zeros();
         let mut out = Vec::with_capacity(v.len());
@@ -137,7 +206,10 @@ impl Svf {
                     self.gamma[0] * if s0 != 0.0 { s0 } else { s1 }
                 } else {
                     // s0 over [0, theta Ts), s1 over [theta Ts, Ts).
-                    let theta = v[k] / (v[k] - v[k + 1]);
+                    let theta = crossing
+                        .get(&k)
+                        .copied()
+                        .unwrap_or(v[k] / (v[k] - v[k + 1]));
                     let late = self.step_response((1.0 - theta) * self.ts);
                     self.gamma[0] * s0 + late * (s1 - s0)
                 };
@@ -241,5 +313,85 @@ mod sign_tests {
             let exact = -u(t) + 2.0 * u(t - 10.25 * ts);
             assert!((yk[0] - exact).abs() < 1e-12, "k={k}: {} vs {exact}", yk[0]);
         }
+    }
+}
+
+#[cfg(test)]
+mod piece_tests {
+    use super::*;
+
+    #[test]
+    fn input_on_a_cubic_is_the_cubic_hold() {
+        let f = Svf::new(2.0 * std::f64::consts::PI * 60.0, 1e-3);
+        let q = [0.3, -1.2, 0.7, 2.1];
+        let p = |x: f64| q[0] + x * (q[1] + x * (q[2] + x * q[3]));
+        let hold: Vector3<f64> = (0..4).map(|j| f.gamma[j] * q[j]).sum();
+        let whole = f.input_on(p, 0.0, 1.0);
+        let split = f.input_on(p, 0.0, 0.37) + f.input_on(p, 0.37, 1.0);
+        eprintln!("{hold:?} {whole:?} {split:?}");
+        assert!((whole - hold).norm() < 1e-12 * hold.norm());
+        assert!((split - hold).norm() < 1e-12 * hold.norm());
+        let e = f.exp_at(f.ts);
+        assert!((e - f.ad).norm() < 1e-12, "{e} {}", f.ad);
+    }
+}
+
+#[cfg(test)]
+mod g_tests {
+    use super::*;
+
+    #[test]
+    fn g_reconstructions() {
+        let ts = 1e-3;
+        let f = Svf::new(2.0 * std::f64::consts::PI * 60.0, ts);
+        let amp: f64 = std::env::var("AMP")
+            .map(|x| x.parse().unwrap())
+            .unwrap_or(0.01);
+        let (om, ph) = (2.0 * std::f64::consts::PI * 10.0, 0.3);
+        let vt = |t: f64| amp * libm::sin(om * t + ph);
+        let n = 400;
+        let v: Vec<f64> = (0..n).map(|k| vt(k as f64 * ts)).collect();
+        let g: Vec<f64> = v.iter().map(|x| 0.5 * x * x.abs()).collect();
+        let kc = (200..n).find(|&k| v[k] * v[k + 1] < 0.0).unwrap();
+        eprintln!("crossing at {kc} {} {}", v[kc], v[kc + 1]);
+        let std = f.filter(&g, Hold::Cubic);
+        let mut exact = HashMap::new();
+        let mut rec = HashMap::new();
+        for k in 1..n - 2 {
+            let mut e = Vector3::zeros();
+            for i in 0..64 {
+                let (a, b) = (i as f64 / 64.0, (i + 1) as f64 / 64.0);
+                e += f.input_on(
+                    |x| {
+                        let y = vt((k as f64 + x) * ts);
+                        0.5 * y * y.abs()
+                    },
+                    a,
+                    b,
+                );
+            }
+            exact.insert(k, e);
+            let q = cubic(&v, k);
+            let p = move |x: f64| q[0] + x * (q[1] + x * (q[2] + x * q[3]));
+            let mut r = Vector3::zeros();
+            for i in 0..64 {
+                let (a, b) = (i as f64 / 64.0, (i + 1) as f64 / 64.0);
+                r += f.input_on(|x| 0.5 * p(x) * p(x).abs(), a, b);
+            }
+            if std::env::var("MIXALL").is_ok() || (k as i64 - kc as i64).abs() <= 1 {
+                rec.insert(k, r);
+            }
+        }
+        let ex = f.filter_with(&g, Hold::Cubic, &exact);
+        let re = f.filter_with(&g, Hold::Cubic, &rec);
+        let mut e_std = [0.0; 3];
+        let mut e_rec = [0.0; 3];
+        for k in kc - 2..kc + 25 {
+            for c in 0..3 {
+                e_std[c] = f64::max(e_std[c], (std[k][c] - ex[k][c]).abs());
+                e_rec[c] = f64::max(e_rec[c], (re[k][c] - ex[k][c]).abs());
+            }
+        }
+        eprintln!("std {e_std:?}\nrec {e_rec:?}\nscale {:?}", ex[200]);
     }
 }

@@ -40,6 +40,9 @@ pub enum Status {
     Refused,
     /// The loop diverged; the metrics are those of the samples before it.
     Diverged,
+    /// Anything else went wrong (the FMU engine: an FMU that cannot be
+    /// instantiated, ...), as eha_fmu.campaign's fmpy engine reports it.
+    Error,
 }
 
 impl Status {
@@ -48,6 +51,7 @@ impl Status {
             Status::Ok => "ok",
             Status::Refused => "refused",
             Status::Diverged => "diverged",
+            Status::Error => "error",
         }
     }
 }
@@ -180,7 +184,7 @@ fn json_str(s: &str) -> String {
     o
 }
 
-/// The metric columns of an outcome, in the names of scripts/cosim.py.
+/// The metric columns of an outcome, in the names of eha_fmu.cosim.
 pub const METRIC_NAMES: [&str; 16] = [
     "tracking_max_pos",
     "tracking_max_vel",

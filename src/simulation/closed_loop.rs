@@ -8,32 +8,10 @@
 //! controller outputs of sample k; `u_applied` is what the plant applied.
 
 use super::external_reference::ExternalReference;
-use super::scenario::{MasterOrder, Scenario};
+use super::scenario::Scenario;
 use crate::controller_filter::{ControllerFilter, ControllerInputs};
 use crate::models::plant::Plant;
-
-pub const COLUMNS: [&str; 20] = [
-    "time",
-    "u",
-    "x_pos",
-    "x_vel",
-    "x_acc",
-    "z_pos",
-    "z_vel",
-    "xhat_pos",
-    "xhat_vel",
-    "xhat_acc",
-    "ref_pos",
-    "ref_vel",
-    "ref_acc",
-    "s",
-    "k_pos",
-    "k_vel",
-    "k_acc",
-    "u_applied",
-    "sample",
-    "fault",
-];
+pub use eha_core::closed_loop::{inputs_of, LoopFault, COLUMNS};
 
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Trace {
@@ -96,28 +74,10 @@ impl std::fmt::Display for RunError {
     }
 }
 
-/// The wiring of SPEC 5: plant z_pos, z_vel -> controller z_pos, z_vel, and
-/// the plant's acceleration x_acc -> z_acc (read only by the full-state DSMC).
-pub fn inputs_of(plant: &Plant) -> ControllerInputs {
-    let z = plant.measurement();
-    ControllerInputs {
-        z_pos: z[0],
-        z_vel: z[1],
-        z_acc: plant.true_state()[2],
-        ..ControllerInputs::default()
-    }
-}
-
-/// The two halves of a loop, built and validated from a scenario.
+/// A scenario's loop: the core's loop of SPEC 5 (eha_core::closed_loop),
+/// built and validated from the scenario, and its external reference.
 pub struct Loop {
-    pub controller: ControllerFilter,
-    pub plant: Plant,
-    pub ts: f64,
-    pub master: MasterOrder,
-    /// Jacobi: the controller output of the previous sample, which the plant
-    /// integrates next (initially the controller's output before its first
-    /// sample, as an FMU reports it after initialisation).
-    u_held: f64,
+    pub core: eha_core::closed_loop::Loop,
     /// The scenario's external reference, fed to xd_* at each sample.
     reference: Option<ExternalReference>,
 }
@@ -131,13 +91,8 @@ impl Loop {
                 .build()
                 .map_err(|e| RunError::Config(format!("plant {e}")))?,
         );
-        let u_held = controller.outputs().u;
         Ok(Loop {
-            controller,
-            plant,
-            ts: s.controller.ts,
-            master: s.master,
-            u_held,
+            core: eha_core::closed_loop::Loop::new(controller, plant, s.controller.ts, s.master),
             reference: s.external_reference.clone(),
         })
     }
@@ -146,37 +101,21 @@ impl Loop {
     /// wiring) and, with an external reference, x_{d,k}.
     #[inline]
     fn inputs(&self) -> ControllerInputs {
-        let mut i = inputs_of(&self.plant);
+        let mut i = self.core.inputs();
         if let Some(r) = &self.reference {
-            i.xd = r.at(self.controller.samples() as f64 * self.ts);
+            i.xd = r.at(self.core.controller.samples() as f64 * self.core.ts);
         }
         i
     }
 
-    /// The command the plant integrates over the next sample, given the
-    /// controller's new output u_k (SPEC 5 master orders).
-    #[inline]
-    fn plant_input(&mut self, u: f64) -> f64 {
-        match self.master {
-            MasterOrder::GaussSeidel => u,
-            MasterOrder::Jacobi => std::mem::replace(&mut self.u_held, u),
-        }
-    }
-
-    /// One closed-loop sample; returns false on divergence.
+    /// One closed-loop sample (the native master of benches/fmi_master.rs).
     #[inline]
     pub fn step(&mut self) -> Result<(), String> {
         let inputs = self.inputs();
-        let u = self
-            .controller
-            .step_with(&inputs)
-            .map_err(|e| format!("{e:?}"))?
-            .u;
-        let u = self.plant_input(u);
-        if !self.plant.advance(u, self.ts) {
-            return Err("plant state is no longer finite".into());
-        }
-        Ok(())
+        self.core
+            .sample(&inputs)
+            .map(|_| ())
+            .map_err(|e| e.to_string())
     }
 }
 
@@ -189,50 +128,18 @@ pub fn run(s: &Scenario, mut progress: impl FnMut(f64)) -> Result<Trace, RunErro
     };
     let every = (n / 20).max(1);
     for k in 0..n {
-        let x = lp.plant.true_state();
-        let z = lp.plant.measurement();
-        let t = k as f64 * lp.ts;
         let inputs = lp.inputs();
-        let out = match lp.controller.step_with(&inputs) {
-            Ok(o) => *o,
+        let sample = match lp.core.sample(&inputs) {
+            Ok(x) => x,
             Err(e) => {
                 return Err(RunError::Diverged {
                     sample: k,
-                    message: format!("{e:?}"),
+                    message: e.to_string(),
                     trace,
                 })
             }
         };
-        let u = lp.plant_input(out.u);
-        if !lp.plant.advance(u, lp.ts) {
-            return Err(RunError::Diverged {
-                sample: k,
-                message: "plant state is no longer finite".into(),
-                trace,
-            });
-        }
-        trace.data.extend_from_slice(&[
-            t,
-            out.u,
-            x[0],
-            x[1],
-            x[2],
-            z[0],
-            z[1],
-            out.xhat[0],
-            out.xhat[1],
-            out.xhat[2],
-            out.xd[0],
-            out.xd[1],
-            out.xd[2],
-            out.s,
-            out.k[0],
-            out.k[1],
-            out.k[2],
-            lp.plant.applied_input(),
-            k as f64,
-            f64::from(out.fault),
-        ]);
+        trace.data.extend_from_slice(&sample.row(k, lp.core.ts));
         if k % every == 0 {
             progress(k as f64 / n as f64);
         }
@@ -244,6 +151,7 @@ pub fn run(s: &Scenario, mut progress: impl FnMut(f64)) -> Result<Trace, RunErro
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::simulation::scenario::MasterOrder;
 
     fn col(t: &Trace, name: &str) -> Vec<f64> {
         t.column(name)

@@ -32,36 +32,7 @@ pub struct Scenario {
     pub external_reference: Option<ExternalReference>,
 }
 
-/// Master algorithm of the co-simulation (SPEC 5).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub enum MasterOrder {
-    /// plant outputs -> controller doStep -> controller outputs -> plant
-    /// doStep: the plant integrates [t_k, t_k+1) with u_k (the seed's loop).
-    #[default]
-    GaussSeidel,
-    /// Both units step from the values available at t_k: the plant
-    /// integrates [t_k, t_k+1) with u_{k-1}, a one-sample delay (u_{-1} is
-    /// the controller's output before its first sample, 0).
-    Jacobi,
-}
-
-impl MasterOrder {
-    pub fn parse(name: &str) -> Result<MasterOrder, String> {
-        match name {
-            "gauss-seidel" => Ok(MasterOrder::GaussSeidel),
-            "jacobi" => Ok(MasterOrder::Jacobi),
-            other => Err(format!(
-                "master '{other}' is not \"gauss-seidel\" or \"jacobi\""
-            )),
-        }
-    }
-    pub fn name(self) -> &'static str {
-        match self {
-            MasterOrder::GaussSeidel => "gauss-seidel",
-            MasterOrder::Jacobi => "jacobi",
-        }
-    }
-}
+pub use eha_core::closed_loop::MasterOrder;
 
 impl Default for Scenario {
     /// The embedded default: SSMCF on the physical plant with stiction,

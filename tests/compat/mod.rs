@@ -1,4 +1,4 @@
-//! Compatibility records for docs/compatibility.md (scripts/compatibility.py):
+//! Compatibility records for docs/compatibility.md (eha-report compatibility):
 //! a test that exercises an importer x FMU x FMI version x platform wraps its
 //! body in [`record`], which appends one JSON line with the outcome to
 //! `target/compat/<test>.jsonl` (a failing body is recorded as "fail" and its

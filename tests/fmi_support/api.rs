@@ -6,6 +6,17 @@ use std::os::raw::{c_char, c_void};
 use eha_fmu::fmi::fmi2::types::*;
 use eha_fmu::fmi::fmi3::types::*;
 
+/// Each face's exports as the rlib has them: the generic ones from fmi_cs,
+/// the instantiation over our models from the crate root (export_models!).
+mod exports2 {
+    pub use eha_fmu::fmi::fmi2::exports::*;
+    pub use eha_fmu::fmi2Instantiate;
+}
+mod exports3 {
+    pub use eha_fmu::fmi::fmi3::exports::*;
+    pub use eha_fmu::fmi3InstantiateCoSimulation;
+}
+
 macro_rules! api {
     ($(#[$doc:meta])* $api:ident, $exports:path, $symbols:ident {
         $( $field:ident = fn($($arg:ty),*) $(-> $ret:ty)? ;)*
@@ -45,7 +56,7 @@ macro_rules! api {
 
 api! {
     /// Every FMI 2.0 common and Co-Simulation function.
-    Api2, eha_fmu::fmi::fmi2::exports, SYMBOLS2 {
+    Api2, self::exports2, SYMBOLS2 {
     fmi2GetTypesPlatform = fn() -> *const fmi2Char;
     fmi2GetVersion = fn() -> *const fmi2Char;
     fmi2SetDebugLogging = fn(fmi2Component, fmi2Boolean, usize, *const fmi2String) -> fmi2Status;
@@ -88,7 +99,7 @@ type S3 = fmi3Status;
 
 api! {
     /// Every FMI 3.0 function (fmi3FunctionTypes.h).
-    Api3, eha_fmu::fmi::fmi3::exports, SYMBOLS3 {
+    Api3, self::exports3, SYMBOLS3 {
     fmi3GetVersion = fn() -> *const fmi3Char;
     fmi3SetDebugLogging = fn(I3, fmi3Boolean, usize, *const fmi3String) -> S3;
     fmi3InstantiateModelExchange = fn(fmi3String, fmi3String, fmi3String, fmi3Boolean, fmi3Boolean, fmi3InstanceEnvironment, fmi3LogMessageCallback) -> I3;

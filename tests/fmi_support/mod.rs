@@ -269,15 +269,18 @@ impl Drop for Library {
 pub enum Which {
     Controller,
     Plant,
+    Load,
 }
 
-pub const BOTH: [Which; 2] = [Which::Controller, Which::Plant];
+/// Every exported model: what the generic layer must serve alike.
+pub const MODELS: [Which; 3] = [Which::Controller, Which::Plant, Which::Load];
 
 impl Which {
     pub fn info(self) -> &'static ModelInfo {
         match self {
             Which::Controller => &eha_fmu::fmus::controller::INFO,
             Which::Plant => &eha_fmu::fmus::plant::INFO,
+            Which::Load => &eha_fmu::fmus::load::INFO,
         }
     }
 
@@ -328,6 +331,7 @@ impl Which {
         match self {
             Which::Controller => "z_pos",
             Which::Plant => "u",
+            Which::Load => "x_pos",
         }
     }
 
@@ -507,6 +511,8 @@ pub fn diverging(w: Which) -> &'static [(&'static str, f64)] {
         Which::Plant => &[("x0_vel", 1e200)],
         // The EKF's first prediction overflows: u = NaN.
         Which::Controller => &[("algorithm", 4.0), ("xhat0_vel", 1e300)],
+        // The coupling's force is beyond 1e12 N at once.
+        Which::Load => &[("y0_pos", 1e300)],
     }
 }
 

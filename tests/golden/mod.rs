@@ -9,7 +9,7 @@
 //! `GOLDEN_WRITE=1 cargo test --release --test golden_traces` regenerates it.
 #![allow(dead_code)]
 
-use eha_fmu::simulation::closed_loop::{run, COLUMNS};
+use eha_fmu::simulation::closed_loop::{run, Trace, COLUMNS};
 use eha_fmu::simulation::scenario::Scenario;
 use sha2::{Digest, Sha256};
 use std::path::{Path, PathBuf};
@@ -75,6 +75,11 @@ pub fn key(p: &Path) -> String {
 pub fn native_trace(p: &Path) -> Vec<u8> {
     let s = Scenario::load(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
     let trace = run(&s, |_| {}).unwrap_or_else(|e| panic!("{}: {e:?}", p.display()));
+    trace_bytes(&trace)
+}
+
+/// A trace's golden-trace bytes: its first TRACE_COLUMNS columns.
+pub fn trace_bytes(trace: &Trace) -> Vec<u8> {
     let mut out = Vec::with_capacity(trace.rows() * TRACE_COLUMNS * 8);
     for k in 0..trace.rows() {
         for x in &trace.row(k)[..TRACE_COLUMNS] {

@@ -1,19 +1,21 @@
+import json
 import os
+import re
 import subprocess
-import sys
 
 import pytest
 
-ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-sys.path.insert(0, os.path.join(ROOT, "scripts"))
-EHA = os.path.join(ROOT, "target", "release", "eha")
-FMU_DIR = os.path.join(ROOT, "fmu")
+from eha_fmu import paths
+
+ROOT = paths.root()
+EHA = paths.eha_bin(required=False)
+FMU_DIR = paths.fmu_dir()
 
 
 @pytest.fixture(scope="session")
 def fmus():
-    """Both FMUs, built by scripts/build_fmus.sh before the suite runs."""
-    paths = {n: os.path.join(FMU_DIR, f"{n}.fmu") for n in ("EhaController", "EhaPlant")}
+    """The FMUs, built by scripts/build_fmus.sh before the suite runs."""
+    paths = {n: os.path.join(FMU_DIR, f"{n}.fmu") for n in ("EhaController", "EhaPlant", "EhaLoad")}
     for p in paths.values():
         assert os.path.exists(p), f"{p} missing: run scripts/build_fmus.sh"
     return paths
@@ -35,9 +37,7 @@ def native(scenario_path, out):
 #   @pytest.mark.compat(importer=..., fmu=..., fmi_version=..., platform=..., check=...)
 # (several marks for several cells); its outcome is appended as one JSON line
 # per mark to target/compat/pytest-<module>-<function>.jsonl, which
-# scripts/compatibility.py turns into the table.
-import json
-import re
+# eha-report compatibility turns into the table.
 
 COMPAT_DIR = os.path.join(ROOT, "target", "compat")
 COMPAT_KEYS = ("importer", "fmu", "fmi_version", "platform", "check")
@@ -114,7 +114,7 @@ def pytest_runtest_makereport(item, call):
 
 
 def per_fmu(importer, check, platform="linux64", fmi_version="2.0"):
-    """Parameters "EhaController", "EhaPlant", each carrying its compat mark."""
+    """Parameters "EhaController", "EhaPlant", "EhaLoad", each carrying its compat mark."""
     return [pytest.param(n, marks=pytest.mark.compat(importer=importer, fmu=n, fmi_version=fmi_version,
                                                      platform=platform, check=check))
-            for n in ("EhaController", "EhaPlant")]
+            for n in ("EhaController", "EhaPlant", "EhaLoad")]

@@ -9,11 +9,10 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 import pytest
 
-from campaign_engines import METRICS
-from campaign_run import run_campaign
-from campaign_spec import Campaign, CampaignError
-
 from conftest import ROOT
+from eha_fmu.campaign.engines import METRICS
+from eha_fmu.campaign.run import run_campaign
+from eha_fmu.campaign.spec import Campaign, CampaignError
 
 CI16 = os.path.join(ROOT, "scenarios", "campaigns", "ci_16.toml")
 DEFAULT = os.path.join(ROOT, "scenarios", "default.toml")
@@ -21,7 +20,7 @@ DEFAULT = os.path.join(ROOT, "scenarios", "default.toml")
 
 @pytest.fixture(scope="module")
 def client():
-    from campaign_run import client_for
+    from eha_fmu.campaign.run import client_for
     c, cluster = client_for(workers=2)
     c.wait_for_workers(2, timeout=120)
     yield c

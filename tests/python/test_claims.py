@@ -3,7 +3,7 @@ regression (or an improvement that makes a 'not reproduced' claim pass)
 fails here until the report is regenerated."""
 import pytest
 
-import experiments as ex
+from eha_fmu import experiments as ex
 
 CLAIMS = ex.claims()
 

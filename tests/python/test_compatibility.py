@@ -1,4 +1,4 @@
-"""scripts/compatibility.py on records written here: grouping, latest record
+"""eha-report compatibility on records written here: grouping, latest record
 wins, failures and malformed lines shown, importers without records named."""
 import json
 import os
@@ -6,9 +6,7 @@ import subprocess
 import sys
 import time
 
-from conftest import ROOT
-
-SCRIPT = os.path.join(ROOT, "scripts", "compatibility.py")
+SCRIPT = os.path.join(os.path.dirname(sys.executable), "eha-report")
 
 
 def rec(**kw):
@@ -20,7 +18,7 @@ def rec(**kw):
 
 def run(tmp_path, *args):
     out = tmp_path / "compat.md"
-    r = subprocess.run([sys.executable, SCRIPT, "--records", str(tmp_path / "rec"), "--out", str(out), *args],
+    r = subprocess.run([SCRIPT, "compatibility", "--records", str(tmp_path / "rec"), "--out", str(out), *args],
                        capture_output=True, text=True)
     return r, out.read_text() if out.exists() else ""
 

@@ -5,8 +5,8 @@ import os
 import numpy as np
 import pytest
 
-import cosim
 from conftest import ROOT, native
+from eha_fmu import cosim
 
 SCENARIOS = os.path.join(ROOT, "scenarios")
 FMPY = dict(importer="fmpy", fmu="both", fmi_version="2.0", platform="linux64")
@@ -81,22 +81,23 @@ def test_long_steps_execute_every_sample_in_the_interval(factor):
 
 def test_metrics_match_the_native_table(tmp_path):
     import subprocess
+
     from conftest import EHA
     path = os.path.join(SCENARIOS, "default.toml")
     out = subprocess.run([EHA, "run", path, "--out", str(tmp_path)], check=True, capture_output=True, text=True).stdout
     rows = cosim.run(cosim.load_scenario(path), progress=False)
     table = cosim.table(cosim.metrics(rows), "x").splitlines()
-    native_rows = [l for l in out.splitlines() if l.startswith("tracking") or l.startswith("estimation")]
+    native_rows = [ln for ln in out.splitlines() if ln.startswith(("tracking", "estimation"))]
     for line in native_rows:
         label = line[:22]
-        mine = next(l for l in table if l.startswith(label))
+        mine = next(ln for ln in table if ln.startswith(label))
         assert [float(v) for v in line[22:].split()] == pytest.approx([float(v) for v in mine[22:].split()], rel=1e-3)
 
 
 def test_main_job_writes_csv_and_png(tmp_path):
     import subprocess
     import sys
-    r = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "cosim.py"), os.path.join(SCENARIOS, "smcf_linear.toml"), "--out", str(tmp_path)],
+    r = subprocess.run([os.path.join(os.path.dirname(sys.executable), "eha-cosim"), os.path.join(SCENARIOS, "smcf_linear.toml"), "--out", str(tmp_path)],
                        check=True, capture_output=True, text=True)
     assert "tracking error max" in r.stdout
     png = tmp_path / "smcf_linear.png"

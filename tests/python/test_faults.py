@@ -6,8 +6,8 @@ import os
 import numpy as np
 import pytest
 
-import cosim
 from conftest import ROOT, native
+from eha_fmu import cosim
 
 FMPY = dict(importer="fmpy", fmu="both", fmi_version="2.0", platform="linux64")
 FAULTS = """
@@ -92,7 +92,7 @@ def test_a_nan_measurement_marked_valid_is_an_error_naming_it(tmp_path):
     c = controller(tmp_path)
     try:
         c.fmu.setReal(c.refs(["z_vel"]), [float("nan")])
-        with pytest.raises(Exception):
+        with pytest.raises(Exception):  # noqa: B017 (fmpy raises its own class per FMI version)
             c.fmu.doStep(currentCommunicationPoint=0.0, communicationStepSize=1e-3)
         assert "z_vel_valid" in c.errors(), c.errors()
     finally:

@@ -9,8 +9,8 @@ from fmpy import extract, read_model_description
 from fmpy.fmi3 import FMU3Slave
 from fmpy.validation import validate_fmu
 
-import cosim
 from conftest import ROOT, native
+from eha_fmu import cosim
 
 FMU3_DIR = os.path.join(ROOT, "fmu", "fmi3")
 SCENARIOS = os.path.join(ROOT, "scenarios")

@@ -3,8 +3,7 @@ logStatusWarning, after fmi2ExitInitializationMode (which then returns
 fmi2Warning) and after a successful set of a tunable parameter."""
 import pytest
 from fmpy import extract, read_model_description
-from fmpy.fmi2 import (FMU2Slave, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, fmi2Integer, fmi2Real,
-                       fmi2ValueReference)
+from fmpy.fmi2 import FMU2Slave, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, fmi2Integer, fmi2Real, fmi2ValueReference
 
 FMI2_OK, FMI2_WARNING = 0, 1
 

@@ -7,9 +7,9 @@ import subprocess
 import numpy as np
 import pytest
 
-from conftest import EHA, ROOT
-import identify
-import identify_experiment as experiment
+from conftest import EHA
+from eha_fmu.identify import experiment
+from eha_fmu.identify import wrap as identify
 
 # Fresh seeds (not the ones the method was developed on); override with
 # EHA_IDENTIFY_SEED.
@@ -38,7 +38,8 @@ def test_fmu_log_identified_and_designed_loop_tracks(fmus, tmp_path):
     d = identify.design(rep["report_path"], out=str(tmp_path / "designed.toml"))
     assert d["e26_ok"] and d["layer_stable"]
     import tomllib
-    import cosim
+
+    from eha_fmu import cosim
     with open(d["controller_path"], "rb") as f:
         ctrl = tomllib.load(f)["controller"]
     rows = cosim.run({"name": "designed", "stop_time": 8.0, "controller": ctrl,

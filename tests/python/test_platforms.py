@@ -9,8 +9,8 @@ import tomllib
 import numpy as np
 import pytest
 
-import cosim
 from conftest import ROOT
+from eha_fmu import cosim
 
 
 def goldens():

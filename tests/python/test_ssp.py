@@ -5,7 +5,7 @@ and fmpy's SSP runner against our own master.
 fmpy's runner (fmpy.ssp.simulation.simulate_ssp) is a Jacobi master: at each
 step every component gets its inputs from the connector values of the
 previous step, steps, and only then are the connections applied; connector
-values start at 0. Our master (scripts/cosim.py) is Gauss-Seidel by default,
+values start at 0. Our master (eha_fmu.cosim) is Gauss-Seidel by default,
 so the plant there gets the u of the current sample. The runner is checked
 three ways: bit for bit against fmpy's loop rebuilt from our master's FMU
 wrapper (cosim.Unit) with parameters taken from the TOML file, not from the
@@ -25,20 +25,27 @@ from fmpy.ssp.simulation import simulate_ssp
 from fmpy.ssp.ssd import read_ssd, read_ssv
 from lxml import etree
 
-import cosim
 from conftest import ROOT
+from eha_fmu import cosim
 
 SSP = os.path.join(ROOT, "fmu", "EhaLoop.ssp")
 SCENARIOS = os.path.join(ROOT, "scenarios")
 STEMS = sorted(os.path.splitext(f)[0] for f in os.listdir(SCENARIOS) if f.endswith(".toml"))
 SCHEMA_DIR = os.path.join(os.path.dirname(__import__("fmpy").__file__), "ssp", "schema")
 COMPONENTS = {"controller": "EhaController", "plant": "EhaPlant"}
+WITH_LOAD = {**COMPONENTS, "load": "EhaLoad"}
 LOOP = {("plant", "z_pos", "controller", "z_pos"), ("plant", "z_vel", "controller", "z_vel"),
         ("plant", "z_pos_valid", "controller", "z_pos_valid"),
         ("plant", "z_vel_valid", "controller", "z_vel_valid"),
         ("controller", "u", "plant", "u")}
+# the plant's load port as the system's input (0 unless a larger system connects it)
+PORT = ("", "f_ext", "plant", "f_ext")
 FULL_STATE = LOOP | {("plant", "x_acc", "controller", "z_acc")}
 VARIANT = "EhaLoopFullState.ssd"
+# the three-component variant: the load on the plant's load port
+LOAD_VARIANT = "EhaLoopLoad.ssd"
+LOADED = LOOP | {("plant", "x_pos", "load", "x_pos"), ("plant", "x_vel", "load", "x_vel"),
+                 ("load", "f_ext", "plant", "f_ext")}
 COMPAT = dict(importer="fmpy.ssp", fmu="EhaLoop.ssp", fmi_version="2.0", platform="linux64")
 
 
@@ -50,7 +57,7 @@ def ssp():
 
 @pytest.fixture(scope="module")
 def model_descriptions(ssp):
-    return {c: read_model_description(os.path.join(ROOT, "fmu", f"{m}.fmu")) for c, m in COMPONENTS.items()}
+    return {c: read_model_description(os.path.join(ROOT, "fmu", f"{m}.fmu")) for c, m in WITH_LOAD.items()}
 
 
 def scenario(stem):
@@ -70,7 +77,7 @@ def test_every_file_validates_against_the_ssp_1_0_schemas(ssp):
         names = [n for n in z.namelist() if os.path.splitext(n)[1] in schemas]
         assert "SystemStructure.ssd" in names and VARIANT in names
         # SSP 1.0: variants are further .ssd files in the package root
-        assert {n for n in names if n.endswith(".ssd")} == {"SystemStructure.ssd", VARIANT}
+        assert {n for n in names if n.endswith(".ssd")} == {"SystemStructure.ssd", VARIANT, LOAD_VARIANT}
         for n in names:
             schema = schemas[os.path.splitext(n)[1]]
             doc = etree.fromstring(z.read(n))
@@ -93,15 +100,16 @@ def ssd_of(ssp, variant, tmp_path):
     return out
 
 
-@pytest.mark.parametrize("variant", ["SystemStructure.ssd", VARIANT])
+@pytest.mark.parametrize("variant", ["SystemStructure.ssd", VARIANT, LOAD_VARIANT])
 @pytest.mark.compat(check="read_ssd: components, typed connectors with units, connections, bindings", **COMPAT)
 def test_structure_matches_the_embedded_fmus(ssp, model_descriptions, variant, tmp_path):
     ssd = read_ssd(ssd_of(ssp, variant, tmp_path))
     units = {u.name for u in ssd.units}
     comps = {c.name: c for c in ssd.system.elements}
-    assert set(comps) == set(COMPONENTS)
+    components = WITH_LOAD if variant == LOAD_VARIANT else COMPONENTS
+    assert set(comps) == set(components)
     with zipfile.ZipFile(ssp) as z:
-        for name, model in COMPONENTS.items():
+        for name, model in components.items():
             c = comps[name]
             assert c.source == f"resources/{model}.fmu"
             # the package carries exactly the FMUs scripts/build_fmus.sh built
@@ -124,18 +132,23 @@ def test_structure_matches_the_embedded_fmus(ssp, model_descriptions, variant, t
             assert t.get("unit") == v.unit, k.get("name")
             if v.unit:
                 assert v.unit in units
-    conns = {(c.startElement, c.startConnector, c.endElement, c.endConnector) for c in ssd.system.connections}
-    assert conns == (LOOP if variant == "SystemStructure.ssd" else FULL_STATE)
+    conns = {(c.startElement or "", c.startConnector, c.endElement, c.endConnector) for c in ssd.system.connections}
+    assert conns == {"SystemStructure.ssd": LOOP | {PORT}, VARIANT: FULL_STATE | {PORT}, LOAD_VARIANT: LOADED}[variant]
+    # the system's own connector, typed as the plant's input
+    system = {k.name: k.kind for k in ssd.system.connectors}
+    assert system == ({} if variant == LOAD_VARIANT else {"f_ext": "input"})
     (binding, *inline) = ssd.system.parameterBindings
     assert binding.source == "resources/default.ssv"
     fixed = {p.name: p.value for b in inline for s in b.parameterValues for p in s.parameters}
-    assert fixed == ({} if variant == "SystemStructure.ssd" else {"controller.algorithm": "7"})
-    # fixed-step co-simulation at the controller's period, for OMSimulator
+    assert fixed == ({"controller.algorithm": "7"} if variant == VARIANT else {})
+    # fixed-step co-simulation at the controller's period, for OMSimulator;
+    # the load variant at the step its coupling needs (docs/robustness.md)
     master = root.find("ssd:System/ssd:Annotations/ssc:Annotation/oms:Annotations/"
                        "oms:SimulationInformation/oms:FixedStepMaster", ns)
     assert master.get("description") == "oms-ma"
     step = model_descriptions["controller"].defaultExperiment.stepSize
-    assert float(master.get("stepSize")) == float(step) == 1e-3
+    assert float(step) == 1e-3
+    assert float(master.get("stepSize")) == (5e-4 if variant == LOAD_VARIANT else 1e-3)
     exp = root.find("ssd:DefaultExperiment", ns)
     assert float(exp.get("startTime")) == 0.0
     assert float(exp.get("stopTime")) == scenario("default").get("stop_time", 8.0)
