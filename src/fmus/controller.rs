@@ -9,7 +9,7 @@
 use super::value_references;
 use super::{
     bool_of, check_params, check_step_work, decode, encode, int_of, load, param_index, real_of,
-    variable_table, Signal, Table,
+    variable_table, vr_of, Layout, Signal, Table,
 };
 use crate::controller_filter::config::ControllerConfig;
 use crate::controller_filter::supervision;
@@ -19,10 +19,6 @@ use crate::models::State;
 use crate::params::{ParamTable, ParamValue};
 use crate::sample_grid;
 use serde::{Deserialize, Serialize};
-
-const INPUTS: [&str; 7] = [
-    "z_pos", "z_vel", "xd_pos", "xd_vel", "xd_acc", "z_acc", "u_ext",
-];
 
 const SIGNALS: &[Signal] = &[
     Signal {
@@ -274,10 +270,45 @@ pub static INFO: ModelInfo = ModelInfo {
     default_stop_time: 8.0,
 };
 
-/// `io` holds the inputs (vr 1..=7), then the outputs (vr 10..=21): the
-/// order of SIGNALS, which is the variable table's.
-const N_INPUTS: usize = 7;
-const N_SIGNALS: usize = 19;
+/// Where each signal lives (`io` and the scalar rows), from SIGNALS.
+const LAYOUT: Layout = Layout::of(SIGNALS);
+const N_SIGNALS: usize = LAYOUT.len();
+// Positions in `io`.
+const Z_POS: usize = LAYOUT.slot_of("z_pos");
+const Z_VEL: usize = LAYOUT.slot_of("z_vel");
+const XD: [usize; 3] = [
+    LAYOUT.slot_of("xd_pos"),
+    LAYOUT.slot_of("xd_vel"),
+    LAYOUT.slot_of("xd_acc"),
+];
+const Z_ACC: usize = LAYOUT.slot_of("z_acc");
+const U_EXT: usize = LAYOUT.slot_of("u_ext");
+const U: usize = LAYOUT.slot_of("u");
+const XHAT: [usize; 3] = [
+    LAYOUT.slot_of("xhat_pos"),
+    LAYOUT.slot_of("xhat_vel"),
+    LAYOUT.slot_of("xhat_acc"),
+];
+const REF: [usize; 3] = [
+    LAYOUT.slot_of("ref_pos"),
+    LAYOUT.slot_of("ref_vel"),
+    LAYOUT.slot_of("ref_acc"),
+];
+const S: usize = LAYOUT.slot_of("s");
+const K: [usize; 3] = [
+    LAYOUT.slot_of("k_pos"),
+    LAYOUT.slot_of("k_vel"),
+    LAYOUT.slot_of("k_acc"),
+];
+const DELAY_EST: usize = LAYOUT.slot_of("input_delay_est");
+/// The measurements, which may be anything while marked invalid, in the
+/// order of their valid flags.
+const MEASURED: [usize; 2] = [Z_POS, Z_VEL];
+// The scalar rows.
+const VALID: [u32; 2] = [vr_of(SIGNALS, "z_pos_valid"), vr_of(SIGNALS, "z_vel_valid")];
+const FAULT: u32 = vr_of(SIGNALS, "fault");
+const FAULT_REJECTED: u32 = vr_of(SIGNALS, "fault_rejected");
+const FAULT_MISSING: u32 = vr_of(SIGNALS, "fault_missing");
 
 /// The counters as Integer outputs (saturating at i32::MAX).
 fn count(n: u64) -> i32 {
@@ -316,34 +347,29 @@ impl EhaController {
     /// The outputs from the core's last sample; before
     /// ExitInitializationMode, u = 0 and the initial estimate.
     fn refresh_outputs(&mut self) {
-        let out: [f64; N_SIGNALS - N_INPUTS] = match &self.core {
+        let io = &mut self.io;
+        match &self.core {
             Some(core) => {
                 // Written by the core's step just before: value by value (`load`).
                 let o = core.outputs();
-                [
-                    load(&o.u),
-                    load(&o.xhat.x),
-                    load(&o.xhat.y),
-                    load(&o.xhat.z),
-                    load(&o.xd.x),
-                    load(&o.xd.y),
-                    load(&o.xd.z),
-                    load(&o.s),
-                    load(&o.k.x),
-                    load(&o.k.y),
-                    load(&o.k.z),
-                    core.input_delay() as f64,
-                ]
+                io[U] = load(&o.u);
+                for (slots, v) in [(XHAT, &o.xhat), (REF, &o.xd), (K, &o.k)] {
+                    io[slots[0]] = load(&v.x);
+                    io[slots[1]] = load(&v.y);
+                    io[slots[2]] = load(&v.z);
+                }
+                io[S] = load(&o.s);
+                io[DELAY_EST] = core.input_delay() as f64;
             }
             None => {
-                let x0 = self.cfg.xhat0;
-                let d = self.cfg.input_delay.max(0) as f64;
-                [
-                    0.0, x0[0], x0[1], x0[2], 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, d,
-                ]
+                io[U] = 0.0;
+                for i in 0..3 {
+                    (io[XHAT[i]], io[REF[i]], io[K[i]]) = (self.cfg.xhat0[i], 0.0, 0.0);
+                }
+                io[S] = 0.0;
+                io[DELAY_EST] = self.cfg.input_delay.max(0) as f64;
             }
-        };
-        self.io[N_INPUTS..].copy_from_slice(&out);
+        }
     }
 
     fn set_param(&mut self, vr: u32, value: ParamValue) -> Result<(), String> {
@@ -370,7 +396,7 @@ fn not_initialized() -> StepError {
 
 #[cold]
 fn invalid_measurement(i: usize, v: f64) -> StepError {
-    let name = INPUTS[i];
+    let name = LAYOUT.name(i);
     StepError::Error(format!(
         "input '{name}' = {v}: a measurement must be finite while {name}_valid is true (set {name}_valid = false for a missing measurement)"
     ))
@@ -383,48 +409,43 @@ fn diverged(msg: &str) -> StepError {
 
 impl Model for EhaController {
     fn get_real(&self, vr: u32) -> f64 {
-        match vr {
-            1..=7 => self.io[(vr - 1) as usize],
-            10..=21 => self.io[N_INPUTS + (vr - 10) as usize],
-            _ => param(vr).map_or(f64::NAN, |i| real_of(self.cfg.get(i))),
+        match LAYOUT.slot(vr) {
+            Some(i) => self.io[i],
+            None => param(vr).map_or(f64::NAN, |i| real_of(self.cfg.get(i))),
         }
     }
 
     fn get_integer(&self, vr: u32) -> i32 {
         let core = self.core.as_ref();
         match vr {
-            22 => core.map_or(0, |c| c.outputs().fault),
-            23 => core.map_or(0, |c| count(c.rejected_measurements())),
-            24 => core.map_or(0, |c| count(c.missing_measurements())),
+            FAULT => core.map_or(0, |c| c.outputs().fault),
+            FAULT_REJECTED => core.map_or(0, |c| count(c.rejected_measurements())),
+            FAULT_MISSING => core.map_or(0, |c| count(c.missing_measurements())),
             _ => param(vr).map_or(0, |i| int_of(self.cfg.get(i))),
         }
     }
 
     fn get_boolean(&self, vr: u32) -> bool {
-        match vr {
-            8 | 9 => self.valid[(vr - 8) as usize],
-            _ => param(vr).is_some_and(|i| bool_of(self.cfg.get(i))),
+        match VALID.iter().position(|&v| v == vr) {
+            Some(i) => self.valid[i],
+            None => param(vr).is_some_and(|i| bool_of(self.cfg.get(i))),
         }
     }
 
     fn set_real(&mut self, vr: u32, value: f64) -> Result<(), String> {
-        if vr == 1 || vr == 2 {
-            // A measurement may be anything while its valid flag is false;
-            // whether it is (the flag may be set after it), doStep checks.
-            self.io[(vr - 1) as usize] = value;
-            return Ok(());
+        let Some(i) = LAYOUT.input(vr) else {
+            return self.set_param(vr, ParamValue::Real(value));
+        };
+        // A measurement may be anything while its valid flag is false;
+        // whether it is (the flag may be set after it), doStep checks.
+        if !MEASURED.contains(&i) && !value.is_finite() {
+            return Err(format!(
+                "input '{}' = {value}: inputs must be finite",
+                LAYOUT.name(i)
+            ));
         }
-        if (3..=7).contains(&vr) {
-            if !value.is_finite() {
-                return Err(format!(
-                    "input '{}' = {value}: inputs must be finite",
-                    INPUTS[(vr - 1) as usize]
-                ));
-            }
-            self.io[(vr - 1) as usize] = value;
-            return Ok(());
-        }
-        self.set_param(vr, ParamValue::Real(value))
+        self.io[i] = value;
+        Ok(())
     }
 
     fn set_integer(&mut self, vr: u32, value: i32) -> Result<(), String> {
@@ -432,8 +453,8 @@ impl Model for EhaController {
     }
 
     fn set_boolean(&mut self, vr: u32, value: bool) -> Result<(), String> {
-        if vr == 8 || vr == 9 {
-            self.valid[(vr - 8) as usize] = value;
+        if let Some(i) = VALID.iter().position(|&v| v == vr) {
+            self.valid[i] = value;
             return Ok(());
         }
         self.set_param(vr, ParamValue::Boolean(value))
@@ -475,9 +496,9 @@ impl Model for EhaController {
         // Set by the master just before: value by value (`load`). A
         // measurement marked invalid is not one (NaN: the core's "missing").
         let io = &self.io;
-        let measured = |i: usize| {
-            let v = load(&io[i]);
-            match (self.valid[i], v.is_finite()) {
+        let measured = |m: usize| {
+            let (i, v) = (MEASURED[m], load(&io[MEASURED[m]]));
+            match (self.valid[m], v.is_finite()) {
                 (true, true) => Ok(v),
                 (false, _) => Ok(f64::NAN),
                 (true, false) => Err(invalid_measurement(i, v)),
@@ -486,9 +507,9 @@ impl Model for EhaController {
         let inputs = ControllerInputs {
             z_pos: measured(0)?,
             z_vel: measured(1)?,
-            z_acc: load(&io[5]),
-            xd: State::new(load(&io[2]), load(&io[3]), load(&io[4])),
-            u_ext: load(&io[6]),
+            z_acc: load(&io[Z_ACC]),
+            xd: State::new(load(&io[XD[0]]), load(&io[XD[1]]), load(&io[XD[2]])),
+            u_ext: load(&io[U_EXT]),
         };
         core.set_samples_per_step(due - done);
         let mut result = Ok(());
@@ -531,14 +552,19 @@ impl Model for EhaController {
                     .map_err(|e| format!("the serialized model state is not valid: {e}"))?,
             );
         }
-        if let Some(i) = m.io[..N_INPUTS]
-            .iter()
-            .enumerate()
-            .position(|(i, x)| !x.is_finite() && (i >= 2 || m.valid[i]))
+        let measurement_may_be_missing = |i: usize| {
+            MEASURED
+                .iter()
+                .position(|&s| s == i)
+                .is_some_and(|k| !m.valid[k])
+        };
+        if let Some((i, name)) = LAYOUT
+            .inputs()
+            .find(|&(i, _)| !m.io[i].is_finite() && !measurement_may_be_missing(i))
         {
             return Err(format!(
-                "the serialized model state is not valid: input '{}' = {:?} is not finite",
-                INPUTS[i], m.io[i]
+                "the serialized model state is not valid: input '{name}' = {:?} is not finite",
+                m.io[i]
             ));
         }
         // The outputs are the core's, whatever the bytes said.

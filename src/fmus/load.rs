@@ -7,7 +7,7 @@
 use super::value_references;
 use super::{bool_of, check_params, check_step_work, decode, encode, int_of, param_index};
 use super::{real_of, variable_table};
-use super::{Signal, Table};
+use super::{Layout, Signal, Table};
 use crate::fmi::{Causality, Model, ModelInfo, StepError, VarType, Variability, Variable};
 use crate::models::mechanical_load::{LoadConfig, LoadState, MechanicalLoad};
 use crate::params::{ParamTable, ParamValue};
@@ -85,8 +85,14 @@ pub static INFO: ModelInfo = ModelInfo {
     default_stop_time: 8.0,
 };
 
-/// `io`: inputs x_pos, x_vel, outputs f_ext, y_pos, y_vel (SIGNALS' order).
-const N_SIGNALS: usize = 5;
+/// Where each signal lives in `io`, from SIGNALS.
+const LAYOUT: Layout = Layout::of(SIGNALS);
+const N_SIGNALS: usize = LAYOUT.len();
+const X_POS: usize = LAYOUT.slot_of("x_pos");
+const X_VEL: usize = LAYOUT.slot_of("x_vel");
+const F_EXT: usize = LAYOUT.slot_of("f_ext");
+const Y_POS: usize = LAYOUT.slot_of("y_pos");
+const Y_VEL: usize = LAYOUT.slot_of("y_vel");
 
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct EhaLoad {
@@ -112,7 +118,7 @@ impl EhaLoad {
     /// at y0 with the rod at its inputs.
     fn refresh_outputs(&mut self) {
         let (f, y, w) = match &self.load {
-            Some((_, s)) => (self.io[2], s.y, s.w),
+            Some((_, s)) => (self.io[F_EXT], s.y, s.w),
             None => {
                 let s = LoadState {
                     y: self.cfg.y0,
@@ -121,11 +127,11 @@ impl EhaLoad {
                 let f = self
                     .cfg
                     .build()
-                    .map_or(0.0, |l| l.reaction(&s, self.io[0], self.io[1]));
+                    .map_or(0.0, |l| l.reaction(&s, self.io[X_POS], self.io[X_VEL]));
                 (f, s.y, s.w)
             }
         };
-        self.io[2..].copy_from_slice(&[f, y, w]);
+        (self.io[F_EXT], self.io[Y_POS], self.io[Y_VEL]) = (f, y, w);
     }
 
     fn set_param(&mut self, vr: u32, value: ParamValue) -> Result<(), String> {
@@ -149,10 +155,9 @@ impl EhaLoad {
 
 impl Model for EhaLoad {
     fn get_real(&self, vr: u32) -> f64 {
-        match vr {
-            1 | 2 => self.io[(vr - 1) as usize],
-            10..=12 => self.io[(vr - 8) as usize],
-            _ => param(vr).map_or(f64::NAN, |i| real_of(self.cfg.get(i))),
+        match LAYOUT.slot(vr) {
+            Some(i) => self.io[i],
+            None => param(vr).map_or(f64::NAN, |i| real_of(self.cfg.get(i))),
         }
     }
 
@@ -165,12 +170,12 @@ impl Model for EhaLoad {
     }
 
     fn set_real(&mut self, vr: u32, value: f64) -> Result<(), String> {
-        if vr == 1 || vr == 2 {
+        if let Some(i) = LAYOUT.input(vr) {
             if !value.is_finite() {
-                let name = SIGNALS[(vr - 1) as usize].name;
+                let name = LAYOUT.name(i);
                 return Err(format!("input '{name}' = {value}: inputs must be finite"));
             }
-            self.io[(vr - 1) as usize] = value;
+            self.io[i] = value;
             if self.load.is_none() {
                 self.refresh_outputs();
             }
@@ -193,7 +198,7 @@ impl Model for EhaLoad {
             y: self.cfg.y0,
             w: 0.0,
         };
-        self.io[2] = l.reaction(&s, self.io[0], self.io[1]);
+        self.io[F_EXT] = l.reaction(&s, self.io[X_POS], self.io[X_VEL]);
         self.load = Some((l, s));
         self.refresh_outputs();
         Ok(())
@@ -206,14 +211,14 @@ impl Model for EhaLoad {
         check_step_work("load substeps", l.substeps(h), h / l.substeps(h), h)
             .map_err(StepError::Error)?;
         let before = *s;
-        let f = l.advance(s, t, h, self.io[0], self.io[1]);
+        let f = l.advance(s, t, h, self.io[X_POS], self.io[X_VEL]);
         if !(f.is_finite() && s.y.is_finite() && s.w.is_finite() && f.abs() < 1e12) {
             *s = before;
             return Err(StepError::Discard(format!(
                 "load state diverged after t = {t} (f_ext = {f:e}): shorten the communication step or max_step"
             )));
         }
-        self.io[2] = f;
+        self.io[F_EXT] = f;
         self.refresh_outputs();
         Ok(())
     }

@@ -163,6 +163,126 @@ pub struct Signal {
     pub description: &'static str,
 }
 
+/// The first reference no signal may reach (parameters start at 100).
+const SIGNAL_VR_END: usize = 100;
+const NO_SLOT: u8 = u8::MAX;
+
+/// Where an adapter's signals live, derived from its `SIGNALS` rows when
+/// the crate is compiled, so the rows are the only place a reference or an
+/// order is written: the Real rows hold positions 0, 1, ... of the model's
+/// signal array (`Model::signals`) in table order, which is the order the
+/// layer's fast path reads them in; Integer and Boolean rows are served by
+/// the scalar methods, by the references `vr_of` names.
+pub struct Layout {
+    signals: &'static [Signal],
+    /// Per reference below `SIGNAL_VR_END`, its Real signal's position.
+    slots: [u8; SIGNAL_VR_END],
+    /// Per reference, whether it is an input.
+    input: [bool; SIGNAL_VR_END],
+    len: usize,
+}
+
+/// Byte equality of two names, usable in constants.
+const fn same(a: &str, b: &str) -> bool {
+    let (a, b) = (a.as_bytes(), b.as_bytes());
+    if a.len() != b.len() {
+        return false;
+    }
+    let mut i = 0;
+    while i < a.len() {
+        if a[i] != b[i] {
+            return false;
+        }
+        i += 1;
+    }
+    true
+}
+
+/// The reference of the row named `name` (a compile error when there is none).
+pub const fn vr_of(signals: &[Signal], name: &str) -> u32 {
+    let mut i = 0;
+    while i < signals.len() {
+        if same(signals[i].name, name) {
+            return signals[i].vr;
+        }
+        i += 1;
+    }
+    panic!("no signal of that name")
+}
+
+impl Layout {
+    /// The layout of `signals`; a compile error when a reference is
+    /// outside 1..100 or repeated.
+    pub const fn of(signals: &'static [Signal]) -> Layout {
+        let mut slots = [NO_SLOT; SIGNAL_VR_END];
+        let mut input = [false; SIGNAL_VR_END];
+        let mut seen = [false; SIGNAL_VR_END];
+        let (mut len, mut i) = (0, 0);
+        while i < signals.len() {
+            let s = &signals[i];
+            let vr = s.vr as usize;
+            assert!(vr > 0 && vr < SIGNAL_VR_END, "signal references are 1..99");
+            assert!(!seen[vr], "a signal reference is repeated");
+            seen[vr] = true;
+            input[vr] = matches!(s.causality, Causality::Input);
+            if matches!(s.ty, VarType::Real) {
+                slots[vr] = len as u8;
+                len += 1;
+            }
+            i += 1;
+        }
+        Layout {
+            signals,
+            slots,
+            input,
+            len,
+        }
+    }
+
+    /// The length of the signal array.
+    pub const fn len(&self) -> usize {
+        self.len
+    }
+
+    /// The position of the Real signal named `name` (a compile error when
+    /// there is none).
+    pub const fn slot_of(&self, name: &str) -> usize {
+        let slot = self.slots[vr_of(self.signals, name) as usize];
+        assert!(slot != NO_SLOT, "that signal is not Real");
+        slot as usize
+    }
+
+    /// The position of reference `vr`'s Real signal, if it is one.
+    #[inline]
+    pub fn slot(&self, vr: u32) -> Option<usize> {
+        match self.slots.get(vr as usize) {
+            Some(&s) if s != NO_SLOT => Some(s as usize),
+            _ => None,
+        }
+    }
+
+    /// The position of reference `vr`'s Real input, if it is one.
+    #[inline]
+    pub fn input(&self, vr: u32) -> Option<usize> {
+        self.slot(vr).filter(|_| self.input[vr as usize])
+    }
+
+    /// The Real inputs' positions and names, in table order.
+    pub fn inputs(&self) -> impl Iterator<Item = (usize, &'static str)> + '_ {
+        self.signals
+            .iter()
+            .filter_map(|s| self.input(s.vr).map(|i| (i, s.name)))
+    }
+
+    /// The name of the signal at `slot` (for messages).
+    pub fn name(&self, slot: usize) -> &'static str {
+        self.signals
+            .iter()
+            .find(|s| self.slot(s.vr) == Some(slot))
+            .map_or("?", |s| s.name)
+    }
+}
+
 /// The table: the adapter's signals followed by the core's parameters,
 /// each parameter with its fixed reference from `refs`
 /// (`value_references`; one missing gets `UNASSIGNED` + its position).
@@ -309,6 +429,6 @@ mod tests {
     #[test]
     fn the_fast_get_set_path_agrees_with_the_checked_path() {
         // fmi_cs's own test runs it on its test models; these are ours
-        crate::fmi::access::check_fast_path(crate::exported_models());
+        crate::fmi::self_check::fast_path(crate::exported_models());
     }
 }

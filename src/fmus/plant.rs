@@ -6,7 +6,7 @@
 use super::value_references;
 use super::{
     bool_of, check_params, check_step_work, decode, encode, int_of, param_index, real_of,
-    variable_table, Signal, Table,
+    variable_table, vr_of, Layout, Signal, Table,
 };
 use crate::fmi::{Causality, Model, ModelInfo, StepError, VarType, Variability, Variable};
 use crate::models::plant::{Integration, Plant};
@@ -141,13 +141,22 @@ pub static INFO: ModelInfo = ModelInfo {
     default_stop_time: 8.0,
 };
 
-/// `io` holds the input u (vr 1), the outputs vr 10..=14, the input f_ext
-/// (vr 2) and the outputs dp, f_hyd (vr 17, 18): the Real rows of SIGNALS
-/// in their order, which is the variable table's.
-const N_SIGNALS: usize = 9;
-/// Positions in `io`.
-const F_EXT: usize = 6;
-const DP: usize = 7;
+/// Where each signal lives (`io` and the scalar rows), from SIGNALS.
+const LAYOUT: Layout = Layout::of(SIGNALS);
+const N_SIGNALS: usize = LAYOUT.len();
+// Positions in `io`.
+const U: usize = LAYOUT.slot_of("u");
+const F_EXT: usize = LAYOUT.slot_of("f_ext");
+const X: [usize; 3] = [
+    LAYOUT.slot_of("x_pos"),
+    LAYOUT.slot_of("x_vel"),
+    LAYOUT.slot_of("x_acc"),
+];
+const Z: [usize; 2] = [LAYOUT.slot_of("z_pos"), LAYOUT.slot_of("z_vel")];
+const DP: usize = LAYOUT.slot_of("dp");
+const F_HYD: usize = LAYOUT.slot_of("f_hyd");
+// The scalar rows.
+const Z_VALID: [u32; 2] = [vr_of(SIGNALS, "z_pos_valid"), vr_of(SIGNALS, "z_vel_valid")];
 
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct EhaPlant {
@@ -200,8 +209,11 @@ impl EhaPlant {
                 ([x0[0], x0[1], x0[2], x0[0], x0[1]], load)
             }
         };
-        self.io[1..F_EXT].copy_from_slice(&out);
-        self.io[DP..].copy_from_slice(&load);
+        let io = &mut self.io;
+        for (slot, v) in X.into_iter().chain(Z).zip(out) {
+            io[slot] = v;
+        }
+        (io[DP], io[F_HYD]) = (load[0], load[1]);
     }
 
     fn set_param(&mut self, vr: u32, value: ParamValue) -> Result<(), String> {
@@ -226,12 +238,9 @@ impl EhaPlant {
 
 impl Model for EhaPlant {
     fn get_real(&self, vr: u32) -> f64 {
-        match vr {
-            1 => self.io[0],
-            2 => self.io[F_EXT],
-            10..=14 => self.io[(vr - 9) as usize],
-            17 | 18 => self.io[DP + (vr - 17) as usize],
-            _ => param(vr).map_or(f64::NAN, |i| real_of(self.cfg.get(i))),
+        match LAYOUT.slot(vr) {
+            Some(i) => self.io[i],
+            None => param(vr).map_or(f64::NAN, |i| real_of(self.cfg.get(i))),
         }
     }
 
@@ -240,28 +249,21 @@ impl Model for EhaPlant {
     }
 
     fn get_boolean(&self, vr: u32) -> bool {
-        match vr {
-            15 | 16 => self
-                .plant
-                .as_ref()
-                .is_none_or(|p| p.measurement_valid()[(vr - 15) as usize]),
-            _ => param(vr).is_some_and(|i| bool_of(self.cfg.get(i))),
+        match Z_VALID.iter().position(|&v| v == vr) {
+            Some(i) => self.plant.as_ref().is_none_or(|p| p.measurement_valid()[i]),
+            None => param(vr).is_some_and(|i| bool_of(self.cfg.get(i))),
         }
     }
 
     fn set_real(&mut self, vr: u32, value: f64) -> Result<(), String> {
-        if vr == 1 {
+        if let Some(i) = LAYOUT.input(vr) {
             if !value.is_finite() {
-                return Err(format!("input 'u' = {value}: inputs must be finite"));
+                return Err(format!(
+                    "input '{}' = {value}: inputs must be finite",
+                    LAYOUT.name(i)
+                ));
             }
-            self.io[0] = value;
-            return Ok(());
-        }
-        if vr == 2 {
-            if !value.is_finite() {
-                return Err(format!("input 'f_ext' = {value}: inputs must be finite"));
-            }
-            self.io[F_EXT] = value;
+            self.io[i] = value;
             return Ok(());
         }
         self.set_param(vr, ParamValue::Real(value))
@@ -312,7 +314,7 @@ impl Model for EhaPlant {
         // master that accumulates t += h, or shortens its last step by
         // rounding, still reaches every sample exactly once.
         let scale = (t + h).abs().max(self.start_time.abs());
-        let result = if p.advance_to(self.io[0], t + h - self.start_time, scale) {
+        let result = if p.advance_to(self.io[U], t + h - self.start_time, scale) {
             Ok(())
         } else {
             Err(StepError::Discard(format!(
@@ -357,13 +359,10 @@ impl Model for EhaPlant {
             }
             m.plant = Some(p.restored().map_err(invalid)?);
         }
-        if !m.io[0].is_finite() {
-            return Err(invalid(format!("input u = {:?} is not finite", m.io[0])));
-        }
-        if !m.io[F_EXT].is_finite() {
+        if let Some((i, name)) = LAYOUT.inputs().find(|&(i, _)| !m.io[i].is_finite()) {
             return Err(invalid(format!(
-                "input f_ext = {:?} is not finite",
-                m.io[F_EXT]
+                "input {name} = {:?} is not finite",
+                m.io[i]
             )));
         }
         // The outputs are the plant's, whatever the bytes said.

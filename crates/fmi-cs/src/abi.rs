@@ -17,11 +17,12 @@ use std::os::raw::c_void;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::ptr;
 
+use super::face::Face;
 use super::guid::guid;
-use super::instance::{Face, Instance};
+use super::instance::Instance;
 use super::logging::Logger;
 use super::model::ModelInfo;
-use super::state_machine::{FmiState, States, Table};
+use super::state_machine::FmiState;
 use super::status::Status;
 use super::variables::VrIndex;
 
@@ -328,40 +329,6 @@ pub unsafe fn set_values<T>(
             Err(s) => return s,
         };
         set(inst, func, vrs, values)
-    })
-}
-
-/// The reference arrays of String access are checked like the others even
-/// though no String variable exists.
-#[allow(clippy::too_many_arguments)]
-pub unsafe fn string_values(
-    face: &Face,
-    c: *mut c_void,
-    func: &'static str,
-    allowed: fn(&Table) -> States,
-    vr: *const u32,
-    nvr: usize,
-    value_is_null: bool,
-    access: fn(&mut Instance, &str, &[u32]) -> Status,
-) -> Status {
-    with_instance(face, c, func, |inst| {
-        if let Err(s) = inst.check(func, allowed(&inst.face.table)) {
-            return s;
-        }
-        if nvr == 0 {
-            return Status::OK;
-        }
-        let vrs = match slice_in(inst, func, inst.face.array_args.0, vr, nvr) {
-            Ok(v) => v,
-            Err(s) => return s,
-        };
-        if value_is_null {
-            return inst.error(
-                func,
-                &format!("{} must not be NULL (nvr = {nvr})", inst.face.array_args.1),
-            );
-        }
-        access(inst, func, vrs)
     })
 }
 

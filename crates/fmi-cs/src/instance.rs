@@ -12,51 +12,16 @@ use std::ffi::CStr;
 use std::os::raw::c_int;
 
 use super::access::Access;
+use super::face::Face;
 use super::logging::{Category, Logger};
 use super::model::{Model, ModelInfo, StepError, VarType, Variability, Variable};
-use super::state_machine::{self as sm, FmiState, States, Table};
+use super::state_machine::{self as sm, FmiState, States};
 use super::status::Status;
 use super::variables::VrIndex;
 
 /// A handle to an FMU state as the C ABI passes it (fmi2FMUstate,
 /// fmi3FMUState).
 pub type FmuStatePtr = *mut std::os::raw::c_void;
-
-/// What distinguishes the ABI faces inside the shared runtime: the
-/// calling-sequence table, the names the standard gives to states and
-/// functions in messages, and the instance magic (so an instance of one face
-/// passed to the other face's functions is refused like a foreign pointer).
-pub struct Face {
-    /// "2.0", "3.0".
-    pub version: &'static str,
-    /// First field of every instance of this face, checked before a
-    /// component pointer is used, so a stale or foreign pointer is refused
-    /// instead of misread (best effort: it cannot make a dangling pointer safe).
-    pub magic: u64,
-    pub table: Table,
-    pub state_name: fn(FmiState) -> &'static str,
-    /// The standard's name of a variable type (Real / Float64, ...).
-    pub type_name: fn(VarType) -> &'static str,
-    /// The value reference of the independent variable `time`, if this
-    /// face's modelDescription declares one (FMI 3.0 requires exactly one;
-    /// FMI 2.0 has none). Reading it gives the FMU's time.
-    pub time_vr: Option<u32>,
-    /// The function that frees an instance (for the message after Fatal).
-    pub free_instance: &'static str,
-    /// The function that sets the start and stop time (for messages).
-    pub setup_experiment: &'static str,
-    /// The headers' names of the value-reference and value arrays of
-    /// Get/Set (vr, value / valueReferences, values), for messages.
-    pub array_args: (&'static str, &'static str),
-    /// The headers' name of the FMU-state argument (FMUstate / FMUState).
-    pub fmu_state_arg: &'static str,
-    /// What the standard calls the model's identity string (GUID /
-    /// instantiationToken; the same string in both versions).
-    pub id_name: &'static str,
-    /// How the importer learns, after a discarded step, that the FMU has
-    /// terminated and where the last good step ended (`{t}` is replaced).
-    pub discard_note: fn(f64) -> String,
-}
 
 /// A C boolean as a face receives and returns it: `c_int` in FMI 2.0, a
 /// one-byte C99 `bool` (read as `u8`) in FMI 3.0. Any non-zero value is true.
@@ -480,16 +445,6 @@ impl Instance {
         }
         self.log.trace(|| format!("{func}(vr={vrs:?}) -> {out:?}"));
         Status::OK
-    }
-
-    /// There are no String variables: any reference is unknown or of
-    /// another type.
-    pub fn get_string(&mut self, func: &str, vrs: &[u32]) -> Status {
-        self.no_variables_of(func, self.face.table.get_values, vrs, "String")
-    }
-
-    pub fn set_string(&mut self, func: &str, vrs: &[u32]) -> Status {
-        self.no_variables_of(func, self.face.table.set_values, vrs, "String")
     }
 
     /// Access to a type this FMU has no variables of (String; in FMI 3.0

@@ -12,8 +12,12 @@
 //!   modelDescription.xml 2.0;
 //! * [`fmi3`]: the same for FMI 3.0 Co-Simulation.
 //!
-//! `abi` is the C boundary both share (pointer checks, panic guard, error
-//! policy), `status` the status type both return.
+//! `face` is what tells them apart inside the runtime, `abi` the C
+//! boundary both share (pointer checks, panic guard, error policy),
+//! `exports` the export bodies both share (freeing, FMU states, the
+//! instantiation guard, the functions not provided), `status` the status
+//! type both return. Dependencies run one way: the faces on `exports` and
+//! `abi`, those on `instance`, that on `access` and `face`.
 //!
 //! This crate knows no model: the crate that builds the FMU library names
 //! its models once, with [`export_models!`], which defines the two
@@ -24,6 +28,8 @@
 
 pub mod abi;
 pub mod access;
+pub mod exports;
+pub mod face;
 pub mod fmi2;
 pub mod fmi3;
 pub mod guid;
@@ -31,6 +37,8 @@ pub mod instance;
 pub mod logging;
 pub mod model;
 pub mod resource;
+#[doc(hidden)]
+pub mod self_check;
 pub mod state;
 pub mod state_machine;
 pub mod status;

@@ -8,9 +8,10 @@
 //! * moves the instance to the Error state when it returns fmi2Error.
 //!
 //! Functions this FMU does not provide (directional derivatives, input and
-//! output derivatives, asynchronous stepping) are exported too, because
-//! importers such as fmpy resolve every symbol at load time; they log why
-//! and return fmi2Error.
+//! output derivatives) are exported too, because importers such as fmpy
+//! resolve every symbol at load time; they log why and return fmi2Error.
+//! What both faces share (freeing, FMU states, the instantiation guard,
+//! the functions not provided) is one body in `crate::exports`.
 //!
 //! # Safety
 //! Every export has the contract FMI 2.0 gives it: pointers are NULL or
@@ -19,18 +20,17 @@
 #![allow(non_snake_case, clippy::missing_safety_doc)]
 
 use std::ffi::{CStr, CString};
-use std::os::raw::c_void;
-use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::ptr;
 
 use super::state_table::{self as sm, state_name, TABLE};
 use super::types::*;
 use crate::abi::{
-    category_names, create_instance, find_model, get_reals, get_values, instance_ptr, opt_mut,
-    panic_message, set_reals, set_values, slice_in, slice_out, string_values,
-    with_instance as with_face_instance,
+    category_names, create_instance, find_model, get_reals, get_values, opt_mut, set_reals,
+    set_values, with_instance as with_face_instance,
 };
-use crate::instance::{Face, Instance};
+use crate::exports;
+use crate::face::Face;
+use crate::instance::Instance;
 use crate::logging::{Logger, Sink};
 use crate::model::ModelInfo;
 use crate::resource::path_from_file_uri;
@@ -50,6 +50,7 @@ pub static FACE: Face = Face {
     free_instance: "fmi2FreeInstance",
     setup_experiment: "fmi2SetupExperiment",
     array_args: ("vr", "value"),
+    count_arg: "nvr",
     fmu_state_arg: "FMUstate",
     id_name: "GUID",
     discard_note,
@@ -124,25 +125,11 @@ pub unsafe fn instantiate_from(
         CStr::from_ptr(instance_name).to_owned()
     };
     let log = Logger::new(Sink::Fmi2(callbacks), name.clone(), logging_on != fmi2False);
-    let result = catch_unwind(AssertUnwindSafe(|| {
-        instantiate_checked(models, log, fmu_type, fmu_guid, resource_location)
-    }));
-    match result {
-        Ok(Some(inst)) => Box::into_raw(Box::new(inst)) as *mut c_void,
-        Ok(None) => ptr::null_mut(),
-        Err(payload) => {
-            let msg = panic_message(payload.as_ref());
-            let _ = catch_unwind(AssertUnwindSafe(|| {
-                let log = Logger::new(Sink::Fmi2(callbacks), name, false);
-                log.log(
-                    fmi2Fatal,
-                    &format!("fmi2Instantiate: internal error (Rust panic: {msg})"),
-                );
-                drop(payload);
-            }));
-            ptr::null_mut()
-        }
-    }
+    exports::instantiate(
+        "fmi2Instantiate",
+        || instantiate_checked(models, log, fmu_type, fmu_guid, resource_location),
+        || Logger::new(Sink::Fmi2(callbacks), name, false),
+    )
 }
 
 unsafe fn instantiate_checked(
@@ -205,15 +192,7 @@ unsafe fn instantiate_checked(
 
 #[cfg_attr(feature = "fmi2", no_mangle)]
 pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
-    let Some(p) = instance_ptr(&FACE, c) else {
-        return;
-    };
-    let _ = catch_unwind(AssertUnwindSafe(|| {
-        (*p).log
-            .event(|| "fmi2FreeInstance: instance freed".to_string());
-        (*p).invalidate();
-        drop(Box::from_raw(p));
-    }));
+    exports::free_instance(&FACE, c)
 }
 
 #[cfg_attr(feature = "fmi2", no_mangle)]
@@ -316,15 +295,15 @@ pub unsafe extern "C" fn fmi2GetString(
     nvr: usize,
     value: *mut fmi2String,
 ) -> fmi2Status {
-    string_values(
+    exports::absent_values(
         &FACE,
         c,
         "fmi2GetString",
         |t| t.get_values,
         vr,
         nvr,
-        value.is_null(),
-        Instance::get_string,
+        value.is_null().then_some("value"),
+        "String",
     )
 }
 
@@ -383,15 +362,15 @@ pub unsafe extern "C" fn fmi2SetString(
     nvr: usize,
     value: *const fmi2String,
 ) -> fmi2Status {
-    string_values(
+    exports::absent_values(
         &FACE,
         c,
         "fmi2SetString",
         |t| t.set_values,
         vr,
         nvr,
-        value.is_null(),
-        Instance::set_string,
+        value.is_null().then_some("value"),
+        "String",
     )
 }
 
@@ -402,16 +381,12 @@ pub unsafe extern "C" fn fmi2GetFMUstate(
     c: fmi2Component,
     FMUstate: *mut fmi2FMUstate,
 ) -> fmi2Status {
-    with_instance(c, "fmi2GetFMUstate", |inst| {
-        inst.get_fmu_state("fmi2GetFMUstate", opt_mut(FMUstate))
-    })
+    exports::get_fmu_state(&FACE, c, "fmi2GetFMUstate", FMUstate)
 }
 
 #[cfg_attr(feature = "fmi2", no_mangle)]
 pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, FMUstate: fmi2FMUstate) -> fmi2Status {
-    with_instance(c, "fmi2SetFMUstate", |inst| {
-        inst.set_fmu_state("fmi2SetFMUstate", FMUstate)
-    })
+    exports::set_fmu_state(&FACE, c, "fmi2SetFMUstate", FMUstate)
 }
 
 #[cfg_attr(feature = "fmi2", no_mangle)]
@@ -419,9 +394,7 @@ pub unsafe extern "C" fn fmi2FreeFMUstate(
     c: fmi2Component,
     FMUstate: *mut fmi2FMUstate,
 ) -> fmi2Status {
-    with_instance(c, "fmi2FreeFMUstate", |inst| {
-        inst.free_fmu_state("fmi2FreeFMUstate", opt_mut(FMUstate))
-    })
+    exports::free_fmu_state(&FACE, c, "fmi2FreeFMUstate", FMUstate)
 }
 
 #[cfg_attr(feature = "fmi2", no_mangle)]
@@ -430,9 +403,7 @@ pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
     FMUstate: fmi2FMUstate,
     size: *mut usize,
 ) -> fmi2Status {
-    with_instance(c, "fmi2SerializedFMUstateSize", |inst| {
-        inst.serialized_fmu_state_size("fmi2SerializedFMUstateSize", FMUstate, opt_mut(size))
-    })
+    exports::serialized_fmu_state_size(&FACE, c, "fmi2SerializedFMUstateSize", FMUstate, size)
 }
 
 #[cfg_attr(feature = "fmi2", no_mangle)]
@@ -442,18 +413,14 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(
     serializedState: *mut fmi2Byte,
     size: usize,
 ) -> fmi2Status {
-    const F: &str = "fmi2SerializeFMUstate";
-    with_instance(c, F, |inst| {
-        let buf = if serializedState.is_null() {
-            None
-        } else {
-            match slice_out(inst, F, "serializedState", serializedState as *mut u8, size) {
-                Ok(b) => Some(b),
-                Err(s) => return s,
-            }
-        };
-        inst.serialize_fmu_state(F, FMUstate, buf)
-    })
+    exports::serialize_fmu_state(
+        &FACE,
+        c,
+        "fmi2SerializeFMUstate",
+        FMUstate,
+        serializedState as *mut u8,
+        size,
+    )
 }
 
 #[cfg_attr(feature = "fmi2", no_mangle)]
@@ -463,78 +430,23 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
     size: usize,
     FMUstate: *mut fmi2FMUstate,
 ) -> fmi2Status {
-    const F: &str = "fmi2DeSerializeFMUstate";
-    with_instance(c, F, |inst| {
-        let bytes = if serializedState.is_null() {
-            None
-        } else {
-            match slice_in(
-                inst,
-                F,
-                "serializedState",
-                serializedState as *const u8,
-                size,
-            ) {
-                Ok(b) => Some(b),
-                Err(s) => return s,
-            }
-        };
-        inst.deserialize_fmu_state(F, bytes, opt_mut(FMUstate))
-    })
+    exports::deserialize_fmu_state(
+        &FACE,
+        c,
+        "fmi2DeSerializeFMUstate",
+        serializedState as *const u8,
+        size,
+        FMUstate,
+    )
 }
 
 // ----- not provided -------------------------------------------------------------
 
-#[cfg_attr(feature = "fmi2", no_mangle)]
-pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
-    c: fmi2Component,
-    _vUnknown_ref: *const fmi2ValueReference,
-    _nUnknown: usize,
-    _vKnown_ref: *const fmi2ValueReference,
-    _nKnown: usize,
-    _dvKnown: *const fmi2Real,
-    _dvUnknown: *mut fmi2Real,
-) -> fmi2Status {
-    const F: &str = "fmi2GetDirectionalDerivative";
-    with_instance(c, F, |inst| {
-        inst.unsupported(
-            F,
-            sm::GET_DIRECTIONAL_DERIVATIVE,
-            "directional derivatives are not provided (providesDirectionalDerivative=\"false\")",
-        )
-    })
-}
-
-#[cfg_attr(feature = "fmi2", no_mangle)]
-pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
-    c: fmi2Component,
-    _vr: *const fmi2ValueReference,
-    _nvr: usize,
-    _order: *const fmi2Integer,
-    _value: *const fmi2Real,
-) -> fmi2Status {
-    const F: &str = "fmi2SetRealInputDerivatives";
-    with_instance(c, F, |inst| {
-        inst.unsupported(F, sm::SET_REAL_INPUT_DERIVATIVES, "inputs are held constant over a step and cannot be interpolated (canInterpolateInputs=\"false\")")
-    })
-}
-
-#[cfg_attr(feature = "fmi2", no_mangle)]
-pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
-    c: fmi2Component,
-    _vr: *const fmi2ValueReference,
-    _nvr: usize,
-    _order: *const fmi2Integer,
-    _value: *mut fmi2Real,
-) -> fmi2Status {
-    const F: &str = "fmi2GetRealOutputDerivatives";
-    with_instance(c, F, |inst| {
-        inst.unsupported(
-            F,
-            sm::GET_REAL_OUTPUT_DERIVATIVES,
-            "output derivatives are not provided (maxOutputDerivativeOrder=\"0\")",
-        )
-    })
+crate::not_provided! {
+    #[cfg_attr(feature = "fmi2", no_mangle)] FACE;
+    fmi2GetDirectionalDerivative(vUnknown_ref: *const fmi2ValueReference, nUnknown: usize, vKnown_ref: *const fmi2ValueReference, nKnown: usize, dvKnown: *const fmi2Real, dvUnknown: *mut fmi2Real) => sm::GET_DIRECTIONAL_DERIVATIVE, "directional derivatives are not provided (providesDirectionalDerivative=\"false\")";
+    fmi2SetRealInputDerivatives(vr: *const fmi2ValueReference, nvr: usize, order: *const fmi2Integer, value: *const fmi2Real) => sm::SET_REAL_INPUT_DERIVATIVES, "inputs are held constant over a step and cannot be interpolated (canInterpolateInputs=\"false\")";
+    fmi2GetRealOutputDerivatives(vr: *const fmi2ValueReference, nvr: usize, order: *const fmi2Integer, value: *mut fmi2Real) => sm::GET_REAL_OUTPUT_DERIVATIVES, "output derivatives are not provided (maxOutputDerivativeOrder=\"0\")";
 }
 
 // ----- stepping and status ------------------------------------------------------

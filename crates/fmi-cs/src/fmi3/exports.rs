@@ -6,7 +6,10 @@
 //! requires every function to exist, and returns fmi3Error with a message
 //! saying why.
 //!
-//! The pointer, panic and error policy is the runtime's (`fmi::abi`): a NULL
+//! What both faces share (freeing, FMU states, the instantiation guard,
+//! absent types, the functions not provided) is one body in
+//! `crate::exports`. The pointer, panic and error policy is the runtime's
+//! (`crate::abi`): a NULL
 //! or foreign instance gets fmi3Error, nValueReferences == 0 is fmi3OK
 //! before any pointer check, a panic becomes fmi3Fatal, fmi3Error moves the
 //! instance to the Error state.
@@ -24,13 +27,15 @@ use std::ptr;
 use super::state_table::{self as sm, state_name, TABLE};
 use super::types::*;
 use crate::abi::{
-    category_names, create_instance, find_model, get_reals, get_values, instance_ptr, opt_mut,
-    panic_message, set_reals, set_values, slice_in, slice_out, with_instance as with_face_instance,
+    category_names, create_instance, find_model, get_reals, get_values, opt_mut, set_reals,
+    set_values, with_instance as with_face_instance,
 };
-use crate::instance::{Face, Instance};
+use crate::exports;
+use crate::face::Face;
+use crate::instance::Instance;
 use crate::logging::{Logger, Sink};
 use crate::model::{Causality, ModelInfo, VarType};
-use crate::state_machine::{States, LIVE};
+use crate::state_machine::LIVE;
 
 fn discard_note(t: f64) -> String {
     format!("terminateSimulation = true, lastSuccessfulTime = {t:?}")
@@ -61,6 +66,7 @@ pub static FACE: Face = Face {
     free_instance: "fmi3FreeInstance",
     setup_experiment: "fmi3EnterInitializationMode",
     array_args: ("valueReferences", "values"),
+    count_arg: "nValueReferences",
     fmu_state_arg: "FMUState",
     id_name: "instantiationToken",
     discard_note,
@@ -193,7 +199,7 @@ pub unsafe fn instantiate_from(
     _intermediate_update: fmi3IntermediateUpdateCallback,
 ) -> fmi3Instance {
     const F: &str = "fmi3InstantiateCoSimulation";
-    let result = catch_unwind(AssertUnwindSafe(|| {
+    let build = || {
         let log = early_logger(
             instance_name,
             environment,
@@ -235,35 +241,15 @@ pub unsafe fn instantiate_from(
             Ok(inst) => Some(inst),
             Err((log, msg)) => fail(&log, msg),
         }
-    }));
-    match result {
-        Ok(Some(inst)) => Box::into_raw(Box::new(inst)) as fmi3Instance,
-        Ok(None) => ptr::null_mut(),
-        Err(payload) => {
-            let msg = panic_message(payload.as_ref());
-            let _ = catch_unwind(AssertUnwindSafe(|| {
-                early_logger(instance_name, environment, log_message, false).log(
-                    fmi3Fatal,
-                    &format!("{F}: internal error (Rust panic: {msg})"),
-                );
-                drop(payload);
-            }));
-            ptr::null_mut()
-        }
-    }
+    };
+    exports::instantiate(F, build, || {
+        early_logger(instance_name, environment, log_message, false)
+    })
 }
 
 #[cfg_attr(feature = "fmi3", no_mangle)]
 pub unsafe extern "C" fn fmi3FreeInstance(instance: fmi3Instance) {
-    let Some(p) = instance_ptr(&FACE, instance) else {
-        return;
-    };
-    let _ = catch_unwind(AssertUnwindSafe(|| {
-        (*p).log
-            .event(|| "fmi3FreeInstance: instance freed".to_string());
-        (*p).invalidate();
-        drop(Box::from_raw(p));
-    }));
+    exports::free_instance(&FACE, instance)
 }
 
 #[cfg_attr(feature = "fmi3", no_mangle)]
@@ -430,39 +416,6 @@ pub unsafe extern "C" fn fmi3SetBoolean(
     )
 }
 
-/// Get or Set of a type this FMU has no variables of: the state and the
-/// reference array are checked like the others, then every reference is
-/// unknown or of another type (fmi3Error naming it).
-unsafe fn absent_type(
-    instance: fmi3Instance,
-    func: &'static str,
-    allowed: fn(&crate::state_machine::Table) -> States,
-    vr: *const fmi3ValueReference,
-    nvr: usize,
-    null_arg: Option<&'static str>,
-    ty: &'static str,
-) -> fmi3Status {
-    with_instance(instance, func, |inst| {
-        if let Err(s) = inst.check(func, allowed(&inst.face.table)) {
-            return s;
-        }
-        if nvr == 0 {
-            return fmi3OK;
-        }
-        let vrs = match slice_in(inst, func, "valueReferences", vr, nvr) {
-            Ok(v) => v,
-            Err(s) => return s,
-        };
-        if let Some(arg) = null_arg {
-            return inst.error(
-                func,
-                &format!("{arg} must not be NULL (nValueReferences = {nvr})"),
-            );
-        }
-        inst.no_variables_of(func, allowed(&inst.face.table), vrs, ty)
-    })
-}
-
 macro_rules! absent_getters {
     ($($name:ident: $t:ty = $ty:literal;)*) => {$(
         #[cfg_attr(feature = "fmi3", no_mangle)]
@@ -473,7 +426,7 @@ macro_rules! absent_getters {
             values: *mut $t,
             _nValues: usize,
         ) -> fmi3Status {
-            absent_type(instance, stringify!($name), |t| t.get_values, valueReferences, nValueReferences, values.is_null().then_some("values"), $ty)
+            exports::absent_values(&FACE, instance, stringify!($name), |t| t.get_values, valueReferences, nValueReferences, values.is_null().then_some("values"), $ty)
         }
     )*};
 }
@@ -488,7 +441,7 @@ macro_rules! absent_setters {
             values: *const $t,
             _nValues: usize,
         ) -> fmi3Status {
-            absent_type(instance, stringify!($name), |t| t.set_values, valueReferences, nValueReferences, values.is_null().then_some("values"), $ty)
+            exports::absent_values(&FACE, instance, stringify!($name), |t| t.set_values, valueReferences, nValueReferences, values.is_null().then_some("values"), $ty)
         }
     )*};
 }
@@ -535,7 +488,8 @@ pub unsafe extern "C" fn fmi3GetBinary(
     values: *mut fmi3Binary,
     _nValues: usize,
 ) -> fmi3Status {
-    absent_type(
+    exports::absent_values(
+        &FACE,
         instance,
         "fmi3GetBinary",
         |t| t.get_values,
@@ -555,7 +509,8 @@ pub unsafe extern "C" fn fmi3SetBinary(
     values: *const fmi3Binary,
     _nValues: usize,
 ) -> fmi3Status {
-    absent_type(
+    exports::absent_values(
+        &FACE,
         instance,
         "fmi3SetBinary",
         |t| t.set_values,
@@ -573,7 +528,8 @@ pub unsafe extern "C" fn fmi3GetClock(
     nValueReferences: usize,
     values: *mut fmi3Clock,
 ) -> fmi3Status {
-    absent_type(
+    exports::absent_values(
+        &FACE,
         instance,
         "fmi3GetClock",
         |t| t.get_values,
@@ -591,7 +547,8 @@ pub unsafe extern "C" fn fmi3SetClock(
     nValueReferences: usize,
     values: *const fmi3Clock,
 ) -> fmi3Status {
-    absent_type(
+    exports::absent_values(
+        &FACE,
         instance,
         "fmi3SetClock",
         |t| t.set_values,
@@ -678,8 +635,7 @@ pub unsafe extern "C" fn fmi3GetFMUState(
     instance: fmi3Instance,
     FMUState: *mut fmi3FMUState,
 ) -> fmi3Status {
-    const F: &str = "fmi3GetFMUState";
-    with_instance(instance, F, |inst| inst.get_fmu_state(F, opt_mut(FMUState)))
+    exports::get_fmu_state(&FACE, instance, "fmi3GetFMUState", FMUState)
 }
 
 #[cfg_attr(feature = "fmi3", no_mangle)]
@@ -687,8 +643,7 @@ pub unsafe extern "C" fn fmi3SetFMUState(
     instance: fmi3Instance,
     FMUState: fmi3FMUState,
 ) -> fmi3Status {
-    const F: &str = "fmi3SetFMUState";
-    with_instance(instance, F, |inst| inst.set_fmu_state(F, FMUState))
+    exports::set_fmu_state(&FACE, instance, "fmi3SetFMUState", FMUState)
 }
 
 #[cfg_attr(feature = "fmi3", no_mangle)]
@@ -696,10 +651,7 @@ pub unsafe extern "C" fn fmi3FreeFMUState(
     instance: fmi3Instance,
     FMUState: *mut fmi3FMUState,
 ) -> fmi3Status {
-    const F: &str = "fmi3FreeFMUState";
-    with_instance(instance, F, |inst| {
-        inst.free_fmu_state(F, opt_mut(FMUState))
-    })
+    exports::free_fmu_state(&FACE, instance, "fmi3FreeFMUState", FMUState)
 }
 
 #[cfg_attr(feature = "fmi3", no_mangle)]
@@ -708,10 +660,13 @@ pub unsafe extern "C" fn fmi3SerializedFMUStateSize(
     FMUState: fmi3FMUState,
     size: *mut usize,
 ) -> fmi3Status {
-    const F: &str = "fmi3SerializedFMUStateSize";
-    with_instance(instance, F, |inst| {
-        inst.serialized_fmu_state_size(F, FMUState, opt_mut(size))
-    })
+    exports::serialized_fmu_state_size(
+        &FACE,
+        instance,
+        "fmi3SerializedFMUStateSize",
+        FMUState,
+        size,
+    )
 }
 
 #[cfg_attr(feature = "fmi3", no_mangle)]
@@ -721,18 +676,14 @@ pub unsafe extern "C" fn fmi3SerializeFMUState(
     serializedState: *mut fmi3Byte,
     size: usize,
 ) -> fmi3Status {
-    const F: &str = "fmi3SerializeFMUState";
-    with_instance(instance, F, |inst| {
-        let buf = if serializedState.is_null() {
-            None
-        } else {
-            match slice_out(inst, F, "serializedState", serializedState, size) {
-                Ok(b) => Some(b),
-                Err(s) => return s,
-            }
-        };
-        inst.serialize_fmu_state(F, FMUState, buf)
-    })
+    exports::serialize_fmu_state(
+        &FACE,
+        instance,
+        "fmi3SerializeFMUState",
+        FMUState,
+        serializedState,
+        size,
+    )
 }
 
 #[cfg_attr(feature = "fmi3", no_mangle)]
@@ -742,18 +693,14 @@ pub unsafe extern "C" fn fmi3DeserializeFMUState(
     size: usize,
     FMUState: *mut fmi3FMUState,
 ) -> fmi3Status {
-    const F: &str = "fmi3DeserializeFMUState";
-    with_instance(instance, F, |inst| {
-        let bytes = if serializedState.is_null() {
-            None
-        } else {
-            match slice_in(inst, F, "serializedState", serializedState, size) {
-                Ok(b) => Some(b),
-                Err(s) => return s,
-            }
-        };
-        inst.deserialize_fmu_state(F, bytes, opt_mut(FMUState))
-    })
+    exports::deserialize_fmu_state(
+        &FACE,
+        instance,
+        "fmi3DeserializeFMUState",
+        serializedState,
+        size,
+        FMUState,
+    )
 }
 
 // ----- stepping -----------------------------------------------------------------
@@ -824,33 +771,14 @@ pub unsafe extern "C" fn fmi3DoStep(
 
 // ----- not provided ---------------------------------------------------------------
 
-/// A function the FMU exports but does not provide: fmi3Error with the reason.
-unsafe fn not_provided(
-    instance: fmi3Instance,
-    func: &'static str,
-    allowed: States,
-    why: &'static str,
-) -> fmi3Status {
-    with_instance(instance, func, |inst| inst.unsupported(func, allowed, why))
-}
-
 const CS_ONLY: &str =
     "this FMU implements Co-Simulation only; Model Exchange functions are not available";
 const NO_CLOCKS: &str =
     "this FMU has no clocks (the controller's sample period is its DefaultExperiment stepSize)";
 const NO_EVENT_MODE: &str = "this FMU has no Event Mode (hasEventMode=\"false\")";
 
-macro_rules! not_provided {
-    ($($name:ident ( $($arg:ident : $t:ty),* ) => $allowed:expr, $why:expr;)*) => {$(
-        #[cfg_attr(feature = "fmi3", no_mangle)]
-        pub unsafe extern "C" fn $name(instance: fmi3Instance, $($arg: $t),*) -> fmi3Status {
-            $(let _ = $arg;)*
-            not_provided(instance, stringify!($name), $allowed, $why)
-        }
-    )*};
-}
-
-not_provided! {
+crate::not_provided! {
+    #[cfg_attr(feature = "fmi3", no_mangle)] FACE;
     fmi3EnterEventMode() => LIVE, NO_EVENT_MODE;
     fmi3EnterStepMode() => LIVE, "Step Mode is entered by fmi3ExitInitializationMode: this FMU has no Event Mode to leave (hasEventMode=\"false\")";
     fmi3EvaluateDiscreteStates() => LIVE, NO_EVENT_MODE;
