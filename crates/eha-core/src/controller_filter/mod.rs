@@ -1,44 +1,99 @@
 //! Integrated controller-filters: one sample of the controller is
-//! `ControllerFilter::step`. Algorithms (SPEC 5.1):
-//! 1 SMCF, 2 SSMCF, 3 SMC + Kalman filter, 4 DSMC + EKF, 5 PID, 6 SPC,
-//! 7 DSMC on the measured full state (B's simulations).
+//! `ControllerFilter::step`. Algorithms (SPEC 5.1), each one file
+//! implementing `pipeline::Pipeline`:
+//! 1 SMCF and 3 SMC + Kalman filter (smcf.rs), 2 SSMCF and 4 DSMC + EKF
+//! (ssmcf.rs), 5 PID and 6 SPC (baseline.rs), 7 DSMC on the measured full
+//! state, B's simulations (full_state.rs). This file is what every
+//! algorithm shares around its pipeline.
 
 use crate::prelude::*;
 
+pub mod baseline;
 pub mod config;
 pub mod delay;
+pub mod design;
+pub mod full_state;
+pub mod pipeline;
 pub mod smcf;
 pub mod ssmcf;
 pub mod supervision;
 
 use crate::control::friction::ReversalCompensation;
-use crate::control::misawa::{Misawa, MisawaDesign};
 use crate::control::pid::Pid;
-use crate::control::smc::LinearSmc;
 use crate::control::spc::Spc;
 use crate::control::ControlOutput;
 use crate::estimators::disturbance::InputDisturbance;
 use crate::estimators::ekf::Ekf;
-use crate::estimators::svsf::{Svsf, SvsfDesign};
-use crate::estimators::vsf::{Vsf, VsfDesign};
-use crate::estimators::{Correction, Estimator};
-use crate::models::linear::{LinearEha, LinearEuler};
+use crate::estimators::svsf::Svsf;
+use crate::estimators::vsf::Vsf;
+use crate::estimators::Correction;
+use crate::models::linear::LinearEuler;
 use crate::models::noise::Prng;
-use crate::models::nonlinear::{Friction, NonlinearEha, NonlinearEuler};
+use crate::models::nonlinear::NonlinearEuler;
 use crate::models::{DiscreteModel, State};
 use crate::params::ConfigError;
 use crate::reference::{extrapolate_ahead, Reference, ReferenceKind};
-use crate::surface;
 use config::ControllerConfig;
-use delay::{predict_ahead, BankModel, DelayBank, InputHistory, MAX_DELAY};
-use nalgebra::{Matrix3, Vector2};
+use delay::{BankModel, DelayBank, InputHistory, MAX_DELAY};
+use design::{check, linear_model, nonlinear_model};
+use full_state::FullStateDsmc;
+use nalgebra::Vector2;
+use pipeline::{Pipeline, SampleInputs, Shared};
 use serde::{Deserialize, Serialize};
 use smcf::Smcf;
-use ssmcf::{Feedforward, Ssmcf};
+use ssmcf::Ssmcf;
 use supervision::{Actuator, Screen, Supervisor};
 
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-enum Pipeline {
+/// The algorithms, each a `Pipeline`: the one list an algorithm is added
+/// to (besides its file and its number in `build_pipeline`). Defines the
+/// enum the controller-filter keeps its pipeline in (inline, no Box: the
+/// per-step path allocates nothing) and its dispatch (a match, so each
+/// pipeline's step is inlined as before).
+macro_rules! algorithms {
+    ($($(#[$doc:meta])* $variant:ident($ty:ty),)*) => {
+        #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+        enum Algorithm {
+            $($(#[$doc])* $variant($ty),)*
+        }
+
+        impl Algorithm {
+            #[inline]
+            fn sample(&mut self, inputs: &SampleInputs, shared: &mut Shared) -> pipeline::Sampled {
+                match self {
+                    $(Algorithm::$variant(p) => Pipeline::sample(p, inputs, shared),)*
+                }
+            }
+
+            fn retune(
+                &mut self,
+                cfg: &ControllerConfig,
+                warnings: &mut Vec<String>,
+            ) -> Result<(), ConfigError> {
+                match self {
+                    $(Algorithm::$variant(p) => Pipeline::retune(p, cfg, warnings),)*
+                }
+            }
+
+            fn anti_windup(&mut self, e: f64, excess: f64) {
+                match self {
+                    $(Algorithm::$variant(p) => Pipeline::anti_windup(p, e, excess),)*
+                }
+            }
+
+            /// `from`'s dynamic state, if it is the algorithm `algorithm`
+            /// built (`self`'s).
+            fn adopt(&mut self, from: &Algorithm, algorithm: i32) -> Result<(), String> {
+                match (self, from) {
+                    $((Algorithm::$variant(a), Algorithm::$variant(b)) => Pipeline::adopt(a, b),)*
+                    #[allow(unreachable_patterns)]
+                    _ => Err(format!("the controller is not the one algorithm = {algorithm} builds")),
+                }
+            }
+        }
+    };
+}
+
+algorithms! {
     Smcf(Smcf<Vsf>),
     Ssmcf(Ssmcf<Svsf<NonlinearEuler>>),
     SmcKf(Smcf<Ekf<LinearEuler, 1>>),
@@ -46,7 +101,27 @@ enum Pipeline {
     Pid(Pid),
     Spc(Spc),
     /// B's simulations: Misawa's DSMC on the measured full state.
-    DsmcFullState(Misawa<NonlinearEuler>),
+    DsmcFullState(FullStateDsmc),
+}
+
+/// The pipeline of `cfg.algorithm`, its parameters validated.
+fn build_pipeline(
+    cfg: &ControllerConfig,
+    linear: LinearEuler,
+    model: NonlinearEuler,
+    xhat0: State,
+    warnings: &mut Vec<String>,
+) -> Result<Algorithm, ConfigError> {
+    Ok(match cfg.algorithm {
+        1 => Algorithm::Smcf(smcf::with_vsf(cfg, linear, xhat0, warnings)?),
+        2 => Algorithm::Ssmcf(ssmcf::with_svsf(cfg, model, xhat0)?),
+        3 => Algorithm::SmcKf(smcf::with_kalman_filter(cfg, linear, xhat0, warnings)?),
+        4 => Algorithm::DsmcEkf(ssmcf::with_ekf(cfg, model, xhat0)?),
+        5 => Algorithm::Pid(baseline::pid(cfg)?),
+        6 => Algorithm::Spc(baseline::spc(cfg)?),
+        7 => Algorithm::DsmcFullState(full_state::build(cfg, model)?),
+        a => return Err(ConfigError::new("algorithm", format!("{a} is not 1..7"))),
+    })
 }
 
 /// The input delay d the pipeline compensates (delay.rs). The bank is kept
@@ -130,7 +205,7 @@ pub enum StepFault {
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ControllerFilter {
-    pipeline: Pipeline,
+    pipeline: Algorithm,
     reference: Option<Reference>,
     velocity_source: VelocitySource,
     model: NonlinearEuler,
@@ -173,233 +248,6 @@ pub struct ControllerFilter {
     actuator: Actuator,
     out: ControllerOutputs,
     warnings: Vec<String>,
-}
-
-fn check(name: &'static str, ok: bool, reason: impl Into<String>) -> Result<(), ConfigError> {
-    if ok {
-        Ok(())
-    } else {
-        Err(ConfigError::new(name, reason))
-    }
-}
-
-fn nonlinear_model(cfg: &ControllerConfig) -> Result<NonlinearEha, ConfigError> {
-    check(
-        "tanh_lambda",
-        cfg.tanh_lambda > 0.0,
-        format!("{} must be > 0", cfg.tanh_lambda),
-    )?;
-    NonlinearEha::from_params(
-        cfg.param_set,
-        cfg.coeffs,
-        Friction::Tanh {
-            lambda: cfg.tanh_lambda,
-        },
-    )
-}
-
-/// The seed's Euler map of the linear model inside the controller (2.1).
-fn linear_model(cfg: &ControllerConfig) -> LinearEuler {
-    let [omega_n2, two_zeta_omega_n, gain] = cfg.lin;
-    LinearEuler::new(
-        LinearEha {
-            omega_n2,
-            two_zeta_omega_n,
-            gain,
-        },
-        cfg.ts,
-    )
-}
-
-fn surface_c(cfg: &ControllerConfig) -> Result<[f64; 3], ConfigError> {
-    match cfg.surface {
-        0 => Ok(cfg.c),
-        1 => {
-            for (i, n) in ["q_pos", "q_vel", "q_acc"].into_iter().enumerate() {
-                check(n, cfg.q[i] > 0.0, format!("{} must be > 0", cfg.q[i]))?;
-            }
-            let d = surface::design(cfg.ts, &Matrix3::from_diagonal(&cfg.q.into()))
-                .map_err(|e| ConfigError::new("surface", format!("LQ design failed: {e:?}")))?;
-            Ok(d.c)
-        }
-        s => Err(ConfigError::new("surface", format!("{s} is not 0 or 1"))),
-    }
-}
-
-fn linear_smc(
-    cfg: &ControllerConfig,
-    model: &LinearEuler,
-    warnings: &mut Vec<String>,
-) -> Result<LinearSmc, ConfigError> {
-    check(
-        "smc_psi_c",
-        cfg.smc_psi_c > 0.0,
-        format!("{} must be > 0", cfg.smc_psi_c),
-    )?;
-    check(
-        "smc_kc",
-        cfg.smc_kc >= 0.0,
-        format!("{} must be >= 0", cfg.smc_kc),
-    )?;
-    let factor = LinearSmc::reaching_factor(cfg.smc_kc, cfg.smc_psi_c);
-    // |factor| = 1 is the seed's own pair (Kc = 10, psi_c = 5): kept
-    // reproducible with a warning; beyond it the layer is repelling.
-    check(
-        "smc_kc",
-        factor.abs() <= 1.0,
-        format!("1 - Kc/psi_c = {factor}: outside [-1, 1] the boundary layer repels S"),
-    )?;
-    if factor.abs() == 1.0 {
-        warnings.push(format!("smc_kc/smc_psi_c: 1 - Kc/psi_c = {factor} is on the stability edge (the seed's pair); S does not converge inside the layer"));
-    }
-    LinearSmc::new(
-        surface_c(cfg)?,
-        cfg.smc_kc,
-        cfg.smc_psi_c,
-        model.phi,
-        model.g,
-    )
-    .ok_or_else(|| {
-        ConfigError::new(
-            "c_acc",
-            "C G = c_acc Ts gain = 0: no equivalent control exists",
-        )
-    })
-}
-
-fn misawa_design(cfg: &ControllerConfig) -> Result<MisawaDesign, ConfigError> {
-    check(
-        "beta",
-        cfg.beta >= 1.0,
-        format!("{} must be >= 1 (E(3))", cfg.beta),
-    )?;
-    check(
-        "mu",
-        cfg.mu > 0.0 && cfg.mu < 1.0,
-        format!("{} must be in (0, 1) (E(27))", cfg.mu),
-    )?;
-    check(
-        "phi_sigma",
-        cfg.phi_sigma >= 0.0,
-        format!("{} must be >= 0", cfg.phi_sigma),
-    )?;
-    check(
-        "phi_eps",
-        cfg.phi_eps > 0.0,
-        format!("{} must be > 0", cfg.phi_eps),
-    )?;
-    check(
-        "dsmc_kc",
-        cfg.dsmc_kc >= cfg.phi_sigma + 2.0 * cfg.phi_eps,
-        format!(
-            "Kc = {} must be >= Sigma + 2 eps = {} (E(26))",
-            cfg.dsmc_kc,
-            cfg.phi_sigma + 2.0 * cfg.phi_eps
-        ),
-    )?;
-    Ok(MisawaDesign {
-        c: surface_c(cfg)?,
-        beta: cfg.beta,
-        mu: cfg.mu,
-        kc: cfg.dsmc_kc,
-        sigma: cfg.phi_sigma,
-        eps: cfg.phi_eps,
-    })
-}
-
-fn misawa(
-    cfg: &ControllerConfig,
-    model: NonlinearEuler,
-) -> Result<Misawa<NonlinearEuler>, ConfigError> {
-    Misawa::new(model, misawa_design(cfg)?)
-        .ok_or_else(|| ConfigError::new("c_acc", "C b^ = 0: no control law exists"))
-}
-
-fn feedforward(cfg: &ControllerConfig) -> Result<Feedforward, ConfigError> {
-    match cfg.gain_feedforward {
-        0 => Ok(Feedforward::None),
-        1 => Ok(Feedforward::Latest),
-        f => Err(ConfigError::new(
-            "gain_feedforward",
-            format!("{f} is not 0 or 1"),
-        )),
-    }
-}
-
-fn svsf_design(cfg: &ControllerConfig) -> Result<SvsfDesign, ConfigError> {
-    let gn = ["svsf_gamma_pos", "svsf_gamma_vel", "svsf_gamma_acc"];
-    let pn = ["svsf_psi_pos", "svsf_psi_vel", "svsf_psi_acc"];
-    for i in 0..3 {
-        check(
-            gn[i],
-            (0.0..1.0).contains(&cfg.svsf_gamma[i]),
-            format!("{} must be in [0, 1) (C(17))", cfg.svsf_gamma[i]),
-        )?;
-        check(
-            pn[i],
-            cfg.svsf_psi[i] > 0.0,
-            format!("{} must be > 0", cfg.svsf_psi[i]),
-        )?;
-    }
-    check(
-        "svsf_acc_scale",
-        (0.0..=1.0).contains(&cfg.svsf_acc_scale),
-        format!("{} must be in [0, 1] (0: Ts)", cfg.svsf_acc_scale),
-    )?;
-    let unmeasured_scale = (cfg.svsf_acc_scale > 0.0).then_some(cfg.svsf_acc_scale);
-    Ok(SvsfDesign {
-        gamma: cfg.svsf_gamma,
-        psi: cfg.svsf_psi,
-        revised: cfg.svsf_revised,
-        unmeasured_scale,
-    })
-}
-
-fn ekf_params(cfg: &ControllerConfig) -> Result<(), ConfigError> {
-    check(
-        "ekf_p0",
-        cfg.ekf_p0 > 0.0,
-        format!("{} must be > 0", cfg.ekf_p0),
-    )?;
-    for (i, n) in ["ekf_q_pos", "ekf_q_vel", "ekf_q_acc"]
-        .into_iter()
-        .enumerate()
-    {
-        check(
-            n,
-            cfg.ekf_q[i] >= 0.0,
-            format!("{} must be >= 0", cfg.ekf_q[i]),
-        )?;
-    }
-    check(
-        "ekf_r_pos",
-        cfg.ekf_r[0] > 0.0,
-        format!("{} must be > 0", cfg.ekf_r[0]),
-    )?;
-    check(
-        "ekf_r_vel",
-        cfg.ekf_r[1] > 0.0,
-        format!("{} must be > 0", cfg.ekf_r[1]),
-    )
-}
-
-fn pid(cfg: &ControllerConfig) -> Result<Pid, ConfigError> {
-    let g = cfg.pid_gains();
-    check(
-        "pid_filter_hz",
-        g.filter_hz > 0.0 && g.filter_hz < 0.5 / cfg.ts,
-        format!("{} Hz must be in (0, Nyquist)", g.filter_hz),
-    )?;
-    Ok(Pid::new(g, cfg.ts))
-}
-
-fn spc(cfg: &ControllerConfig) -> Result<Spc, ConfigError> {
-    check(
-        "spc_threshold",
-        cfg.spc[2] >= 0.0,
-        format!("{} must be >= 0", cfg.spc[2]),
-    )?;
-    Ok(cfg.spc_law())
 }
 
 /// The input delay the pipeline compensates (delay.rs): the user's, or the
@@ -589,81 +437,7 @@ impl ControllerFilter {
                 ))
             }
         };
-        let pipeline = match cfg.algorithm {
-            1 => {
-                check(
-                    "vsf_y",
-                    cfg.vsf_y >= 1.0,
-                    format!("{} must be >= 1 (A(31))", cfg.vsf_y),
-                )?;
-                for (i, n) in ["vsf_w_pos", "vsf_w_vel", "vsf_w_acc"]
-                    .into_iter()
-                    .enumerate()
-                {
-                    check(
-                        n,
-                        cfg.vsf_w[i] >= 0.0,
-                        format!("{} must be >= 0", cfg.vsf_w[i]),
-                    )?;
-                }
-                check(
-                    "vsf_v",
-                    cfg.vsf_v >= 0.0,
-                    format!("{} must be >= 0", cfg.vsf_v),
-                )?;
-                check(
-                    "vsf_psi",
-                    cfg.vsf_psi >= 0.0,
-                    format!("{} must be >= 0 (0: default)", cfg.vsf_psi),
-                )?;
-                let design = VsfDesign {
-                    y: cfg.vsf_y,
-                    w_max: cfg.vsf_w,
-                    v_max: cfg.vsf_v,
-                    psi: (cfg.vsf_psi > 0.0).then_some(cfg.vsf_psi),
-                    ..VsfDesign::SEED
-                };
-                let vsf = Vsf::new(linear, design, xhat0).ok_or_else(|| {
-                    ConfigError::new("lin_omega_n2", "Phi is singular: the VSF needs Phi^-1")
-                })?;
-                if vsf.boundary_layer() <= 0.0 {
-                    return Err(ConfigError::new(
-                        "vsf_psi",
-                        "the default boundary layer is 0 (all noise bounds 0): set vsf_psi > 0",
-                    ));
-                }
-                Pipeline::Smcf(Smcf {
-                    estimator: vsf,
-                    smc: linear_smc(cfg, &linear, &mut warnings)?,
-                })
-            }
-            2 => Pipeline::Ssmcf(Ssmcf {
-                estimator: Svsf::new(model, svsf_design(cfg)?, xhat0),
-                law: misawa(cfg, model)?,
-                feedforward: feedforward(cfg)?,
-            }),
-            3 => {
-                ekf_params(cfg)?;
-                let kf = Ekf::new(linear, cfg.ekf_p0, cfg.ekf_q, [cfg.ekf_r[0]], xhat0);
-                Pipeline::SmcKf(Smcf {
-                    estimator: kf,
-                    smc: linear_smc(cfg, &linear, &mut warnings)?,
-                })
-            }
-            4 => {
-                ekf_params(cfg)?;
-                let ekf = Ekf::new(model, cfg.ekf_p0, cfg.ekf_q, cfg.ekf_r, xhat0);
-                Pipeline::DsmcEkf(Ssmcf {
-                    estimator: ekf,
-                    law: misawa(cfg, model)?,
-                    feedforward: feedforward(cfg)?,
-                })
-            }
-            5 => Pipeline::Pid(pid(cfg)?),
-            7 => Pipeline::DsmcFullState(misawa(cfg, model)?),
-            6 => Pipeline::Spc(spc(cfg)?),
-            a => return Err(ConfigError::new("algorithm", format!("{a} is not 1..7"))),
-        };
+        let pipeline = build_pipeline(cfg, linear, model, xhat0, &mut warnings)?;
         if cfg.velocity_source == 2 && model.model.a3 < 0.0 && matches!(cfg.algorithm, 2 | 4) {
             warnings.push("velocity_source = 2: the model reference runs the internal model open loop, which is unstable for a3 < 0 (SPEC 4); expect it to diverge".into());
         }
@@ -759,26 +533,7 @@ impl ControllerFilter {
         let mut warnings = Vec::new();
         robust_params(cfg)?;
         supervision_params(cfg)?;
-        match &mut self.pipeline {
-            Pipeline::Smcf(Smcf { smc, .. }) | Pipeline::SmcKf(Smcf { smc, .. }) => {
-                *smc = linear_smc(cfg, &linear_model(cfg), &mut warnings)?;
-            }
-            Pipeline::Ssmcf(Ssmcf { law, .. })
-            | Pipeline::DsmcEkf(Ssmcf { law, .. })
-            | Pipeline::DsmcFullState(law) => {
-                let d = misawa_design(cfg)?;
-                check(
-                    "c_acc",
-                    law.set_design(d),
-                    "C b^ = 0: no control law exists",
-                )?;
-            }
-            Pipeline::Pid(p) => {
-                pid(cfg)?;
-                p.retune(cfg.pid_gains());
-            }
-            Pipeline::Spc(p) => *p = spc(cfg)?,
-        }
+        self.pipeline.retune(cfg, &mut warnings)?;
         self.dob.gain = cfg.dob_gain_in_use();
         (self.actuator.u_max, self.actuator.slew) = (cfg.u_max, cfg.u_slew);
         self.friction
@@ -798,27 +553,7 @@ impl ControllerFilter {
         use crate::restore::finite;
         let mut c = ControllerFilter::new(cfg).map_err(|e| e.to_string())?;
         c.warnings.clear();
-        match (&mut c.pipeline, &from.pipeline) {
-            (Pipeline::Smcf(a), Pipeline::Smcf(b)) => a.estimator.adopt(&b.estimator)?,
-            (Pipeline::SmcKf(a), Pipeline::SmcKf(b)) => a.estimator.adopt(&b.estimator)?,
-            (Pipeline::Ssmcf(a), Pipeline::Ssmcf(b)) => {
-                a.estimator.adopt(&b.estimator)?;
-                a.law.adopt(&b.law)?;
-            }
-            (Pipeline::DsmcEkf(a), Pipeline::DsmcEkf(b)) => {
-                a.estimator.adopt(&b.estimator)?;
-                a.law.adopt(&b.law)?;
-            }
-            (Pipeline::Pid(a), Pipeline::Pid(b)) => a.adopt(b)?,
-            (Pipeline::Spc(_), Pipeline::Spc(_)) => {}
-            (Pipeline::DsmcFullState(a), Pipeline::DsmcFullState(b)) => a.adopt(b)?,
-            _ => {
-                return Err(format!(
-                    "the controller is not the one algorithm = {} builds",
-                    cfg.algorithm
-                ))
-            }
-        }
+        c.pipeline.adopt(&from.pipeline, cfg.algorithm)?;
         // Sample counts stay below 2^53: exactly representable, and far
         // beyond any run (2.8e5 years of a 1 ms controller).
         const MAX_SAMPLES: u64 = 1 << 53;
@@ -1027,93 +762,34 @@ impl ControllerFilter {
             // NaN when either position was not used: no difference then.
             VelocitySource::None => (z_pos - self.z_pos_prev) / ts + ts * self.out.xhat[2],
         };
-        let z = Vector2::new(z_pos, vel);
-        let (hist, lin, nl) = (&self.history, &self.linear, &self.model);
-        let (kept, screen) = (&mut self.next_prior, &mut self.screen);
-        // Algorithm 7: the model's one-step prediction from the last state
-        // used (its screen's prior, and the residual below).
-        let mut full_state_prior = None;
-        let (control, correction, xhat, k) = match &mut self.pipeline {
-            // SMCF / SSMCF and their Kalman-filter pairings: filter on the
-            // applied input, then the law on the state the next input
-            // meets, x^_{k+d|k} (delay.rs; x^_{k|k} for d = 0).
-            Pipeline::Smcf(p) => p.sample(first, &z, lin, hist, d, &xd_law, &xd_law_next, screen),
-            Pipeline::SmcKf(p) => p.sample(first, &z, lin, hist, d, &xd_law, &xd_law_next, screen),
-            Pipeline::Ssmcf(p) => p.sample(first, &z, hist, d, kept, &xd_law, &xd_law_next, screen),
-            Pipeline::DsmcEkf(p) => {
-                p.sample(first, &z, hist, d, kept, &xd_law, &xd_law_next, screen)
-            }
-            Pipeline::DsmcFullState(law) => {
-                // The model's one-step prediction from the last state used
-                // is what a measured channel is screened against and what
-                // replaces one that is not used.
-                let prior = self.x_meas_prev.map(|xp| nl.step(&xp, u_applied));
-                full_state_prior = prior;
-                let zs = screen.check(&z, prior.as_ref());
-                match prior {
-                    _ if zs[0].is_finite() && zs[1].is_finite() => {
-                        let x = State::new(zs[0], zs[1], inputs.z_acc);
-                        let xp = predict_ahead(nl, &x, hist, d);
-                        let c = law.control(&xp, &xd_law, &xd_law_next, &State::zeros());
-                        (c, Correction::Applied, x, State::zeros())
-                    }
-                    Some(p) => {
-                        let pick = |v: f64, q: f64| if v.is_finite() { v } else { q };
-                        let x = State::new(pick(zs[0], p[0]), pick(zs[1], p[1]), p[2]);
-                        let xp = predict_ahead(nl, &x, hist, d);
-                        let c = law.control(&xp, &xd_law, &xd_law_next, &State::zeros());
-                        (c, Correction::MissingMeasurement, x, State::zeros())
-                    }
-                    None => hold(&self.out),
-                }
-            }
-            // PID and SPC: screened against the constant-velocity
-            // prediction of the last position used (their only model).
-            Pipeline::Pid(p) => baseline_sample(
-                baseline_position(&mut self.x_meas_prev, nl, u_applied, &z, screen),
-                vel,
-                &self.out,
-                |pos| p.control(xd[0] - pos),
-            ),
-            Pipeline::Spc(p) => baseline_sample(
-                baseline_position(&mut self.x_meas_prev, nl, u_applied, &z, screen),
-                vel,
-                &self.out,
-                |pos| p.control(xd[0] - pos),
-            ),
-        };
+        let sampled = self.pipeline.sample(
+            &SampleInputs {
+                first,
+                z: Vector2::new(z_pos, vel),
+                z_acc: inputs.z_acc,
+                u_applied,
+                history: &self.history,
+                d,
+                xd,
+                xd_law,
+                xd_law_next,
+                linear: &self.linear,
+                model: &self.model,
+                last: &self.out,
+            },
+            &mut Shared {
+                screen: &mut self.screen,
+                next_prior: &mut self.next_prior,
+                x_meas_prev: &mut self.x_meas_prev,
+            },
+        );
+        let (control, correction, xhat, k) =
+            (sampled.control, sampled.correction, sampled.xhat, sampled.k);
         let safe = self.supervisor.observe(&self.screen);
         // Robustness additions (estimators/disturbance.rs,
         // control/friction.rs): what one unit of input does to S, and the
         // filter's correction seen through C.
-        let surface = match &self.pipeline {
-            Pipeline::Smcf(p) => Some(((p.smc.c * k)[0], p.smc.cg())),
-            Pipeline::SmcKf(p) => Some(((p.smc.c * k)[0], p.smc.cg())),
-            Pipeline::Ssmcf(p) => {
-                let (c, ts_cb) = p.law.surface();
-                Some(((c * k)[0], ts_cb))
-            }
-            Pipeline::DsmcEkf(p) => {
-                let (c, ts_cb) = p.law.surface();
-                Some(((c * k)[0], ts_cb))
-            }
-            // No filter: the residual of the model's one-step prediction
-            // from the last measured state plays the part of K (zero
-            // while a channel is not measured: the estimate holds).
-            Pipeline::DsmcFullState(law) => {
-                let (c, ts_cb) = law.surface();
-                let residual = match full_state_prior {
-                    Some(p) if correction == Correction::Applied => xhat - p,
-                    _ => State::zeros(),
-                };
-                // (none before the first measured state: nothing to hold)
-                if correction == Correction::Applied || full_state_prior.is_some() {
-                    self.x_meas_prev = Some(xhat);
-                }
-                Some(((c * residual)[0], ts_cb))
-            }
-            Pipeline::Pid(_) | Pipeline::Spc(_) => None,
-        };
+        let surface = sampled.surface;
         let u_law = control.u;
         let control = match (&mut self.input, surface) {
             (InputMode::ControlLaw, Some((c_k, ts_cb))) => {
@@ -1163,10 +839,8 @@ impl ControllerFilter {
             // into the limit; the model-based pipelines see the command sent
             // (below), so their disturbance estimate measures the plant,
             // not the saturation.
-            if let Pipeline::Pid(p) = &mut self.pipeline {
-                if correction == Correction::Applied {
-                    p.anti_windup(xd[0] - z_pos, control.u - u);
-                }
+            if correction == Correction::Applied {
+                self.pipeline.anti_windup(xd[0] - z_pos, control.u - u);
             }
         }
         let fault = self.supervisor.conclude(&self.screen, limits);
@@ -1211,71 +885,12 @@ impl ControllerFilter {
     }
 }
 
-/// PID's and SPC's position at this sample: the measurement, if the
-/// screen lets it through against x + Ts v of the last state used (the
-/// model's position row; acceleration unknown, 0), else None, and the
-/// prediction carried on in `prev`.
-fn baseline_position(
-    prev: &mut Option<State>,
-    model: &NonlinearEuler,
-    u_applied: f64,
-    z: &Vector2<f64>,
-    screen: &mut Screen,
-) -> Option<f64> {
-    let prior = prev
-        .map(|x| model.step(&x, u_applied))
-        .filter(|p| p.iter().all(|v| v.is_finite()));
-    let pos = screen.check(z, prior.as_ref())[0];
-    if pos.is_finite() {
-        let vel = if z[1].is_finite() {
-            z[1]
-        } else {
-            prior.map_or(0.0, |p| p[1])
-        };
-        *prev = Some(State::new(pos, vel, 0.0));
-        Some(pos)
-    } else {
-        *prev = prior;
-        None
-    }
-}
-
-/// PID's or SPC's sample: its law on the position used, or without one the
-/// last command held.
-fn baseline_sample(
-    pos: Option<f64>,
-    vel: f64,
-    out: &ControllerOutputs,
-    law: impl FnOnce(f64) -> f64,
-) -> (ControlOutput, Correction, State, State) {
-    match pos {
-        Some(pos) => (
-            ControlOutput {
-                u: law(pos),
-                s: 0.0,
-            },
-            Correction::Applied,
-            State::new(pos, vel, 0.0),
-            State::zeros(),
-        ),
-        None => hold(out),
-    }
-}
-
-/// A baseline's sample without a measurement: the last command held.
-fn hold(out: &ControllerOutputs) -> (ControlOutput, Correction, State, State) {
-    (
-        ControlOutput { u: out.u, s: 0.0 },
-        Correction::MissingMeasurement,
-        out.xhat,
-        State::zeros(),
-    )
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::params::{ParamTable, ParamValue};
+    use crate::surface;
+    use nalgebra::Matrix3;
 
     #[test]
     fn defaults_build_and_names_are_unique() {

@@ -8,15 +8,24 @@
 //! K_{k+1} in E(25) is not known at step k (SPEC 4). `Feedforward::Latest`
 //! uses K_k, `Feedforward::None` uses zero; the default is chosen per
 //! estimator by measurement (see the closing table in docs and the tests).
-//! The same pipeline with an EKF is the "DSMC + EKF" pairing of B and D.
+//! With the SVSF this is algorithm 2; the same pipeline with an EKF is the
+//! "DSMC + EKF" pairing of B and D (algorithm 4).
 
+use crate::prelude::*;
+
+use super::config::ControllerConfig;
 use super::delay::{predict_ahead_keeping, InputHistory};
+use super::design::{check, ekf_params, misawa, misawa_design};
+use super::pipeline::{Pipeline, SampleInputs, Sampled, Shared};
 use super::supervision::Screen;
 use crate::control::misawa::Misawa;
 use crate::control::ControlOutput;
+use crate::estimators::ekf::Ekf;
+use crate::estimators::svsf::{Svsf, SvsfDesign};
 use crate::estimators::{Correction, Estimator};
 use crate::models::nonlinear::NonlinearEuler;
 use crate::models::State;
+use crate::params::ConfigError;
 use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
 
@@ -99,4 +108,113 @@ impl<E: Estimator> Ssmcf<E> {
         };
         self.law.control(x, xd, xd_next, &k_next)
     }
+}
+
+impl<E: Estimator> Pipeline for Ssmcf<E> {
+    fn sample(&mut self, i: &SampleInputs, shared: &mut Shared) -> Sampled {
+        let (control, correction, xhat, k) = Ssmcf::sample(
+            self,
+            i.first,
+            &i.z,
+            i.history,
+            i.d,
+            shared.next_prior,
+            &i.xd_law,
+            &i.xd_law_next,
+            shared.screen,
+        );
+        let (c, ts_cb) = self.law.surface();
+        Sampled {
+            control,
+            correction,
+            xhat,
+            k,
+            surface: Some(((c * k)[0], ts_cb)),
+        }
+    }
+
+    fn retune(
+        &mut self,
+        cfg: &ControllerConfig,
+        _warnings: &mut Vec<String>,
+    ) -> Result<(), ConfigError> {
+        let d = misawa_design(cfg)?;
+        check(
+            "c_acc",
+            self.law.set_design(d),
+            "C b^ = 0: no control law exists",
+        )
+    }
+
+    fn adopt(&mut self, from: &Self) -> Result<(), String> {
+        self.estimator.adopt(&from.estimator)?;
+        self.law.adopt(&from.law)
+    }
+}
+
+/// Algorithm 2, SSMCF: the revised SVSF.
+pub(super) fn with_svsf(
+    cfg: &ControllerConfig,
+    model: NonlinearEuler,
+    xhat0: State,
+) -> Result<Ssmcf<Svsf<NonlinearEuler>>, ConfigError> {
+    Ok(Ssmcf {
+        estimator: Svsf::new(model, svsf_design(cfg)?, xhat0),
+        law: misawa(cfg, model)?,
+        feedforward: feedforward(cfg)?,
+    })
+}
+
+/// Algorithm 4, DSMC + EKF: the extended Kalman filter on both channels.
+pub(super) fn with_ekf(
+    cfg: &ControllerConfig,
+    model: NonlinearEuler,
+    xhat0: State,
+) -> Result<Ssmcf<Ekf<NonlinearEuler, 2>>, ConfigError> {
+    ekf_params(cfg)?;
+    Ok(Ssmcf {
+        estimator: Ekf::new(model, cfg.ekf_p0, cfg.ekf_q, cfg.ekf_r, xhat0),
+        law: misawa(cfg, model)?,
+        feedforward: feedforward(cfg)?,
+    })
+}
+
+pub(super) fn feedforward(cfg: &ControllerConfig) -> Result<Feedforward, ConfigError> {
+    match cfg.gain_feedforward {
+        0 => Ok(Feedforward::None),
+        1 => Ok(Feedforward::Latest),
+        f => Err(ConfigError::new(
+            "gain_feedforward",
+            format!("{f} is not 0 or 1"),
+        )),
+    }
+}
+
+fn svsf_design(cfg: &ControllerConfig) -> Result<SvsfDesign, ConfigError> {
+    let gn = ["svsf_gamma_pos", "svsf_gamma_vel", "svsf_gamma_acc"];
+    let pn = ["svsf_psi_pos", "svsf_psi_vel", "svsf_psi_acc"];
+    for i in 0..3 {
+        check(
+            gn[i],
+            (0.0..1.0).contains(&cfg.svsf_gamma[i]),
+            format!("{} must be in [0, 1) (C(17))", cfg.svsf_gamma[i]),
+        )?;
+        check(
+            pn[i],
+            cfg.svsf_psi[i] > 0.0,
+            format!("{} must be > 0", cfg.svsf_psi[i]),
+        )?;
+    }
+    check(
+        "svsf_acc_scale",
+        (0.0..=1.0).contains(&cfg.svsf_acc_scale),
+        format!("{} must be in [0, 1] (0: Ts)", cfg.svsf_acc_scale),
+    )?;
+    let unmeasured_scale = (cfg.svsf_acc_scale > 0.0).then_some(cfg.svsf_acc_scale);
+    Ok(SvsfDesign {
+        gamma: cfg.svsf_gamma,
+        psi: cfg.svsf_psi,
+        revised: cfg.svsf_revised,
+        unmeasured_scale,
+    })
 }
