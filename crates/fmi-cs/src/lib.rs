@@ -47,6 +47,8 @@ pub mod variables;
 pub mod xml;
 
 #[cfg(test)]
+mod faces_tests;
+#[cfg(test)]
 pub(crate) mod test_support;
 
 // What a model adapter needs.

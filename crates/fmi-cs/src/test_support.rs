@@ -9,6 +9,7 @@ use std::sync::{Mutex, OnceLock};
 use super::fmi2::exports::instantiate_from;
 use super::fmi2::types::*;
 use super::model::*;
+use super::status::Status;
 
 /// GUID of COUNTER_INFO, pinned by `guid::tests::guid_is_pinned`.
 pub const COUNTER_GUID: &str = "{fe11da40-4867-8eb6-abbd-c5e2b4b90284}";
@@ -498,94 +499,399 @@ pub fn callbacks(cap: &Capture) -> fmi2CallbackFunctions {
     }
 }
 
-/// An instance of a test model with its own capture; freed on drop.
+unsafe extern "C" fn capture_logger3(
+    env: crate::fmi3::types::fmi3InstanceEnvironment,
+    status: Status,
+    category: crate::fmi3::types::fmi3String,
+    message: crate::fmi3::types::fmi3String,
+) {
+    let cap = &*(env as *const Capture);
+    let m = Message {
+        // FMI 3.0's callback carries no instance name.
+        instance: String::new(),
+        status,
+        category: lossy(category),
+        text: lossy(message),
+    };
+    if let Ok(mut v) = cap.messages.lock() {
+        v.push(m);
+    }
+}
+
+/// The ABI face a test drives: the same test runs through both.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TestFace {
+    Fmi2,
+    Fmi3,
+}
+
+pub const FACES: [TestFace; 2] = [TestFace::Fmi2, TestFace::Fmi3];
+
+impl TestFace {
+    pub fn face(self) -> &'static crate::face::Face {
+        match self {
+            TestFace::Fmi2 => &crate::fmi2::exports::FACE,
+            TestFace::Fmi3 => &crate::fmi3::exports::FACE,
+        }
+    }
+
+    /// The face's name of a function, given by its FMI 2.0 name without
+    /// the prefix ("GetReal" is fmi3GetFloat64).
+    pub fn func(self, op: &str) -> String {
+        match self {
+            TestFace::Fmi2 => format!("fmi2{op}"),
+            TestFace::Fmi3 => {
+                let op = match op {
+                    "GetReal" => "GetFloat64",
+                    "SetReal" => "SetFloat64",
+                    "GetInteger" => "GetInt32",
+                    "SetInteger" => "SetInt32",
+                    "GetFMUstate" => "GetFMUState",
+                    "SetFMUstate" => "SetFMUState",
+                    "FreeFMUstate" => "FreeFMUState",
+                    "SerializedFMUstateSize" => "SerializedFMUStateSize",
+                    "SerializeFMUstate" => "SerializeFMUState",
+                    "DeSerializeFMUstate" => "DeserializeFMUState",
+                    "SetupExperiment" => "EnterInitializationMode",
+                    op => op,
+                };
+                format!("fmi3{op}")
+            }
+        }
+    }
+
+    pub fn state_name(self, s: crate::state_machine::FmiState) -> &'static str {
+        (self.face().state_name)(s)
+    }
+}
+
+/// An instance of a test model on one face, with its own capture; freed
+/// on drop.
 pub struct Fmu {
     pub cap: Box<Capture>,
-    pub c: fmi2Component,
+    pub c: *mut c_void,
+    pub face: TestFace,
+    /// FMI 3.0 takes the experiment in fmi3EnterInitializationMode: what
+    /// `setup` was given, for `enter`.
+    experiment: std::cell::Cell<(f64, Option<f64>)>,
 }
 
 impl Fmu {
     pub fn new(info: &'static ModelInfo) -> Fmu {
-        Self::with_logging(info, false)
+        Self::on(TestFace::Fmi2, info, false)
     }
 
-    pub fn with_logging(info: &'static ModelInfo, logging_on: bool) -> Fmu {
+    pub fn on(face: TestFace, info: &'static ModelInfo, logging_on: bool) -> Fmu {
         let cap = Box::<Capture>::default();
-        let cb = callbacks(&cap);
         let guid = CString::new(super::guid::guid(info)).unwrap();
         let c = unsafe {
-            instantiate_from(
-                &MODELS,
-                c"inst".as_ptr(),
-                fmi2CoSimulation,
-                guid.as_ptr(),
-                c"file:///tmp/resources".as_ptr(),
-                &cb,
-                fmi2False,
-                logging_on as fmi2Boolean,
-            )
+            match face {
+                TestFace::Fmi2 => {
+                    let cb = callbacks(&cap);
+                    instantiate_from(
+                        &MODELS,
+                        c"inst".as_ptr(),
+                        fmi2CoSimulation,
+                        guid.as_ptr(),
+                        c"file:///tmp/resources".as_ptr(),
+                        &cb,
+                        fmi2False,
+                        logging_on as fmi2Boolean,
+                    )
+                }
+                TestFace::Fmi3 => crate::fmi3::exports::instantiate_from(
+                    &MODELS,
+                    c"inst".as_ptr(),
+                    guid.as_ptr(),
+                    c"/tmp/resources/".as_ptr(),
+                    0,
+                    logging_on as u8,
+                    0,
+                    0,
+                    std::ptr::null(),
+                    0,
+                    &*cap as *const Capture as *mut c_void,
+                    Some(capture_logger3),
+                    None,
+                ),
+            }
         };
         assert!(!c.is_null(), "instantiate failed: {:?}", cap.take());
-        Fmu { cap, c }
-    }
-
-    pub fn set_real(&self, vr: u32, x: f64) -> fmi2Status {
-        unsafe { super::fmi2::exports::fmi2SetReal(self.c, &vr, 1, &x) }
-    }
-    pub fn get_real(&self, vr: u32) -> (fmi2Status, f64) {
-        let mut x = f64::NAN;
-        let s = unsafe { super::fmi2::exports::fmi2GetReal(self.c, &vr, 1, &mut x) };
-        (s, x)
-    }
-    pub fn set_integer(&self, vr: u32, x: i32) -> fmi2Status {
-        unsafe { super::fmi2::exports::fmi2SetInteger(self.c, &vr, 1, &x) }
-    }
-    pub fn get_integer(&self, vr: u32) -> (fmi2Status, i32) {
-        let mut x = 0;
-        let s = unsafe { super::fmi2::exports::fmi2GetInteger(self.c, &vr, 1, &mut x) };
-        (s, x)
-    }
-    pub fn set_boolean(&self, vr: u32, x: bool) -> fmi2Status {
-        let v = x as fmi2Boolean;
-        unsafe { super::fmi2::exports::fmi2SetBoolean(self.c, &vr, 1, &v) }
-    }
-    pub fn get_boolean(&self, vr: u32) -> (fmi2Status, fmi2Boolean) {
-        let mut x = -1;
-        let s = unsafe { super::fmi2::exports::fmi2GetBoolean(self.c, &vr, 1, &mut x) };
-        (s, x)
-    }
-    pub fn setup(&self, start: f64, stop: Option<f64>) -> fmi2Status {
-        unsafe {
-            super::fmi2::exports::fmi2SetupExperiment(
-                self.c,
-                fmi2False,
-                0.0,
-                start,
-                stop.is_some() as fmi2Boolean,
-                stop.unwrap_or(0.0),
-            )
+        Fmu {
+            cap,
+            c,
+            face,
+            experiment: std::cell::Cell::new((0.0, None)),
         }
     }
-    pub fn enter(&self) -> fmi2Status {
-        unsafe { super::fmi2::exports::fmi2EnterInitializationMode(self.c) }
+
+    pub fn func(&self, op: &str) -> String {
+        self.face.func(op)
     }
-    pub fn exit(&self) -> fmi2Status {
-        unsafe { super::fmi2::exports::fmi2ExitInitializationMode(self.c) }
+
+    pub fn set_real(&self, vr: u32, x: f64) -> Status {
+        unsafe {
+            match self.face {
+                TestFace::Fmi2 => super::fmi2::exports::fmi2SetReal(self.c, &vr, 1, &x),
+                TestFace::Fmi3 => super::fmi3::exports::fmi3SetFloat64(self.c, &vr, 1, &x, 1),
+            }
+        }
+    }
+    pub fn get_real(&self, vr: u32) -> (Status, f64) {
+        let mut x = f64::NAN;
+        let s = unsafe {
+            match self.face {
+                TestFace::Fmi2 => super::fmi2::exports::fmi2GetReal(self.c, &vr, 1, &mut x),
+                TestFace::Fmi3 => super::fmi3::exports::fmi3GetFloat64(self.c, &vr, 1, &mut x, 1),
+            }
+        };
+        (s, x)
+    }
+    pub fn set_integer(&self, vr: u32, x: i32) -> Status {
+        unsafe {
+            match self.face {
+                TestFace::Fmi2 => super::fmi2::exports::fmi2SetInteger(self.c, &vr, 1, &x),
+                TestFace::Fmi3 => super::fmi3::exports::fmi3SetInt32(self.c, &vr, 1, &x, 1),
+            }
+        }
+    }
+    pub fn get_integer(&self, vr: u32) -> (Status, i32) {
+        let mut x = 0;
+        let s = unsafe {
+            match self.face {
+                TestFace::Fmi2 => super::fmi2::exports::fmi2GetInteger(self.c, &vr, 1, &mut x),
+                TestFace::Fmi3 => super::fmi3::exports::fmi3GetInt32(self.c, &vr, 1, &mut x, 1),
+            }
+        };
+        (s, x)
+    }
+    pub fn set_boolean(&self, vr: u32, x: bool) -> Status {
+        unsafe {
+            match self.face {
+                TestFace::Fmi2 => {
+                    super::fmi2::exports::fmi2SetBoolean(self.c, &vr, 1, &(x as fmi2Boolean))
+                }
+                TestFace::Fmi3 => {
+                    super::fmi3::exports::fmi3SetBoolean(self.c, &vr, 1, &(x as u8), 1)
+                }
+            }
+        }
+    }
+    /// The Boolean as an fmi2Boolean (an FMI 3.0 bool widened).
+    pub fn get_boolean(&self, vr: u32) -> (Status, fmi2Boolean) {
+        unsafe {
+            match self.face {
+                TestFace::Fmi2 => {
+                    let mut x = -1;
+                    let s = super::fmi2::exports::fmi2GetBoolean(self.c, &vr, 1, &mut x);
+                    (s, x)
+                }
+                TestFace::Fmi3 => {
+                    let mut x = 0xff;
+                    let s = super::fmi3::exports::fmi3GetBoolean(self.c, &vr, 1, &mut x, 1);
+                    (s, x as fmi2Boolean)
+                }
+            }
+        }
+    }
+    /// FMI 2.0: fmi2SetupExperiment; FMI 3.0: kept for `enter`.
+    pub fn setup(&self, start: f64, stop: Option<f64>) -> Status {
+        match self.face {
+            TestFace::Fmi2 => unsafe {
+                super::fmi2::exports::fmi2SetupExperiment(
+                    self.c,
+                    fmi2False,
+                    0.0,
+                    start,
+                    stop.is_some() as fmi2Boolean,
+                    stop.unwrap_or(0.0),
+                )
+            },
+            TestFace::Fmi3 => {
+                self.experiment.set((start, stop));
+                Status::OK
+            }
+        }
+    }
+    pub fn enter(&self) -> Status {
+        unsafe {
+            match self.face {
+                TestFace::Fmi2 => super::fmi2::exports::fmi2EnterInitializationMode(self.c),
+                TestFace::Fmi3 => {
+                    let (start, stop) = self.experiment.get();
+                    super::fmi3::exports::fmi3EnterInitializationMode(
+                        self.c,
+                        0,
+                        0.0,
+                        start,
+                        stop.is_some() as u8,
+                        stop.unwrap_or(0.0),
+                    )
+                }
+            }
+        }
+    }
+    pub fn exit(&self) -> Status {
+        unsafe {
+            match self.face {
+                TestFace::Fmi2 => super::fmi2::exports::fmi2ExitInitializationMode(self.c),
+                TestFace::Fmi3 => super::fmi3::exports::fmi3ExitInitializationMode(self.c),
+            }
+        }
     }
     /// Setup (start 0, no stop time), enter, exit: StepComplete.
     pub fn initialize(&self) {
-        assert_eq!(self.setup(0.0, None), fmi2OK);
-        assert_eq!(self.enter(), fmi2OK);
-        assert_eq!(self.exit(), fmi2OK);
+        assert_eq!(self.setup(0.0, None), Status::OK);
+        assert_eq!(self.enter(), Status::OK);
+        assert_eq!(self.exit(), Status::OK);
     }
-    pub fn step(&self, t: f64, h: f64) -> fmi2Status {
-        unsafe { super::fmi2::exports::fmi2DoStep(self.c, t, h, fmi2True) }
+    pub fn step(&self, t: f64, h: f64) -> Status {
+        match self.face {
+            TestFace::Fmi2 => unsafe { super::fmi2::exports::fmi2DoStep(self.c, t, h, fmi2True) },
+            TestFace::Fmi3 => self.step_flags(t, h).0,
+        }
     }
-    pub fn terminate(&self) -> fmi2Status {
-        unsafe { super::fmi2::exports::fmi2Terminate(self.c) }
+    /// The step and, for a step that ended (OK or Discard), whether the
+    /// FMU terminated and its last successful time: fmi3DoStep's output
+    /// arguments, or fmi2GetBooleanStatus / fmi2GetRealStatus after it.
+    pub fn step_flags(&self, t: f64, h: f64) -> (Status, bool, f64) {
+        unsafe {
+            match self.face {
+                TestFace::Fmi2 => {
+                    use super::fmi2::exports::*;
+                    let s = fmi2DoStep(self.c, t, h, fmi2True);
+                    let (mut term, mut last) = (0, f64::NAN);
+                    if matches!(s, Status::OK | Status::Discard) {
+                        fmi2GetBooleanStatus(self.c, fmi2Terminated, &mut term);
+                        fmi2GetRealStatus(self.c, fmi2LastSuccessfulTime, &mut last);
+                    }
+                    (s, term != 0, last)
+                }
+                TestFace::Fmi3 => {
+                    let (mut event, mut term, mut early, mut last) = (1u8, 0xffu8, 1u8, f64::NAN);
+                    let s = super::fmi3::exports::fmi3DoStep(
+                        self.c, t, h, 1, &mut event, &mut term, &mut early, &mut last,
+                    );
+                    if !matches!(s, Status::OK | Status::Discard) {
+                        (term, last) = (0, f64::NAN);
+                    }
+                    (s, term != 0, last)
+                }
+            }
+        }
     }
-    pub fn reset(&self) -> fmi2Status {
-        unsafe { super::fmi2::exports::fmi2Reset(self.c) }
+    pub fn terminate(&self) -> Status {
+        unsafe {
+            match self.face {
+                TestFace::Fmi2 => super::fmi2::exports::fmi2Terminate(self.c),
+                TestFace::Fmi3 => super::fmi3::exports::fmi3Terminate(self.c),
+            }
+        }
+    }
+    pub fn reset(&self) -> Status {
+        unsafe {
+            match self.face {
+                TestFace::Fmi2 => super::fmi2::exports::fmi2Reset(self.c),
+                TestFace::Fmi3 => super::fmi3::exports::fmi3Reset(self.c),
+            }
+        }
+    }
+    pub fn get_state(&self, state: &mut *mut c_void) -> Status {
+        unsafe {
+            match self.face {
+                TestFace::Fmi2 => super::fmi2::exports::fmi2GetFMUstate(self.c, state),
+                TestFace::Fmi3 => super::fmi3::exports::fmi3GetFMUState(self.c, state),
+            }
+        }
+    }
+    pub fn set_state(&self, state: *mut c_void) -> Status {
+        unsafe {
+            match self.face {
+                TestFace::Fmi2 => super::fmi2::exports::fmi2SetFMUstate(self.c, state),
+                TestFace::Fmi3 => super::fmi3::exports::fmi3SetFMUState(self.c, state),
+            }
+        }
+    }
+    pub fn free_state(&self, state: &mut *mut c_void) -> Status {
+        unsafe {
+            match self.face {
+                TestFace::Fmi2 => super::fmi2::exports::fmi2FreeFMUstate(self.c, state),
+                TestFace::Fmi3 => super::fmi3::exports::fmi3FreeFMUState(self.c, state),
+            }
+        }
+    }
+    /// The serialized bytes of `state` (size query, then serialize).
+    pub fn serialize(&self, state: *mut c_void) -> Result<Vec<u8>, Status> {
+        unsafe {
+            let mut n = 0usize;
+            let s = match self.face {
+                TestFace::Fmi2 => {
+                    super::fmi2::exports::fmi2SerializedFMUstateSize(self.c, state, &mut n)
+                }
+                TestFace::Fmi3 => {
+                    super::fmi3::exports::fmi3SerializedFMUStateSize(self.c, state, &mut n)
+                }
+            };
+            if s != Status::OK {
+                return Err(s);
+            }
+            let mut buf = vec![0u8; n];
+            let s = match self.face {
+                TestFace::Fmi2 => super::fmi2::exports::fmi2SerializeFMUstate(
+                    self.c,
+                    state,
+                    buf.as_mut_ptr() as *mut fmi2Byte,
+                    n,
+                ),
+                TestFace::Fmi3 => {
+                    super::fmi3::exports::fmi3SerializeFMUState(self.c, state, buf.as_mut_ptr(), n)
+                }
+            };
+            if s == Status::OK {
+                Ok(buf)
+            } else {
+                Err(s)
+            }
+        }
+    }
+    pub fn deserialize(&self, bytes: &[u8], state: &mut *mut c_void) -> Status {
+        unsafe {
+            match self.face {
+                TestFace::Fmi2 => super::fmi2::exports::fmi2DeSerializeFMUstate(
+                    self.c,
+                    bytes.as_ptr() as *const fmi2Byte,
+                    bytes.len(),
+                    state,
+                ),
+                TestFace::Fmi3 => super::fmi3::exports::fmi3DeserializeFMUState(
+                    self.c,
+                    bytes.as_ptr(),
+                    bytes.len(),
+                    state,
+                ),
+            }
+        }
+    }
+    /// SetDebugLogging with the given categories (none: all).
+    pub fn set_debug_logging(&self, on: bool, categories: &[&CStr]) -> Status {
+        let cats: Vec<*const std::os::raw::c_char> =
+            categories.iter().map(|c| c.as_ptr()).collect();
+        unsafe {
+            match self.face {
+                TestFace::Fmi2 => super::fmi2::exports::fmi2SetDebugLogging(
+                    self.c,
+                    on as fmi2Boolean,
+                    cats.len(),
+                    cats.as_ptr(),
+                ),
+                TestFace::Fmi3 => super::fmi3::exports::fmi3SetDebugLogging(
+                    self.c,
+                    on as u8,
+                    cats.len(),
+                    cats.as_ptr(),
+                ),
+            }
+        }
     }
     pub fn state(&self) -> super::state_machine::FmiState {
         unsafe { (*(self.c as *const super::instance::Instance)).state() }
@@ -598,7 +904,12 @@ impl Fmu {
 
 impl Drop for Fmu {
     fn drop(&mut self) {
-        unsafe { super::fmi2::exports::fmi2FreeInstance(self.c) }
+        unsafe {
+            match self.face {
+                TestFace::Fmi2 => super::fmi2::exports::fmi2FreeInstance(self.c),
+                TestFace::Fmi3 => super::fmi3::exports::fmi3FreeInstance(self.c),
+            }
+        }
     }
 }
 

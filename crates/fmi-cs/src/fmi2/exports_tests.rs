@@ -1,5 +1,7 @@
-//! Tests of the exported C functions, called directly from Rust with the
-//! test models of `test_support`.
+//! Tests of what only the FMI 2.0 face has (fmi2SetupExperiment, the
+//! status queries, fmi2Instantiate's arguments, the printf-style logger),
+//! called directly from Rust with the test models of `test_support`. What
+//! both faces share is tested through both in `crate::faces_tests`.
 
 use std::ffi::CString;
 use std::ptr;
@@ -21,93 +23,6 @@ fn fmi2_version_and_platform() {
             "default"
         );
     }
-}
-
-#[test]
-fn fmi2_whole_legal_sequence() {
-    let f = Fmu::new(&COUNTER_INFO);
-    assert_eq!(f.state(), FmiState::Instantiated);
-    assert_eq!(
-        f.set_real(VR_GAIN, 3.0),
-        fmi2OK,
-        "parameters can be set when instantiated"
-    );
-    assert_eq!(f.setup(0.0, Some(1.0)), fmi2OK);
-    assert_eq!(f.enter(), fmi2OK);
-    assert_eq!(f.set_integer(VR_N_MAX, 1000), fmi2OK);
-    assert_eq!(f.set_boolean(VR_ENABLED, true), fmi2OK);
-    assert_eq!(f.set_real(VR_U, 1.0), fmi2OK);
-    assert_eq!(
-        f.get_real(VR_Y),
-        (fmi2OK, 0.0),
-        "outputs can be read in initialization mode"
-    );
-    assert_eq!(f.exit(), fmi2OK);
-    assert_eq!(f.state(), FmiState::StepComplete);
-
-    let h = 0.01;
-    for k in 0..100 {
-        // Drift-free communication points, as a careful master computes them.
-        assert_eq!(
-            f.step(k as f64 * h, h),
-            fmi2OK,
-            "step {k}: {:?}",
-            f.cap.take()
-        );
-        if k == 49 {
-            assert_eq!(
-                f.set_real(VR_GAIN, 1.0),
-                fmi2OK,
-                "tunable parameter between steps"
-            );
-            assert_eq!(f.set_boolean(VR_HOLD, false), fmi2OK, "input between steps");
-        }
-    }
-    let (s, y) = f.get_real(VR_Y);
-    assert_eq!(s, fmi2OK);
-    assert!(
-        (y - (50.0 * 3.0 * h + 50.0 * 1.0 * h)).abs() < 1e-12,
-        "y = {y}"
-    );
-    assert_eq!(f.get_integer(VR_COUNT), (fmi2OK, 100));
-    assert_eq!(f.get_boolean(VR_ENABLED), (fmi2OK, fmi2True));
-
-    // Several references at once, in any order.
-    let vrs = [VR_Y, VR_GAIN, VR_U];
-    let mut out = [0.0; 3];
-    assert_eq!(
-        unsafe { fmi2GetReal(f.c, vrs.as_ptr(), 3, out.as_mut_ptr()) },
-        fmi2OK
-    );
-    assert_eq!(out[1..], [1.0, 1.0]);
-
-    let mut t = 0.0;
-    assert_eq!(
-        unsafe { fmi2GetRealStatus(f.c, fmi2LastSuccessfulTime, &mut t) },
-        fmi2OK
-    );
-    assert!((t - 1.0).abs() < 1e-12);
-    let mut term = -1;
-    assert_eq!(
-        unsafe { fmi2GetBooleanStatus(f.c, fmi2Terminated, &mut term) },
-        fmi2OK
-    );
-    assert_eq!(term, fmi2False);
-
-    assert_eq!(f.terminate(), fmi2OK);
-    assert_eq!(f.state(), FmiState::Terminated);
-    assert_eq!(
-        f.get_real(VR_Y).0,
-        fmi2OK,
-        "values can be read after terminate"
-    );
-    let errors: Vec<_> = f
-        .cap
-        .take()
-        .into_iter()
-        .filter(|m| m.status != fmi2OK)
-        .collect();
-    assert!(errors.is_empty(), "{errors:?}");
 }
 
 #[test]
@@ -365,54 +280,7 @@ fn fmi2_value_arrays_are_checked() {
 }
 
 #[test]
-fn fmi2_references_types_and_causalities() {
-    let f = Fmu::new(&COUNTER_INFO);
-    f.initialize();
-    let check = |status: fmi2Status, needle: &str| {
-        assert_eq!(status, fmi2Error);
-        assert!(
-            f.last().contains(needle),
-            "expected {needle:?} in {:?}",
-            f.last()
-        );
-        assert_eq!(f.reset(), fmi2OK);
-        f.initialize();
-    };
-    check(f.get_real(99).0, "fmi2GetReal: unknown value reference 99");
-    check(
-        f.set_real(99, 1.0),
-        "fmi2SetReal: unknown value reference 99",
-    );
-    check(
-        f.get_real(VR_N_MAX).0,
-        "variable \"n_max\" (vr=3) is Integer, not Real",
-    );
-    check(
-        f.get_integer(VR_Y).0,
-        "variable \"y\" (vr=2) is Real, not Integer",
-    );
-    check(
-        f.set_boolean(VR_GAIN, true),
-        "variable \"gain\" (vr=0) is Real, not Boolean",
-    );
-    check(
-        f.set_real(VR_Y, 1.0),
-        "cannot set \"y\" (vr=2) in state StepComplete: it is an output",
-    );
-    check(
-        f.set_integer(VR_N_MAX, 5),
-        "cannot set \"n_max\" (vr=3) in state StepComplete: it is a fixed parameter",
-    );
-    check(
-        f.set_real(VR_GAIN, -1.0),
-        "fmi2SetReal: gain must be >= 0, got -1",
-    );
-
-    // Outputs cannot be set before initialisation either.
-    let g = Fmu::new(&COUNTER_INFO);
-    assert_eq!(g.set_integer(VR_COUNT, 1), fmi2Error);
-    assert!(g.last().contains("\"count\""));
-
+fn fmi2_arrays_and_strings() {
     // An invalid array changes nothing: the first pass checks every reference.
     let f = Fmu::new(&COUNTER_INFO);
     f.initialize();
@@ -453,31 +321,6 @@ fn fmi2_boolean_is_c_truth() {
 }
 
 #[test]
-fn fmi2_initialization_errors_from_the_model() {
-    let f = Fmu::new(&COUNTER_INFO);
-    assert_eq!(f.enter(), fmi2OK);
-    assert_eq!(f.set_integer(VR_N_MAX, -1), fmi2OK);
-    assert_eq!(f.exit(), fmi2Error);
-    assert!(f
-        .last()
-        .contains("fmi2ExitInitializationMode: n_max must be >= 0, got -1"));
-    assert_eq!(f.state(), FmiState::Error);
-    assert_eq!(f.reset(), fmi2OK);
-    assert_eq!(
-        f.get_integer(VR_N_MAX).0,
-        fmi2Error,
-        "not readable when instantiated"
-    );
-    assert_eq!(f.reset(), fmi2OK);
-    assert_eq!(f.enter(), fmi2OK);
-    assert_eq!(
-        f.get_integer(VR_N_MAX),
-        (fmi2OK, 100),
-        "reset restored the start value"
-    );
-}
-
-#[test]
 fn fmi2_setup_experiment_checks() {
     let f = Fmu::new(&COUNTER_INFO);
     assert_eq!(f.setup(0.0, Some(-1.0)), fmi2Error);
@@ -495,171 +338,6 @@ fn fmi2_setup_experiment_checks() {
     assert_eq!(f.enter(), fmi2OK);
     assert_eq!(f.exit(), fmi2OK);
     assert_eq!(f.step(2.0, 0.1), fmi2OK);
-}
-
-#[test]
-fn fmi2_do_step_checks_time() {
-    let f = Fmu::new(&COUNTER_INFO);
-    let again = |f: &Fmu| {
-        assert_eq!(f.reset(), fmi2OK);
-        assert_eq!(f.setup(0.0, Some(1.0)), fmi2OK);
-        assert_eq!(f.enter(), fmi2OK);
-        assert_eq!(f.exit(), fmi2OK);
-    };
-    again(&f);
-    for h in [0.0, -0.1, f64::NAN, f64::INFINITY] {
-        assert_eq!(f.step(0.0, h), fmi2Error, "h = {h}");
-        assert!(f
-            .last()
-            .contains("communicationStepSize must be > 0 and finite"));
-        again(&f);
-    }
-    assert_eq!(f.step(f64::NAN, 0.1), fmi2Error);
-    again(&f);
-    // Gap or overlap between steps.
-    assert_eq!(f.step(0.0, 0.1), fmi2OK);
-    assert_eq!(f.step(0.2, 0.1), fmi2Error);
-    assert!(
-        f.last().contains("does not match the FMU's time 0.1"),
-        "{}",
-        f.last()
-    );
-    again(&f);
-    // Tiny steps: a relative check, no absolute 1e-5 that would hide a gap.
-    assert_eq!(f.step(0.0, 1e-9), fmi2OK);
-    assert_eq!(f.step(1e-9, 1e-9), fmi2OK);
-    assert_eq!(f.step(3e-9, 1e-9), fmi2Error);
-    again(&f);
-    // Rounding-level differences are accepted: t_k = k * h versus t + h.
-    let h = 0.1;
-    for k in 0..10 {
-        assert_eq!(f.step(k as f64 * h, h), fmi2OK, "k = {k}");
-    }
-    // Exactly at the stop time (accumulated rounding: 10 * 0.1 != 1.0).
-    let mut t = f64::NAN;
-    unsafe { fmi2GetRealStatus(f.c, fmi2LastSuccessfulTime, &mut t) };
-    assert!((t - 1.0).abs() < 1e-12);
-    assert_eq!(f.step(t, h), fmi2Error, "past the stop time");
-    assert!(f.last().contains("stop time 1.0"), "{}", f.last());
-    // Without a stop time there is no such limit.
-    assert_eq!(f.reset(), fmi2OK);
-    f.initialize();
-    assert_eq!(f.step(0.0, 1e6), fmi2OK);
-}
-
-#[test]
-fn fmi2_discard_terminates_with_status() {
-    let f = Fmu::with_logging(&COUNTER_INFO, false);
-    assert_eq!(f.enter(), fmi2OK);
-    assert_eq!(f.set_integer(VR_N_MAX, 3), fmi2OK);
-    assert_eq!(f.exit(), fmi2OK);
-    let h = 0.5;
-    for k in 0..3 {
-        assert_eq!(f.step(k as f64 * h, h), fmi2OK);
-    }
-    assert_eq!(f.step(1.5, h), fmi2Discard);
-    assert_eq!(f.state(), FmiState::StepFailed);
-    let m = f.cap.take().pop().unwrap();
-    assert_eq!(m.status, fmi2Discard);
-    assert_eq!(m.category, "logStatusDiscard");
-    assert!(
-        m.text.contains("(100%% done)"),
-        "'%' is escaped for printf: {}",
-        m.text
-    );
-
-    let mut term = 0;
-    let mut t = 0.0;
-    unsafe {
-        assert_eq!(fmi2GetBooleanStatus(f.c, fmi2Terminated, &mut term), fmi2OK);
-        assert_eq!(
-            fmi2GetRealStatus(f.c, fmi2LastSuccessfulTime, &mut t),
-            fmi2OK
-        );
-    }
-    assert_eq!(term, fmi2True);
-    assert_eq!(t, 1.5);
-    assert_eq!(f.get_integer(VR_COUNT), (fmi2OK, 3), "values stay readable");
-    assert_eq!(f.step(1.5, h), fmi2Error, "no further step after a discard");
-    assert!(f
-        .last()
-        .contains("illegal call sequence in state StepFailed"));
-
-    // From StepFailed terminate is legal.
-    let g = Fmu::new(&COUNTER_INFO);
-    assert_eq!(g.enter(), fmi2OK);
-    assert_eq!(g.set_integer(VR_N_MAX, 0), fmi2OK);
-    assert_eq!(g.exit(), fmi2OK);
-    assert_eq!(g.step(0.0, 0.1), fmi2Discard);
-    assert_eq!(g.terminate(), fmi2OK);
-    // Discard messages can be switched off by category; errors cannot.
-    let g = Fmu::new(&COUNTER_INFO);
-    let cat = [c"logStatusDiscard".as_ptr()];
-    assert_eq!(
-        unsafe { fmi2SetDebugLogging(g.c, fmi2False, 1, cat.as_ptr()) },
-        fmi2OK
-    );
-    assert_eq!(g.enter(), fmi2OK);
-    assert_eq!(g.set_integer(VR_N_MAX, 0), fmi2OK);
-    assert_eq!(g.exit(), fmi2OK);
-    assert_eq!(g.step(0.0, 0.1), fmi2Discard);
-    assert!(g.cap.take().is_empty());
-}
-
-#[test]
-fn fmi2_model_step_error_goes_to_error_state() {
-    let f = Fmu::new(&COUNTER_INFO);
-    f.initialize();
-    assert_eq!(f.set_real(VR_U, f64::NAN), fmi2OK);
-    assert_eq!(f.step(0.0, 0.1), fmi2Error);
-    assert!(f.last().contains("fmi2DoStep: u is NaN"));
-    assert_eq!(f.state(), FmiState::Error);
-}
-
-#[test]
-fn fmi2_panic_becomes_fatal() {
-    let f = Fmu::new(&COUNTER_INFO);
-    f.initialize();
-    assert_eq!(f.set_real(VR_U, U_PANIC), fmi2OK);
-    assert_eq!(f.step(0.0, 0.1), fmi2Fatal);
-    let m = f.cap.take().pop().unwrap();
-    assert_eq!(m.status, fmi2Fatal);
-    assert!(
-        m.text
-            .contains("fmi2DoStep: internal error (Rust panic: Counter: the input is 666)"),
-        "{}",
-        m.text
-    );
-    assert_eq!(f.state(), FmiState::Fatal);
-    // Only fmi2FreeInstance is left.
-    assert_eq!(f.get_real(VR_Y).0, fmi2Fatal);
-    assert_eq!(f.reset(), fmi2Fatal);
-    assert_eq!(f.terminate(), fmi2Fatal);
-    let mut s = ptr::null_mut();
-    assert_eq!(unsafe { fmi2GetFMUstate(f.c, &mut s) }, fmi2Fatal);
-    assert!(s.is_null());
-    assert!(f.last().contains("only fmi2FreeInstance is allowed"));
-    // Drop frees it.
-}
-
-#[test]
-fn fmi2_reset_restores_start_values() {
-    let f = Fmu::new(&COUNTER_INFO);
-    assert_eq!(f.setup(0.0, Some(1.0)), fmi2OK);
-    assert_eq!(f.enter(), fmi2OK);
-    assert_eq!(f.set_real(VR_GAIN, 7.0), fmi2OK);
-    assert_eq!(f.set_real(VR_U, 1.0), fmi2OK);
-    assert_eq!(f.exit(), fmi2OK);
-    assert_eq!(f.step(0.0, 0.5), fmi2OK);
-    assert_eq!(f.reset(), fmi2OK);
-    assert_eq!(f.state(), FmiState::Instantiated);
-    assert_eq!(f.enter(), fmi2OK);
-    assert_eq!(f.get_real(VR_GAIN), (fmi2OK, 2.0));
-    assert_eq!(f.get_real(VR_U), (fmi2OK, 0.0));
-    assert_eq!(f.exit(), fmi2OK);
-    // Time and stop time were cleared too.
-    assert_eq!(f.step(0.0, 5.0), fmi2OK);
-    assert_eq!(f.get_integer(VR_COUNT), (fmi2OK, 1));
 }
 
 #[test]
@@ -794,124 +472,11 @@ fn fmi2_unsupported_functions() {
     }
 }
 
-#[test]
-fn fmi2_instances_are_independent() {
-    let a = Fmu::new(&COUNTER_INFO);
-    let b = Fmu::new(&COUNTER_INFO);
-    a.initialize();
-    assert_eq!(a.set_real(VR_U, 1.0), fmi2OK);
-    assert_eq!(a.step(0.0, 1.0), fmi2OK);
-    assert_eq!(b.get_real(VR_Y).0, fmi2Error, "b is still instantiated");
-    assert_eq!(a.get_real(VR_Y), (fmi2OK, 2.0));
-    assert!(b.cap.take().iter().all(|m| m.instance == "inst"));
-    assert!(a.cap.take().is_empty(), "b's messages went to b's logger");
-}
-
 // ----- FMU state --------------------------------------------------------------
 
 fn run(f: &Fmu, from: usize, to: usize, h: f64) {
     for k in from..to {
         assert_eq!(f.step(k as f64 * h, h), fmi2OK, "{:?}", f.cap.take());
-    }
-}
-
-#[test]
-fn fmi2_get_set_fmu_state_round_trip() {
-    let f = Fmu::new(&COUNTER_INFO);
-    f.initialize();
-    assert_eq!(f.set_real(VR_U, 1.0), fmi2OK);
-    let h = 0.1;
-    run(&f, 0, 5, h);
-    let mut s: fmi2FMUstate = ptr::null_mut();
-    unsafe {
-        assert_eq!(fmi2GetFMUstate(f.c, &mut s), fmi2OK);
-        assert!(!s.is_null());
-        let y5 = f.get_real(VR_Y).1;
-        run(&f, 5, 10, h);
-        assert_eq!(f.set_real(VR_GAIN, 9.0), fmi2OK);
-        assert_ne!(f.get_real(VR_Y).1, y5);
-        assert_eq!(fmi2SetFMUstate(f.c, s), fmi2OK);
-        assert_eq!(f.get_real(VR_Y).1, y5);
-        assert_eq!(f.get_real(VR_GAIN).1, 2.0);
-        assert_eq!(f.get_integer(VR_COUNT).1, 5);
-        // Time was restored: the next step starts at 0.5 again.
-        run(&f, 5, 6, h);
-
-        // Overwrite in place: same pointer, new content.
-        let before = s;
-        assert_eq!(fmi2GetFMUstate(f.c, &mut s), fmi2OK);
-        assert_eq!(s, before);
-        run(&f, 6, 8, h);
-        assert_eq!(fmi2SetFMUstate(f.c, s), fmi2OK);
-        assert_eq!(f.get_integer(VR_COUNT).1, 6);
-
-        // Recovery after an error: restore a state taken in StepComplete.
-        assert_eq!(f.step(123.0, h), fmi2Error);
-        assert_eq!(f.state(), FmiState::Error);
-        assert_eq!(fmi2SetFMUstate(f.c, s), fmi2OK);
-        assert_eq!(f.state(), FmiState::StepComplete);
-        run(&f, 6, 7, h);
-
-        assert_eq!(fmi2FreeFMUstate(f.c, &mut s), fmi2OK);
-        assert!(s.is_null());
-        assert_eq!(
-            fmi2FreeFMUstate(f.c, &mut s),
-            fmi2OK,
-            "*FMUstate == NULL is accepted"
-        );
-        assert_eq!(fmi2FreeFMUstate(f.c, ptr::null_mut()), fmi2OK);
-        assert_eq!(fmi2GetFMUstate(f.c, ptr::null_mut()), fmi2Error);
-        assert_eq!(f.reset(), fmi2OK);
-        assert_eq!(fmi2SetFMUstate(f.c, ptr::null_mut()), fmi2Error);
-        assert!(f.last().contains("fmi2SetFMUstate: FMUstate is NULL"));
-    }
-}
-
-#[test]
-fn fmi2_fmu_state_in_other_states_and_instances() {
-    let f = Fmu::new(&COUNTER_INFO);
-    let mut s: fmi2FMUstate = ptr::null_mut();
-    unsafe {
-        // Taken in Instantiated, after a parameter change.
-        assert_eq!(f.set_real(VR_GAIN, 4.0), fmi2OK);
-        assert_eq!(fmi2GetFMUstate(f.c, &mut s), fmi2OK);
-        f.initialize();
-        // Set into another instance of the same model.
-        let g = Fmu::new(&COUNTER_INFO);
-        assert_eq!(fmi2SetFMUstate(g.c, s), fmi2OK);
-        assert_eq!(g.state(), FmiState::Instantiated);
-        assert_eq!(g.enter(), fmi2OK);
-        assert_eq!(g.get_real(VR_GAIN).1, 4.0);
-
-        // Refused by an instance of another model, and never freed by it.
-        let o = Fmu::new(&OTHER_INFO);
-        assert_eq!(fmi2SetFMUstate(o.c, s), fmi2Error);
-        assert!(
-            o.last().contains("belongs to the FMU with GUID"),
-            "{}",
-            o.last()
-        );
-        assert_eq!(fmi2Reset(o.c), fmi2OK);
-        assert_eq!(fmi2FreeFMUstate(o.c, &mut s), fmi2Error);
-        assert!(!s.is_null());
-        assert_eq!(fmi2Reset(o.c), fmi2OK);
-        let mut os: fmi2FMUstate = ptr::null_mut();
-        assert_eq!(fmi2GetFMUstate(o.c, &mut os), fmi2OK);
-        assert_eq!(
-            fmi2GetFMUstate(f.c, &mut os),
-            fmi2Error,
-            "a foreign non-NULL *FMUstate is not overwritten"
-        );
-        assert_eq!(f.reset(), fmi2OK);
-        // Not an FMU state at all.
-        let mut junk = [0u64; 32];
-        assert_eq!(
-            fmi2SetFMUstate(f.c, junk.as_mut_ptr() as fmi2FMUstate),
-            fmi2Error
-        );
-        assert!(f.last().contains("not created by this FMU"));
-        assert_eq!(fmi2FreeFMUstate(o.c, &mut os), fmi2OK);
-        assert_eq!(fmi2FreeFMUstate(f.c, &mut s), fmi2OK);
     }
 }
 
@@ -927,60 +492,7 @@ unsafe fn serialize(f: &Fmu, s: fmi2FMUstate) -> Vec<u8> {
 }
 
 #[test]
-fn fmi2_serialize_into_a_fresh_instance() {
-    let h = 0.1;
-    let bytes = unsafe {
-        let f = Fmu::new(&COUNTER_INFO);
-        f.initialize();
-        assert_eq!(f.set_real(VR_U, 1.5), fmi2OK);
-        run(&f, 0, 7, h);
-        let mut s: fmi2FMUstate = ptr::null_mut();
-        assert_eq!(fmi2GetFMUstate(f.c, &mut s), fmi2OK);
-        let bytes = serialize(&f, s);
-        // Too small a buffer is refused.
-        let mut small = vec![0u8; bytes.len() - 1];
-        assert_eq!(
-            fmi2SerializeFMUstate(f.c, s, small.as_mut_ptr() as *mut fmi2Byte, small.len()),
-            fmi2Error
-        );
-        assert!(f.last().contains("too small"));
-        bytes
-        // f and its state are gone: as if in another process.
-    };
-
-    // A reference run that never stopped.
-    let r = Fmu::new(&COUNTER_INFO);
-    r.initialize();
-    assert_eq!(r.set_real(VR_U, 1.5), fmi2OK);
-    run(&r, 0, 10, h);
-
-    let g = Fmu::new(&COUNTER_INFO);
-    unsafe {
-        let mut s: fmi2FMUstate = ptr::null_mut();
-        assert_eq!(
-            fmi2DeSerializeFMUstate(g.c, bytes.as_ptr() as *const fmi2Byte, bytes.len(), &mut s),
-            fmi2OK
-        );
-        assert_eq!(fmi2SetFMUstate(g.c, s), fmi2OK);
-        assert_eq!(g.state(), FmiState::StepComplete);
-        run(&g, 7, 10, h);
-        assert_eq!(g.get_real(VR_Y), r.get_real(VR_Y));
-        assert_eq!(g.get_integer(VR_COUNT), (fmi2OK, 10));
-        // Deserializing again into the existing state overwrites it.
-        let before = s;
-        assert_eq!(
-            fmi2DeSerializeFMUstate(g.c, bytes.as_ptr() as *const fmi2Byte, bytes.len(), &mut s),
-            fmi2OK
-        );
-        assert_eq!(s, before);
-        // Serializing the deserialized state gives the same bytes.
-        assert_eq!(serialize(&g, s), bytes);
-        assert_eq!(fmi2FreeFMUstate(g.c, &mut s), fmi2OK);
-    }
-}
-
-#[test]
-fn fmi2_bad_serialized_bytes_are_refused() {
+fn fmi2_state_functions_check_their_pointers() {
     let f = Fmu::new(&COUNTER_INFO);
     f.initialize();
     run(&f, 0, 3, 0.1);
@@ -990,34 +502,23 @@ fn fmi2_bad_serialized_bytes_are_refused() {
         let mut s: fmi2FMUstate = ptr::null_mut();
         assert_eq!(fmi2GetFMUstate(f.c, &mut s), fmi2OK);
         let good = serialize(&f, s);
+        // Too small a buffer is refused.
+        let mut small = vec![0u8; good.len() - 1];
+        assert_eq!(
+            fmi2SerializeFMUstate(f.c, s, small.as_mut_ptr() as *mut fmi2Byte, small.len()),
+            fmi2Error
+        );
+        assert!(f.last().contains("too small"));
+        assert_eq!(f.reset(), fmi2OK);
+        // A foreign non-NULL *FMUstate is not overwritten.
         let mut os: fmi2FMUstate = ptr::null_mut();
         assert_eq!(fmi2GetFMUstate(o.c, &mut os), fmi2OK);
-        let foreign = serialize(&o, os);
+        assert_eq!(fmi2GetFMUstate(f.c, &mut os), fmi2Error);
+        assert_eq!(f.reset(), fmi2OK);
         assert_eq!(fmi2FreeFMUstate(o.c, &mut os), fmi2OK);
-
-        let try_bytes = |b: &[u8], needle: &str| {
-            let g = Fmu::new(&COUNTER_INFO);
-            let mut out: fmi2FMUstate = ptr::null_mut();
-            let st = fmi2DeSerializeFMUstate(g.c, b.as_ptr() as *const fmi2Byte, b.len(), &mut out);
-            assert_eq!(st, fmi2Error, "{needle}");
-            assert!(out.is_null());
-            assert!(
-                g.last().contains(needle),
-                "expected {needle:?} in {:?}",
-                g.last()
-            );
-        };
-        try_bytes(&good[..good.len() / 2], "truncated");
-        try_bytes(&good[..good.len() - 1], "truncated");
-        try_bytes(&[], "magic");
-        let mut corrupt = good.clone();
-        let i = corrupt.len() - 20;
-        corrupt[i] ^= 0x40;
-        try_bytes(&corrupt, "checksum");
-        try_bytes(&foreign, "belongs to the FMU with GUID");
-        let mut v9 = good.clone();
-        v9[8..12].copy_from_slice(&9u32.to_le_bytes());
-        try_bytes(&v9, "version 9");
+        assert_eq!(fmi2GetFMUstate(f.c, ptr::null_mut()), fmi2Error);
+        assert_eq!(f.reset(), fmi2OK);
+        assert_eq!(fmi2FreeFMUstate(f.c, ptr::null_mut()), fmi2OK);
 
         // NULL arguments.
         let mut out: fmi2FMUstate = ptr::null_mut();
@@ -1049,112 +550,6 @@ fn fmi2_bad_serialized_bytes_are_refused() {
         assert_eq!(f.reset(), fmi2OK);
         assert_eq!(fmi2FreeFMUstate(f.c, &mut s), fmi2OK);
     }
-}
-
-#[test]
-fn fmi2_success_paths_do_not_allocate() {
-    let f = Fmu::new(&COUNTER_INFO);
-    f.initialize();
-    let vrs = [VR_U, VR_GAIN];
-    let vals = [1.0, 3.0];
-    let mut out = [0.0; 2];
-    let mut n = [0; 1];
-    let mut b = [0; 1];
-    let h = 1e-3;
-    let allocations = count_allocations(|| unsafe {
-        for k in 0..50 {
-            assert_eq!(fmi2SetReal(f.c, vrs.as_ptr(), 2, vals.as_ptr()), fmi2OK);
-            assert_eq!(fmi2DoStep(f.c, k as f64 * h, h, fmi2True), fmi2OK);
-            assert_eq!(fmi2GetReal(f.c, vrs.as_ptr(), 2, out.as_mut_ptr()), fmi2OK);
-            assert_eq!(fmi2GetInteger(f.c, &VR_COUNT, 1, n.as_mut_ptr()), fmi2OK);
-            assert_eq!(fmi2GetBoolean(f.c, &VR_HOLD, 1, b.as_mut_ptr()), fmi2OK);
-        }
-    });
-    assert_eq!(allocations, 0);
-}
-
-#[test]
-fn fmi2_model_warnings_are_logged_after_initialization() {
-    let f = Fmu::new(&COUNTER_INFO);
-    assert_eq!(f.setup(0.0, None), fmi2OK);
-    assert_eq!(f.enter(), fmi2OK);
-    assert_eq!(
-        f.set_real(VR_GAIN, 250.0),
-        fmi2OK,
-        "the model warns only once it is built"
-    );
-    assert_eq!(f.set_real(VR_EPS, 2.0), fmi2OK);
-    f.cap.take();
-    assert_eq!(f.exit(), fmi2Warning, "FMI allows fmi2Warning here");
-    assert_eq!(
-        f.state(),
-        FmiState::StepComplete,
-        "a warning is not an error"
-    );
-    let msgs = f.cap.take();
-    assert_eq!(msgs.len(), 2, "{msgs:?}");
-    for m in &msgs {
-        assert_eq!(m.status, fmi2Warning);
-        assert_eq!(m.category, "logStatusWarning");
-        assert_eq!(m.instance, "inst");
-        assert!(
-            m.text.starts_with("fmi2ExitInitializationMode: "),
-            "{}",
-            m.text
-        );
-    }
-    assert!(msgs[0].text.contains("gain = 250 is above 100"));
-    assert!(
-        msgs[1].text.contains("is not small (100%% sure)"),
-        "escaped for printf: {}",
-        msgs[1].text
-    );
-    // Drained: the next calls are quiet, and the model still steps.
-    assert_eq!(f.step(0.0, 0.1), fmi2OK);
-    assert!(f.cap.take().is_empty());
-
-    // Without warnings the status stays fmi2OK.
-    let g = Fmu::new(&COUNTER_INFO);
-    assert_eq!(g.setup(0.0, None), fmi2OK);
-    assert_eq!(g.enter(), fmi2OK);
-    assert_eq!(g.exit(), fmi2OK);
-    assert!(g.cap.take().is_empty());
-}
-
-#[test]
-fn fmi2_model_warnings_are_logged_after_tuning() {
-    let f = Fmu::new(&COUNTER_INFO);
-    f.initialize();
-    assert_eq!(f.step(0.0, 0.1), fmi2OK);
-    f.cap.take();
-    // A tunable parameter whose new value the model warns about.
-    assert_eq!(f.set_real(VR_GAIN, 150.0), fmi2Warning);
-    let msgs = f.cap.take();
-    assert_eq!(msgs.len(), 1, "{msgs:?}");
-    assert_eq!(msgs[0].status, fmi2Warning);
-    assert_eq!(msgs[0].category, "logStatusWarning");
-    assert_eq!(msgs[0].text, "fmi2SetReal: gain = 150 is above 100");
-    assert_eq!(f.state(), FmiState::StepComplete);
-    assert_eq!(f.get_real(VR_GAIN), (fmi2OK, 150.0), "the value was set");
-    assert_eq!(f.step(0.1, 0.1), fmi2OK);
-    // A quiet value, a quiet tunable and inputs: fmi2OK and nothing logged.
-    assert_eq!(f.set_real(VR_GAIN, 50.0), fmi2OK);
-    assert_eq!(f.set_real(VR_SPEED, 1.0), fmi2OK);
-    assert_eq!(f.set_real(VR_U, 1.0), fmi2OK);
-    assert!(f.cap.take().is_empty());
-    // In an array with an input: one warning for the tunable.
-    let vrs = [VR_U, VR_GAIN];
-    let vals = [2.0, 101.0];
-    assert_eq!(
-        unsafe { fmi2SetReal(f.c, vrs.as_ptr(), 2, vals.as_ptr()) },
-        fmi2Warning
-    );
-    assert_eq!(f.cap.take().len(), 1);
-    // A failed set logs its error, no warning, and changes nothing.
-    assert_eq!(f.set_real(VR_GAIN, -1.0), fmi2Error);
-    let msgs = f.cap.take();
-    assert_eq!(msgs.len(), 1, "{msgs:?}");
-    assert_eq!(msgs[0].status, fmi2Error);
 }
 
 #[test]
