@@ -26,12 +26,12 @@
 //!
 //! No timing assertions: this prints numbers; scripts/bench.sh compares them.
 
+use eha::cosim::description::{Description, Kind};
+use eha::cosim::library::{Fmu as Library, Instance, Vr};
+use eha::simulation::closed_loop::{run, Loop};
+use eha::simulation::scenario::Scenario;
 use eha_fmu::controller_filter::config::ControllerConfig;
 use eha_fmu::controller_filter::{ControllerFilter, ControllerInputs};
-use eha_fmu::cosim::description::{Description, Kind};
-use eha_fmu::cosim::library::{Fmu as Library, Instance, Vr};
-use eha_fmu::simulation::closed_loop::{run, Loop};
-use eha_fmu::simulation::scenario::Scenario;
 use std::hint::black_box;
 use std::path::{Path, PathBuf};
 use std::time::Instant;

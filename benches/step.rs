@@ -6,6 +6,8 @@
 //! filterpy peers of benches/python/peers.py do on that CSV (issue 6;
 //! scripts/bench.sh puts them side by side).
 use criterion::{criterion_group, criterion_main, Criterion};
+use eha::simulation::closed_loop::{run, Loop, Trace};
+use eha::simulation::scenario::Scenario;
 use eha_fmu::controller_filter::config::ControllerConfig;
 use eha_fmu::controller_filter::ControllerFilter;
 use eha_fmu::estimators::ekf::Ekf;
@@ -15,8 +17,6 @@ use eha_fmu::estimators::Estimator;
 use eha_fmu::models::linear::{LinearEha, LinearEuler};
 use eha_fmu::models::nonlinear::{Friction, NonlinearEha, NonlinearEuler, ParameterSet};
 use eha_fmu::models::State;
-use eha_fmu::simulation::closed_loop::{run, Loop, Trace};
-use eha_fmu::simulation::scenario::Scenario;
 use nalgebra::Vector2;
 use std::hint::black_box;
 

@@ -61,7 +61,7 @@ build() {
     if [ $v = 2 ]; then folder=$f2; else folder=$f3; fi
     [ "$folder" = - ] && continue
     echo "build_fmus: FMI $v.0 $folder ($note)" >&2
-    "$@" --profile fmu --locked -p eha_fmu --lib --target "$triple" --no-default-features --features "fmi$v"
+    "$@" --profile fmu --locked -p eha-fmu --lib --target "$triple" --no-default-features --features "fmi$v"
     mkdir -p "target/fmu-libs/fmi$v/$folder"
     cp "target/${triple%.2.17}/fmu/$file" "target/fmu-libs/fmi$v/$folder/$file"
     if [ $v = 2 ]; then specs2+=("$folder=target/fmu-libs/fmi2/$folder/$file"); else specs3+=("$folder=target/fmu-libs/fmi3/$folder/$file"); fi

@@ -64,17 +64,17 @@ pub fn components() -> [Component; 3] {
         Component {
             name: "controller",
             section: "controller",
-            info: &crate::fmus::controller::INFO,
+            info: &eha_fmu::fmus::controller::INFO,
         },
         Component {
             name: "plant",
             section: "plant",
-            info: &crate::fmus::plant::INFO,
+            info: &eha_fmu::fmus::plant::INFO,
         },
         Component {
             name: "load",
             section: "load",
-            info: &crate::fmus::load::INFO,
+            info: &eha_fmu::fmus::load::INFO,
         },
     ]
 }
@@ -756,7 +756,7 @@ mod tests {
     #[test]
     fn the_load_variant_adds_the_load_and_its_three_connections() {
         let xml = system_structure(&VARIANTS[2]).unwrap();
-        for v in (crate::fmus::load::INFO.variables)() {
+        for v in (eha_fmu::fmus::load::INFO.variables)() {
             assert!(xml.contains(&format!("<ssd:Connector name=\"{}\"", v.name)));
         }
         assert!(xml.contains("source=\"resources/EhaLoad.fmu\""));

@@ -2,10 +2,10 @@
 //! one closed-loop step of every algorithm, natively and through the FMU
 //! adapters' doStep.
 
+use eha::simulation::closed_loop::Loop;
+use eha::simulation::scenario::Scenario;
 use eha_fmu::controller_filter::config::ControllerConfig;
 use eha_fmu::models::plant_config::PlantConfig;
-use eha_fmu::simulation::closed_loop::Loop;
-use eha_fmu::simulation::scenario::Scenario;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
 

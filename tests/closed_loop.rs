@@ -3,9 +3,9 @@
 //! (`eha run scenarios/<name>.toml`), and the noise-free exact-model loops
 //! cancel to rounding error.
 
-use eha_fmu::simulation::closed_loop::{run, RunError, Trace};
-use eha_fmu::simulation::metrics::Metrics;
-use eha_fmu::simulation::scenario::{MasterOrder, Scenario};
+use eha::simulation::closed_loop::{run, RunError, Trace};
+use eha::simulation::metrics::Metrics;
+use eha::simulation::scenario::{MasterOrder, Scenario};
 
 fn scenario(name: &str) -> Scenario {
     let path = format!("{}/scenarios/{name}.toml", env!("CARGO_MANIFEST_DIR"));

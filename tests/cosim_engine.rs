@@ -5,12 +5,12 @@
 //! and in a campaign; and every mismatch the checks look for is refused
 //! before anything runs, naming what is wrong.
 
-use eha_fmu::cosim::campaign::{execute, parse_batch};
-use eha_fmu::cosim::{Engine, FmuScenario, RunError};
-use eha_fmu::simulation::campaign::Status;
-use eha_fmu::simulation::closed_loop::{run, Trace};
-use eha_fmu::simulation::metrics::Metrics;
-use eha_fmu::simulation::scenario::{MasterOrder, Scenario};
+use eha::cosim::campaign::{execute, parse_batch};
+use eha::cosim::{Engine, FmuScenario, RunError};
+use eha::simulation::campaign::Status;
+use eha::simulation::closed_loop::{run, Trace};
+use eha::simulation::metrics::Metrics;
+use eha::simulation::scenario::{MasterOrder, Scenario};
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
@@ -186,11 +186,11 @@ fn a_campaign_batch_equals_the_native_batch() {
     let runs = parse_batch(&batch(""), fmu_dir(), None).unwrap();
     let engine = Engine::load(&runs[0].scenario.fmus).unwrap();
     let native =
-        eha_fmu::simulation::campaign::parse_batch(&batch(""), |p| Scenario::load(Path::new(p)))
+        eha::simulation::campaign::parse_batch(&batch(""), |p| Scenario::load(Path::new(p)))
             .unwrap();
     for (r, n) in runs.iter().zip(&native) {
         let a = execute(&engine, r, false);
-        let b = eha_fmu::simulation::campaign::execute(n, false);
+        let b = eha::simulation::campaign::execute(n, false);
         assert_eq!(a.status, b.status, "run {}: {}", r.id, a.message);
         assert_eq!(a.metrics, b.metrics, "run {}", r.id);
         assert_eq!(a.samples, b.samples);
@@ -286,7 +286,7 @@ fn the_foreign_plant_runs_with_our_controller() {
     // a parameter the FMU refuses at initialisation: refused, naming why
     let mut bad = sc.clone();
     bad.params
-        .get_mut(&eha_fmu::cosim::connect::Role::Plant)
+        .get_mut(&eha::cosim::connect::Role::Plant)
         .unwrap()
         .insert("substeps".into(), toml::Value::Integer(0));
     match engine.run(&bad, |_, _| {}) {
@@ -486,7 +486,7 @@ fn the_ssp_packager_refuses_what_the_engine_refuses_in_its_words() {
         std::fs::write(&path, text).unwrap();
         let engine = FmuScenario::load(&path, fmu_dir())
             .and_then(|sc| Engine::load(&sc.fmus)?.check_names(&sc));
-        let packed = eha_fmu::ssp::scenario::write_package(&path, fmu_dir(), &out);
+        let packed = eha::ssp::scenario::write_package(&path, fmu_dir(), &out);
         let _ = std::fs::remove_file(&path);
         let e = engine.expect_err(&format!("the engine must refuse case {i}"));
         assert_eq!(packed.err().as_deref(), Some(e.as_str()), "case {i}");
@@ -495,7 +495,7 @@ fn the_ssp_packager_refuses_what_the_engine_refuses_in_its_words() {
     // and what the engine accepts is packaged
     let path = dir.join(format!("ssp_accepted_{}.toml", std::process::id()));
     std::fs::write(&path, foreign_scenario(cs, FOREIGN_MAP, "gain = 12.0")).unwrap();
-    let p = eha_fmu::ssp::scenario::package(&path, fmu_dir());
+    let p = eha::ssp::scenario::package(&path, fmu_dir());
     let _ = std::fs::remove_file(&path);
     let p = p.unwrap();
     let sc = FmuScenario::parse(

@@ -6,9 +6,9 @@
 //! The bounds are the measured worst cases with a small margin (the
 //! report, docs/robustness.md, gives the numbers and the goals missed).
 
+use eha::simulation::closed_loop::{run, Trace};
+use eha::simulation::scenario::{MasterOrder, Scenario};
 use eha_fmu::controller_filter::supervision::bits;
-use eha_fmu::simulation::closed_loop::{run, Trace};
-use eha_fmu::simulation::scenario::{MasterOrder, Scenario};
 
 const MASTERS: [MasterOrder; 2] = [MasterOrder::GaussSeidel, MasterOrder::Jacobi];
 /// Start times away from the reversals (the Coulomb flip no measurement

@@ -11,9 +11,9 @@
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
+use eha::simulation::closed_loop::{run, COLUMNS};
+use eha::simulation::scenario::Scenario;
 use eha_fmu::params::{ParamTable, ParamValue};
-use eha_fmu::simulation::closed_loop::{run, COLUMNS};
-use eha_fmu::simulation::scenario::Scenario;
 use fmi::fmi2::import::Fmi2Import;
 use fmi::fmi2::instance::{CoSimulation, Common, InstanceCS};
 use fmi::traits::FmiImport;

@@ -5,15 +5,15 @@
 //! Seeds: the plant's noise seed and the excitation's phase seed differ
 //! from the committed design's; `EHA_IDENTIFY_SEEDS=3,17,...` runs others.
 
-use eha_fmu::identify::design::{design, Requirements};
-use eha_fmu::identify::excitation::{self, Design};
-use eha_fmu::identify::fit::{identify, FitError, Identification, Options};
-use eha_fmu::identify::log::{Log, LogError};
+use eha::identify::design::{design, Requirements};
+use eha::identify::excitation::{self, Design};
+use eha::identify::fit::{identify, FitError, Identification, Options};
+use eha::identify::log::{Log, LogError};
+use eha::simulation::closed_loop::run;
+use eha::simulation::metrics::Metrics;
+use eha::simulation::scenario::Scenario;
 use eha_fmu::models::physical::PhysicalEha;
 use eha_fmu::params::{ParamTable, ParamValue};
-use eha_fmu::simulation::closed_loop::run;
-use eha_fmu::simulation::metrics::Metrics;
-use eha_fmu::simulation::scenario::Scenario;
 
 const DESIGN: &str = include_str!("../scenarios/identify/excitation.toml");
 
@@ -350,7 +350,7 @@ fn design_checks_by_hand() {
 
 #[test]
 fn design_writes_friction_comp_from_the_reversal_term() {
-    use eha_fmu::identify::design::{friction_comp, THESIS_REVERSAL};
+    use eha::identify::design::{friction_comp, THESIS_REVERSAL};
     // The physical plant without stiction: every reversal is clean, so the
     // log determines c = a3f / M = 2.3 and the design keeps the SSMCF's
     // default share of it, 0.4 / 2.3 (src/identify/design.rs).

@@ -19,8 +19,8 @@
 //! `EHA_COVERAGE_TABLE=FILE` writes the table (docs/identify.md's is
 //! docs/metrics/identify_coverage.md, from fresh seeds 9501-9520).
 
-use eha_fmu::identify::excitation::{self, Design};
-use eha_fmu::identify::fit::{identify, Identification, Options, PARAMS};
+use eha::identify::excitation::{self, Design};
+use eha::identify::fit::{identify, Identification, Options, PARAMS};
 use eha_fmu::models::physical::PhysicalEha;
 use eha_fmu::params::{ParamTable, ParamValue};
 
@@ -116,7 +116,7 @@ fn plant(name: &str) -> Plant {
     }
 }
 
-fn log_of(p: &Plant, seed: u64) -> eha_fmu::identify::log::Log {
+fn log_of(p: &Plant, seed: u64) -> eha::identify::log::Log {
     let mut d = Design::parse(DESIGN).unwrap();
     d.excitation.seed = seed;
     d.scenario.plant.seed = seed as i32;

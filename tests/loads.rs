@@ -6,11 +6,11 @@
 //! measured values (so a regression fails, and so does an improvement that
 //! should update the report).
 
+use eha::simulation::closed_loop::run;
+use eha::simulation::scenario::{MasterOrder, Scenario};
 use eha_fmu::fmus::plant::INFO as PLANT;
 use eha_fmu::models::plant::Plant;
 use eha_fmu::models::plant_config::PlantConfig;
-use eha_fmu::simulation::closed_loop::run;
-use eha_fmu::simulation::scenario::{MasterOrder, Scenario};
 
 const MASTERS: [MasterOrder; 2] = [MasterOrder::GaussSeidel, MasterOrder::Jacobi];
 /// Step times over the reference's period (reversals at 2 s and 4 s; two

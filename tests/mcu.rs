@@ -25,10 +25,10 @@
 
 mod golden;
 
+use eha::simulation::closed_loop::run;
+use eha::simulation::scenario::{MasterOrder, Scenario};
 use eha_fmu::controller_filter::config::ControllerConfig;
 use eha_fmu::models::plant::Plant;
-use eha_fmu::simulation::closed_loop::run;
-use eha_fmu::simulation::scenario::{MasterOrder, Scenario};
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::path::Path;

@@ -714,7 +714,7 @@ fn job(
     let mut outputs = Vec::new();
     for (i, g) in goldens.iter().enumerate() {
         let path = root().join(&g.scenario);
-        let sc = eha_fmu::simulation::scenario::Scenario::load(&path).unwrap();
+        let sc = eha::simulation::scenario::Scenario::load(&path).unwrap();
         let table: toml::Table = std::fs::read_to_string(&path).unwrap().parse().unwrap();
         let out = format!("{out_dir}/trace{i}.bin");
         s += &format!(

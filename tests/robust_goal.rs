@@ -8,9 +8,9 @@
 //! Also: the new mechanisms each earn their place (switched off, the same
 //! corners get worse).
 
-use eha_fmu::simulation::closed_loop::run;
-use eha_fmu::simulation::metrics::Metrics;
-use eha_fmu::simulation::scenario::{MasterOrder, Scenario};
+use eha::simulation::closed_loop::run;
+use eha::simulation::metrics::Metrics;
+use eha::simulation::scenario::{MasterOrder, Scenario};
 
 const REDUCED: [(&str, f64); 6] = [
     ("a3", -71.0),

@@ -260,8 +260,8 @@ fn plant_reaches_every_sample_once_in_order() {
 /// tests/fmi_crate.rs with t += h instead of k h.
 #[test]
 fn accumulating_master_loop_equals_the_native_loop() {
-    use eha_fmu::simulation::closed_loop::run;
-    use eha_fmu::simulation::scenario::Scenario;
+    use eha::simulation::closed_loop::run;
+    use eha::simulation::scenario::Scenario;
     let s = Scenario::default();
     let native = run(&s, |_| {}).expect("native run");
     let c_info = &eha_fmu::fmus::controller::INFO;

@@ -86,7 +86,7 @@ fn problems(
                 let n = next_free(v.causality);
                 out.push(format!(
                     "{model} parameter '{}' has no value reference: add (\"{}\", {n}), to the {} list in \
-                     src/fmus/value_references.rs and append the line \"{model} {} {n}\" to \
+                     crates/eha-fmu/src/fmus/value_references.rs and append the line \"{model} {} {n}\" to \
                      modelDescription/value_references.txt",
                     v.name,
                     v.name,
@@ -113,7 +113,7 @@ fn problems(
                 )),
                 Some(v) if v.vr != vr => out.push(format!(
                     "released value reference of {m} '{name}' changed from {vr} to {}: released \
-                     references never change; restore {vr} in src/fmus/value_references.rs",
+                     references never change; restore {vr} in crates/eha-fmu/src/fmus/value_references.rs",
                     v.vr
                 )),
                 Some(_) => {}
@@ -165,7 +165,7 @@ fn the_reference_list_has_no_stale_or_duplicate_entries() {
         for (i, (name, vr)) in list.iter().enumerate() {
             assert!(
                 specs.iter().any(|s| s.name == *name),
-                "{model}: src/fmus/value_references.rs lists '{name}', which is no parameter"
+                "{model}: crates/eha-fmu/src/fmus/value_references.rs lists '{name}', which is no parameter"
             );
             assert!(
                 *vr >= 100,

@@ -24,13 +24,13 @@
 //! diverged, I/O, a log or a design the checks refuse).
 
 use clap::{Args, Parser, Subcommand};
-use eha_fmu::controller_filter::config::ControllerConfig;
-use eha_fmu::identify::{design, fit};
-use eha_fmu::models::plant_config::PlantConfig;
-use eha_fmu::params::ParamTable;
-use eha_fmu::simulation::closed_loop::{run, RunError};
-use eha_fmu::simulation::metrics::Metrics;
-use eha_fmu::simulation::scenario::Scenario;
+use eha::controller_filter::config::ControllerConfig;
+use eha::identify::{design, fit};
+use eha::models::plant_config::PlantConfig;
+use eha::params::ParamTable;
+use eha::simulation::closed_loop::{run, RunError};
+use eha::simulation::metrics::Metrics;
+use eha::simulation::scenario::Scenario;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -446,7 +446,7 @@ fn run_cmd(a: &RunArgs) -> ExitCode {
 /// LQ surface for diag(Q) at Ts, printed for cross-checks (scipy).
 fn surface_cmd(a: &SurfaceArgs) -> ExitCode {
     let q = nalgebra::Matrix3::from_diagonal(&nalgebra::Vector3::new(a.q_pos, a.q_vel, a.q_acc));
-    match eha_fmu::surface::design(a.ts, &q) {
+    match eha::surface::design(a.ts, &q) {
         Ok(d) => {
             println!("c {:?} {:?} {:?}", d.c[0], d.c[1], d.c[2]);
             println!(
@@ -471,13 +471,13 @@ const FILTER_CHECK_TS: f64 = 1e-3;
 const FILTER_CHECK_Q: [f64; 3] = [1e-4, 1e-7, 1e-11];
 
 fn ekf_check(a: &FilterCheckArgs) -> Result<(), String> {
-    use eha_fmu::estimators::ekf::Ekf;
-    use eha_fmu::models::nonlinear::{Friction, NonlinearEha, NonlinearEuler, ParameterSet};
+    use eha::estimators::ekf::Ekf;
+    use eha::models::nonlinear::{Friction, NonlinearEha, NonlinearEuler, ParameterSet};
     let model = NonlinearEuler {
         model: NonlinearEha::from_set(ParameterSet::Thesis, Friction::Tanh { lambda: 100.0 }),
         ts: FILTER_CHECK_TS,
     };
-    let x0 = eha_fmu::models::State::zeros();
+    let x0 = eha::models::State::zeros();
     filter_check(
         Ekf::<_, 2>::new(model, 1.0, FILTER_CHECK_Q, [1e-9; 2], x0),
         &a.input,
@@ -486,10 +486,10 @@ fn ekf_check(a: &FilterCheckArgs) -> Result<(), String> {
 }
 
 fn kf_check(a: &FilterCheckArgs) -> Result<(), String> {
-    use eha_fmu::estimators::ekf::Ekf;
-    use eha_fmu::models::linear::{LinearEha, LinearEuler};
+    use eha::estimators::ekf::Ekf;
+    use eha::models::linear::{LinearEha, LinearEuler};
     let model = LinearEuler::new(LinearEha::SEED, FILTER_CHECK_TS);
-    let x0 = eha_fmu::models::State::zeros();
+    let x0 = eha::models::State::zeros();
     filter_check(
         Ekf::<_, 1>::new(model, 1.0, FILTER_CHECK_Q, [1e-9], x0),
         &a.input,
@@ -513,7 +513,7 @@ impl IdentifyArgs {
 /// The reduced model from a log (src/identify/fit.rs), written as
 /// DIR/NAME.toml (a scenario), DIR/NAME.ssv and DIR/NAME.report.toml.
 fn identify_cmd(a: &IdentifyArgs) -> ExitCode {
-    use eha_fmu::identify::{log::Log, output};
+    use eha::identify::{log::Log, output};
     let log_path = a.log.display();
     let log = match Log::load(&a.log) {
         Ok(l) => l,
@@ -524,7 +524,7 @@ fn identify_cmd(a: &IdentifyArgs) -> ExitCode {
     let mut options = a.options();
     let mut limit_source = a.u_max.map(|_| "--u-max".to_string());
     if a.u_max.is_none() {
-        match eha_fmu::identify::log::scenario_pump_limit(&a.log) {
+        match eha::identify::log::scenario_pump_limit(&a.log) {
             Ok(Some((u, path))) => {
                 options.u_max = Some(u);
                 limit_source = Some(format!("the log's scenario {}", path.display()));
@@ -552,7 +552,7 @@ fn identify_cmd(a: &IdentifyArgs) -> ExitCode {
         .and_then(|_| std::fs::write(&scenario, &scenario_text))
         .map_err(|e| e.to_string())
         // The same parameters as an SSP parameter set (src/ssp.rs).
-        .and_then(|_| eha_fmu::ssp::parameter_set(name, &scenario_text))
+        .and_then(|_| eha::ssp::parameter_set(name, &scenario_text))
         .and_then(|set| std::fs::write(&ssv, set.xml).map_err(|e| e.to_string()))
         .and_then(|_| output::report_toml(&id))
         .and_then(|r| std::fs::write(&report, r).map_err(|e| e.to_string()));
@@ -593,7 +593,7 @@ fn identify_cmd(a: &IdentifyArgs) -> ExitCode {
         (Some(u), Some(src)) => println!("pump limit {u} rad/s (from {src})"),
         _ => println!(
             "pump limit: not known (no --u-max, no {} beside the log); saturation not checked",
-            eha_fmu::identify::log::scenario_path(&a.log).display()
+            eha::identify::log::scenario_path(&a.log).display()
         ),
     }
     println!(
@@ -644,7 +644,7 @@ impl DesignArgs {
 /// The SSMCF design from an identification report (src/identify/design.rs),
 /// written as a controller parameter file, FILE.ssv and FILE.report.toml.
 fn design_cmd(a: &DesignArgs) -> ExitCode {
-    use eha_fmu::identify::{fit::Identification, output};
+    use eha::identify::{fit::Identification, output};
     let report_path = a.report.display();
     let id: Identification = match std::fs::read_to_string(&a.report)
         .map_err(|e| e.to_string())
@@ -676,7 +676,7 @@ fn design_cmd(a: &DesignArgs) -> ExitCode {
                 .file_stem()
                 .map(|f| f.to_string_lossy().into_owned())
                 .unwrap_or_default();
-            eha_fmu::ssp::parameter_set(&stem, &output::designed_scenario(&des, &source))
+            eha::ssp::parameter_set(&stem, &output::designed_scenario(&des, &source))
         })
         .and_then(|set| {
             std::fs::write(out.with_extension("ssv"), set.xml).map_err(|e| e.to_string())
@@ -706,7 +706,7 @@ fn design_cmd(a: &DesignArgs) -> ExitCode {
 /// Write the excitation reference (time, xd_pos, xd_vel, xd_acc) and/or run
 /// the experiment natively and write its log (time, u, z_pos, z_vel).
 fn excitation_cmd(a: &ExcitationArgs) -> ExitCode {
-    use eha_fmu::identify::excitation::{self, Design};
+    use eha::identify::excitation::{self, Design};
     let design = match Design::load(&a.design) {
         Ok(d) => d,
         Err(e) => return fail("excitation", e, 2),
@@ -735,7 +735,7 @@ fn excitation_cmd(a: &ExcitationArgs) -> ExitCode {
         };
         // The design beside the log: `eha identify` reads the pump limit
         // from it (src/identify/log.rs, scenario_path).
-        let scenario = eha_fmu::identify::log::scenario_path(l);
+        let scenario = eha::identify::log::scenario_path(l);
         let written = std::fs::write(l, log.to_csv()).and_then(|_| {
             std::fs::read_to_string(&a.design).and_then(|t| std::fs::write(&scenario, t))
         });
@@ -755,14 +755,14 @@ fn excitation_cmd(a: &ExcitationArgs) -> ExitCode {
 /// covariance P_{k|k-1} (row-major), the posterior x_{k|k} and P_{k|k}, in
 /// Rust's shortest round-trip `{:e}` format.
 fn filter_check<Mo, const M: usize>(
-    mut filter: eha_fmu::estimators::ekf::Ekf<Mo, M>,
+    mut filter: eha::estimators::ekf::Ekf<Mo, M>,
     input: &Path,
     output: &Path,
 ) -> Result<(), String>
 where
-    Mo: eha_fmu::models::DiscreteModel + Clone,
+    Mo: eha::models::DiscreteModel + Clone,
 {
-    use eha_fmu::estimators::Estimator;
+    use eha::estimators::Estimator;
     let text = std::fs::read_to_string(input).map_err(|e| format!("{}: {e}", input.display()))?;
     let mut out = String::from("x_prior_pos,x_prior_vel,x_prior_acc");
     for p in ["p_prior", "p_post"] {
@@ -813,7 +813,7 @@ where
 /// configuration validated without running it; with `--describe` the
 /// scenario's parameters. Exit 2 when the batch itself is malformed.
 fn campaign_cmd(a: &CampaignArgs) -> ExitCode {
-    use eha_fmu::simulation::campaign::{execute, parse_batch, scenario_json};
+    use eha::simulation::campaign::{execute, parse_batch, scenario_json};
     if let Some(scenario) = &a.describe {
         let s = match scenario {
             Some(p) => Scenario::load(p),
@@ -866,17 +866,17 @@ fn campaign_cmd(a: &CampaignArgs) -> ExitCode {
 /// `eha campaign --engine fmu`: the FMUs loaded once, every run's names
 /// checked before the first runs (exit 2 naming what is wrong).
 fn fmu_campaign(a: &CampaignArgs, text: Result<String, String>) -> ExitCode {
-    use eha_fmu::cosim::campaign::{execute, parse_batch};
+    use eha::cosim::campaign::{execute, parse_batch};
     let dir = a
         .fmu_dir
         .clone()
-        .unwrap_or_else(eha_fmu::cosim::default_fmu_dir);
+        .unwrap_or_else(eha::cosim::default_fmu_dir);
     let prepared = text.and_then(|t| {
         let runs = parse_batch(&t, &dir, a.base_dir.as_deref())?;
         let Some(first) = runs.first() else {
             return Ok(None);
         };
-        let engine = eha_fmu::cosim::Engine::load(&first.scenario.fmus)?;
+        let engine = eha::cosim::Engine::load(&first.scenario.fmus)?;
         for r in &runs {
             engine
                 .check_names(&r.scenario)
@@ -906,10 +906,8 @@ fn fmu_campaign(a: &CampaignArgs, text: Result<String, String>) -> ExitCode {
 
 /// `eha cosim`: one scenario through the Rust FMU master.
 fn cosim_cmd(a: &CosimArgs) -> ExitCode {
-    use eha_fmu::cosim::{
-        default_fmu_dir, write_cosim_csv, Engine as Master, FmuScenario, RunError,
-    };
-    use eha_fmu::simulation::scenario::MasterOrder;
+    use eha::cosim::{default_fmu_dir, write_cosim_csv, Engine as Master, FmuScenario, RunError};
+    use eha::simulation::scenario::MasterOrder;
     let dir = a.fmu_dir.clone().unwrap_or_else(default_fmu_dir);
     let sc = match &a.scenario {
         Some(p) => FmuScenario::load(p, &dir),

@@ -22,10 +22,10 @@
 //! aarch64-darwin). FMI 3.0 names every folder by tuple (x86_64-linux,
 //! x86_64-windows, aarch64-linux, ...). The file extension follows from it.
 
+use eha::fmi::fmi2::model_description_xml;
+use eha::fmi::fmi3::model_description::model_description_xml as model_description_xml_3;
+use eha::fmi::ModelInfo;
 use eha_fmu::exported_models;
-use eha_fmu::fmi::fmi2::model_description_xml;
-use eha_fmu::fmi::fmi3::model_description::model_description_xml as model_description_xml_3;
-use eha_fmu::fmi::ModelInfo;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -212,8 +212,7 @@ fn main() -> ExitCode {
             package(version, out, specs)
         }
         ["ssp", fmus, scenarios, out] => {
-            match eha_fmu::ssp::write_package(Path::new(fmus), Path::new(scenarios), Path::new(out))
-            {
+            match eha::ssp::write_package(Path::new(fmus), Path::new(scenarios), Path::new(out)) {
                 Ok(()) => {
                     println!("{out}");
                     ExitCode::SUCCESS
@@ -223,7 +222,7 @@ fn main() -> ExitCode {
         }
         ["ssp-scenario", scenario, out, rest @ ..] => {
             let fmu_dir = match rest {
-                [] => eha_fmu::cosim::default_fmu_dir(),
+                [] => eha::cosim::default_fmu_dir(),
                 ["--fmu-dir", d] => PathBuf::from(d),
                 _ => {
                     return fail(format!(
@@ -231,11 +230,7 @@ fn main() -> ExitCode {
                     ))
                 }
             };
-            match eha_fmu::ssp::scenario::write_package(
-                Path::new(scenario),
-                &fmu_dir,
-                Path::new(out),
-            ) {
+            match eha::ssp::scenario::write_package(Path::new(scenario), &fmu_dir, Path::new(out)) {
                 Ok(p) => {
                     // as eha cosim prints them: our names, theirs in parentheses
                     eprintln!("connections:");

@@ -9,8 +9,8 @@
 //! `GOLDEN_WRITE=1 cargo test --release --test golden_traces` regenerates it.
 #![allow(dead_code)]
 
-use eha_fmu::simulation::closed_loop::{run, Trace, COLUMNS};
-use eha_fmu::simulation::scenario::Scenario;
+use eha::simulation::closed_loop::{run, Trace, COLUMNS};
+use eha::simulation::scenario::Scenario;
 use sha2::{Digest, Sha256};
 use std::path::{Path, PathBuf};
 

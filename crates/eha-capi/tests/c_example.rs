@@ -9,8 +9,8 @@
 //! requires the same second half; and bad parameters are refused with a
 //! message naming them.
 
-use eha_fmu::simulation::closed_loop::{run, Trace};
-use eha_fmu::simulation::scenario::Scenario;
+use eha::simulation::closed_loop::{run, Trace};
+use eha::simulation::scenario::Scenario;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 

@@ -87,7 +87,7 @@ pub static INFO: ModelInfo = ModelInfo {
 
 /// Where each signal lives in `io`, from SIGNALS.
 const LAYOUT: Layout = Layout::of(SIGNALS);
-const N_SIGNALS: usize = LAYOUT.len();
+const N_SIGNALS: usize = LAYOUT.signals();
 const X_POS: usize = LAYOUT.slot_of("x_pos");
 const X_VEL: usize = LAYOUT.slot_of("x_vel");
 const F_EXT: usize = LAYOUT.slot_of("f_ext");

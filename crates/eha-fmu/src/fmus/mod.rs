@@ -240,7 +240,7 @@ impl Layout {
     }
 
     /// The length of the signal array.
-    pub const fn len(&self) -> usize {
+    pub const fn signals(&self) -> usize {
         self.len
     }
 

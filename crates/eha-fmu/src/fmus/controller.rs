@@ -272,7 +272,7 @@ pub static INFO: ModelInfo = ModelInfo {
 
 /// Where each signal lives (`io` and the scalar rows), from SIGNALS.
 const LAYOUT: Layout = Layout::of(SIGNALS);
-const N_SIGNALS: usize = LAYOUT.len();
+const N_SIGNALS: usize = LAYOUT.signals();
 // Positions in `io`.
 const Z_POS: usize = LAYOUT.slot_of("z_pos");
 const Z_VEL: usize = LAYOUT.slot_of("z_vel");

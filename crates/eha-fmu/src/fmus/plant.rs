@@ -143,7 +143,7 @@ pub static INFO: ModelInfo = ModelInfo {
 
 /// Where each signal lives (`io` and the scalar rows), from SIGNALS.
 const LAYOUT: Layout = Layout::of(SIGNALS);
-const N_SIGNALS: usize = LAYOUT.len();
+const N_SIGNALS: usize = LAYOUT.signals();
 // Positions in `io`.
 const U: usize = LAYOUT.slot_of("u");
 const F_EXT: usize = LAYOUT.slot_of("f_ext");
