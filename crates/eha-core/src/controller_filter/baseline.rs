@@ -22,14 +22,7 @@ use nalgebra::Vector2;
 
 impl Pipeline for Pid {
     fn sample(&mut self, i: &SampleInputs, shared: &mut Shared) -> Sampled {
-        let pos = baseline_position(
-            shared.x_meas_prev,
-            i.model,
-            i.u_applied,
-            &i.z,
-            shared.screen,
-        );
-        baseline_sample(pos, i.z[1], i.last, |pos| self.control(i.xd[0] - pos))
+        baseline_step(i, shared, |pos| self.control(i.xd[0] - pos))
     }
 
     fn retune(
@@ -53,14 +46,7 @@ impl Pipeline for Pid {
 
 impl Pipeline for Spc {
     fn sample(&mut self, i: &SampleInputs, shared: &mut Shared) -> Sampled {
-        let pos = baseline_position(
-            shared.x_meas_prev,
-            i.model,
-            i.u_applied,
-            &i.z,
-            shared.screen,
-        );
-        baseline_sample(pos, i.z[1], i.last, |pos| self.control(i.xd[0] - pos))
+        baseline_step(i, shared, |pos| self.control(i.xd[0] - pos))
     }
 
     fn retune(
@@ -95,6 +81,19 @@ pub(super) fn spc(cfg: &ControllerConfig) -> Result<Spc, ConfigError> {
         format!("{} must be >= 0", cfg.spc[2]),
     )?;
     Ok(cfg.spc_law())
+}
+
+/// PID's or SPC's sample: `law` on the tracking error of the position
+/// used, or the last command held.
+fn baseline_step(i: &SampleInputs, shared: &mut Shared, law: impl FnOnce(f64) -> f64) -> Sampled {
+    let pos = baseline_position(
+        shared.x_meas_prev,
+        i.model,
+        i.u_applied,
+        &i.z,
+        shared.screen,
+    );
+    baseline_sample(pos, i.z[1], i.last, law)
 }
 
 /// PID's and SPC's position at this sample: the measurement, if the

@@ -143,3 +143,17 @@ pub(super) fn ekf_params(cfg: &ControllerConfig) -> Result<(), ConfigError> {
         format!("{} must be > 0", cfg.ekf_r[1]),
     )
 }
+
+/// Misawa's law retuned to `cfg`'s design (the full-state DSMC and the
+/// SSMCF pipelines share it); on error nothing changes.
+pub(super) fn retune_misawa(
+    law: &mut Misawa<NonlinearEuler>,
+    cfg: &ControllerConfig,
+) -> Result<(), ConfigError> {
+    let d = misawa_design(cfg)?;
+    check(
+        "c_acc",
+        law.set_design(d),
+        "C b^ = 0: no control law exists",
+    )
+}

@@ -10,7 +10,7 @@ use crate::prelude::*;
 use super::baseline::hold;
 use super::config::ControllerConfig;
 use super::delay::predict_ahead;
-use super::design::{check, misawa, misawa_design};
+use super::design::{misawa, retune_misawa};
 use super::pipeline::{Pipeline, SampleInputs, Sampled, Shared};
 use crate::control::misawa::Misawa;
 use crate::estimators::Correction;
@@ -72,12 +72,7 @@ impl Pipeline for FullStateDsmc {
         cfg: &ControllerConfig,
         _warnings: &mut Vec<String>,
     ) -> Result<(), ConfigError> {
-        let d = misawa_design(cfg)?;
-        check(
-            "c_acc",
-            self.law.set_design(d),
-            "C b^ = 0: no control law exists",
-        )
+        retune_misawa(&mut self.law, cfg)
     }
 
     fn adopt(&mut self, from: &Self) -> Result<(), String> {

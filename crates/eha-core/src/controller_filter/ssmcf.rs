@@ -15,7 +15,7 @@ use crate::prelude::*;
 
 use super::config::ControllerConfig;
 use super::delay::{predict_ahead_keeping, InputHistory};
-use super::design::{check, ekf_params, misawa, misawa_design};
+use super::design::{check, ekf_params, misawa, retune_misawa};
 use super::pipeline::{Pipeline, SampleInputs, Sampled, Shared};
 use super::supervision::Screen;
 use crate::control::misawa::Misawa;
@@ -138,12 +138,7 @@ impl<E: Estimator> Pipeline for Ssmcf<E> {
         cfg: &ControllerConfig,
         _warnings: &mut Vec<String>,
     ) -> Result<(), ConfigError> {
-        let d = misawa_design(cfg)?;
-        check(
-            "c_acc",
-            self.law.set_design(d),
-            "C b^ = 0: no control law exists",
-        )
+        retune_misawa(&mut self.law, cfg)
     }
 
     fn adopt(&mut self, from: &Self) -> Result<(), String> {

@@ -8,13 +8,12 @@
 
 use super::value_references;
 use super::{
-    bool_of, check_params, check_step_work, decode, encode, int_of, load, param_index, real_of,
-    variable_table, vr_of, Layout, Signal, Table,
+    bool_of, check_params, check_step_work, decode, encode, int_of, load, real_of, vr_of, Signal,
 };
 use crate::controller_filter::config::ControllerConfig;
 use crate::controller_filter::supervision;
 use crate::controller_filter::{ControllerFilter, ControllerInputs, StepFault};
-use crate::fmi::{Causality, Model, ModelInfo, StepError, VarType, Variability, Variable};
+use crate::fmi::{Causality, Model, StepError, VarType, Variability};
 use crate::models::State;
 use crate::params::{ParamTable, ParamValue};
 use crate::sample_grid;
@@ -239,40 +238,13 @@ const SIGNALS: &[Signal] = &[
     },
 ];
 
-pub(super) static TABLE: Table = Table::new();
-
-fn variables() -> &'static [Variable] {
-    TABLE.get_or_init(|| {
-        variable_table(
-            SIGNALS,
-            ControllerConfig::specs(),
-            value_references::CONTROLLER,
-        )
-    })
-}
-
-/// The core's parameter index of a parameter value reference.
-fn param(vr: u32) -> Option<usize> {
-    param_index(variables(), SIGNALS.len(), vr)
-}
-
-fn instantiate() -> Box<dyn Model> {
-    Box::new(EhaController::default())
-}
-
-pub static INFO: ModelInfo = ModelInfo {
-    model_identifier: "EhaController",
-    model_name: "EhaController",
+fmu_model! {
+    model: EhaController,
+    config: ControllerConfig,
+    references: value_references::CONTROLLER,
+    identifier: "EhaController",
     description: "Sliding-mode controller-filters for an electrohydraulic actuator: SMCF, SSMCF and baselines (EKF, PID, SPC)",
-    variables,
-    instantiate,
-    default_step_size: 1e-3,
-    default_stop_time: 8.0,
-};
-
-/// Where each signal lives (`io` and the scalar rows), from SIGNALS.
-const LAYOUT: Layout = Layout::of(SIGNALS);
-const N_SIGNALS: usize = LAYOUT.signals();
+}
 // Positions in `io`.
 const Z_POS: usize = LAYOUT.slot_of("z_pos");
 const Z_VEL: usize = LAYOUT.slot_of("z_vel");

@@ -5,10 +5,8 @@
 //! two: this adapter and its variable table are all it takes.
 
 use super::value_references;
-use super::{bool_of, check_params, check_step_work, decode, encode, int_of, param_index};
-use super::{real_of, variable_table};
-use super::{Layout, Signal, Table};
-use crate::fmi::{Causality, Model, ModelInfo, StepError, VarType, Variability, Variable};
+use super::{bool_of, check_params, check_step_work, decode, encode, int_of, real_of, Signal};
+use crate::fmi::{Causality, Model, StepError, VarType, Variability};
 use crate::models::mechanical_load::{LoadConfig, LoadState, MechanicalLoad};
 use crate::params::{ParamTable, ParamValue};
 use serde::{Deserialize, Serialize};
@@ -61,33 +59,14 @@ const SIGNALS: &[Signal] = &[
     },
 ];
 
-pub(super) static TABLE: Table = Table::new();
-
-fn variables() -> &'static [Variable] {
-    TABLE.get_or_init(|| variable_table(SIGNALS, LoadConfig::specs(), value_references::LOAD))
-}
-
-fn param(vr: u32) -> Option<usize> {
-    param_index(variables(), SIGNALS.len(), vr)
-}
-
-fn instantiate() -> Box<dyn Model> {
-    Box::new(EhaLoad::default())
-}
-
-pub static INFO: ModelInfo = ModelInfo {
-    model_identifier: "EhaLoad",
-    model_name: "EhaLoad",
+fmu_model! {
+    model: EhaLoad,
+    config: LoadConfig,
+    references: value_references::LOAD,
+    identifier: "EhaLoad",
     description: "Mechanical load for the EHA's load port: a mass on a compliant coupling to the rod, with a ground spring and damper and an external force; position and velocity in, the force on the actuator out",
-    variables,
-    instantiate,
-    default_step_size: 1e-3,
-    default_stop_time: 8.0,
-};
+}
 
-/// Where each signal lives in `io`, from SIGNALS.
-const LAYOUT: Layout = Layout::of(SIGNALS);
-const N_SIGNALS: usize = LAYOUT.signals();
 const X_POS: usize = LAYOUT.slot_of("x_pos");
 const X_VEL: usize = LAYOUT.slot_of("x_vel");
 const F_EXT: usize = LAYOUT.slot_of("f_ext");

@@ -6,6 +6,54 @@
 //! Value references are fixed per variable (`value_references`): inputs
 //! from 1, outputs from 10, parameters from 100, never renumbered.
 
+// (before the adapters: a macro is visible below its definition)
+/// What makes an adapter an FMU model, from its `SIGNALS` rows, its
+/// configuration type (the core's parameter table) and its parameters'
+/// references: `TABLE`, `variables()` (the variable table every
+/// modelDescription is generated from), `param(vr)` (a parameter
+/// reference's index in the configuration), `INFO` (the model the library
+/// exports), and `LAYOUT` / `N_SIGNALS` (where each signal lives).
+macro_rules! fmu_model {
+    (
+        model: $model:ty,
+        config: $config:ty,
+        references: $refs:expr,
+        identifier: $id:literal,
+        description: $description:literal $(,)?
+    ) => {
+        pub(super) static TABLE: $crate::fmus::Table = $crate::fmus::Table::new();
+
+        fn variables() -> &'static [$crate::fmi::Variable] {
+            TABLE.get_or_init(|| {
+                $crate::fmus::variable_table(SIGNALS, <$config as ParamTable>::specs(), $refs)
+            })
+        }
+
+        /// The configuration's parameter index of a parameter value reference.
+        fn param(vr: u32) -> Option<usize> {
+            $crate::fmus::param_index(variables(), SIGNALS.len(), vr)
+        }
+
+        fn instantiate() -> Box<dyn $crate::fmi::Model> {
+            Box::new(<$model>::default())
+        }
+
+        pub static INFO: $crate::fmi::ModelInfo = $crate::fmi::ModelInfo {
+            model_identifier: $id,
+            model_name: $id,
+            description: $description,
+            variables,
+            instantiate,
+            default_step_size: 1e-3,
+            default_stop_time: 8.0,
+        };
+
+        /// Where each signal lives (the signal array and the scalar rows).
+        const LAYOUT: $crate::fmus::Layout = $crate::fmus::Layout::of(SIGNALS);
+        const N_SIGNALS: usize = LAYOUT.signals();
+    };
+}
+
 pub mod controller;
 pub mod load;
 pub mod plant;

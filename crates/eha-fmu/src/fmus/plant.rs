@@ -5,10 +5,9 @@
 
 use super::value_references;
 use super::{
-    bool_of, check_params, check_step_work, decode, encode, int_of, param_index, real_of,
-    variable_table, vr_of, Layout, Signal, Table,
+    bool_of, check_params, check_step_work, decode, encode, int_of, real_of, vr_of, Signal,
 };
-use crate::fmi::{Causality, Model, ModelInfo, StepError, VarType, Variability, Variable};
+use crate::fmi::{Causality, Model, StepError, VarType, Variability};
 use crate::models::plant::{Integration, Plant};
 use crate::models::plant_config::PlantConfig;
 use crate::params::{ParamTable, ParamValue};
@@ -116,34 +115,13 @@ const SIGNALS: &[Signal] = &[
     },
 ];
 
-pub(super) static TABLE: Table = Table::new();
-
-fn variables() -> &'static [Variable] {
-    TABLE.get_or_init(|| variable_table(SIGNALS, PlantConfig::specs(), value_references::PLANT))
-}
-
-/// The core's parameter index of a parameter value reference.
-fn param(vr: u32) -> Option<usize> {
-    param_index(variables(), SIGNALS.len(), vr)
-}
-
-fn instantiate() -> Box<dyn Model> {
-    Box::new(EhaPlant::default())
-}
-
-pub static INFO: ModelInfo = ModelInfo {
-    model_identifier: "EhaPlant",
-    model_name: "EhaPlant",
+fmu_model! {
+    model: EhaPlant,
+    config: PlantConfig,
+    references: value_references::PLANT,
+    identifier: "EhaPlant",
     description: "Electrohydraulic actuator: linear, nonlinear reduced or physical model with noise, encoder quantisation, pump saturation, injectable sensor faults (dropout, freeze, spike, bias, noise burst) and a load port (external force in, pressure and hydraulic force out, stroke end stops)",
-    variables,
-    instantiate,
-    default_step_size: 1e-3,
-    default_stop_time: 8.0,
-};
-
-/// Where each signal lives (`io` and the scalar rows), from SIGNALS.
-const LAYOUT: Layout = Layout::of(SIGNALS);
-const N_SIGNALS: usize = LAYOUT.signals();
+}
 // Positions in `io`.
 const U: usize = LAYOUT.slot_of("u");
 const F_EXT: usize = LAYOUT.slot_of("f_ext");
