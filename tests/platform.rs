@@ -949,12 +949,18 @@ fn wine_closed_loop(fmi: Fmi) {
     // Each load builds the controller's variable table (about 16 kB with its
     // strings): 270 unfreed tables would be more than 4 MB.
     let freed = growth < 1024;
+    // The record gives the power of two above the growth: the measured kB
+    // vary from run to run, and docs/compatibility.md changes only when
+    // its content does (the exact figure is on stderr).
+    let bound = (growth.max(1) as u64).next_power_of_two();
     case.record(
         importer,
         &version,
         "300 load/unload cycles free the variable tables (process-heap growth < 1 MB)",
         if freed { "pass" } else { "fail" },
-        &format!("{growth} kB growth over the last 270 cycles"),
+        &format!(
+            "at most {bound} kB growth over the last 270 cycles (270 unfreed tables: over 4 MB)"
+        ),
     );
     eprintln!(
         "FMI {} {}: process-heap growth over 270 load/unload cycles: {growth} kB",
