@@ -245,6 +245,7 @@ fmu_model! {
     identifier: "EhaController",
     description: "Sliding-mode controller-filters for an electrohydraulic actuator: SMCF, SSMCF and baselines (EKF, PID, SPC)",
 }
+
 // Positions in `io`.
 const Z_POS: usize = LAYOUT.slot_of("z_pos");
 const Z_VEL: usize = LAYOUT.slot_of("z_vel");

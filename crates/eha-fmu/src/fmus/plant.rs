@@ -122,6 +122,7 @@ fmu_model! {
     identifier: "EhaPlant",
     description: "Electrohydraulic actuator: linear, nonlinear reduced or physical model with noise, encoder quantisation, pump saturation, injectable sensor faults (dropout, freeze, spike, bias, noise burst) and a load port (external force in, pressure and hydraulic force out, stroke end stops)",
 }
+
 // Positions in `io`.
 const U: usize = LAYOUT.slot_of("u");
 const F_EXT: usize = LAYOUT.slot_of("f_ext");
