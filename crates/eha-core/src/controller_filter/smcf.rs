@@ -15,7 +15,7 @@
 use crate::prelude::*;
 
 use super::config::ControllerConfig;
-use super::delay::{predict_ahead, InputHistory};
+use super::delay::predict_ahead;
 use super::design::{check, ekf_params, linear_model, surface_c};
 use super::pipeline::{Pipeline, SampleInputs, Sampled, Shared};
 use super::supervision::Screen;
@@ -25,7 +25,7 @@ use crate::estimators::ekf::Ekf;
 use crate::estimators::vsf::{Vsf, VsfDesign};
 use crate::estimators::{Correction, Estimator};
 use crate::models::linear::LinearEuler;
-use crate::models::{DiscreteModel, State};
+use crate::models::State;
 use crate::params::ConfigError;
 use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
@@ -59,44 +59,19 @@ impl<E: Estimator> Smcf<E> {
     pub fn control(&self, x: &State, xd: &State, xd_next: &State) -> ControlOutput {
         self.smc.control(x, xd, xd_next)
     }
-
-    /// One sample with an input delay d (delay.rs): steps 1, 2, 5 on the
-    /// input the plant applied, u_{k-1-d}, then steps 3, 4 on x^_{k+d|k}
-    /// predicted through `model` with the inputs in flight, against the
-    /// reference d samples ahead. Returns the law's output, the
-    /// correction, the posterior and the gain.
-    #[allow(clippy::too_many_arguments)]
-    pub fn sample<M: DiscreteModel>(
-        &mut self,
-        first: bool,
-        z: &Vector2<f64>,
-        model: &M,
-        history: &InputHistory,
-        d: usize,
-        xd: &State,
-        xd_next: &State,
-        screen: &mut Screen,
-    ) -> (ControlOutput, Correction, State, State) {
-        let c = self.filter(first, history.get(d), z, screen);
-        let x = self.estimator.posterior();
-        let out = self.control(&predict_ahead(model, &x, history, d), xd, xd_next);
-        (out, c, x, self.estimator.gain())
-    }
 }
 
 impl<E: Estimator> Pipeline for Smcf<E> {
+    /// One sample with an input delay d (delay.rs): steps 1, 2, 5 on the
+    /// input the plant applied, u_{k-1-d}, then steps 3, 4 on x^_{k+d|k}
+    /// predicted through the linear model with the inputs in flight,
+    /// against the reference d samples ahead.
     fn sample(&mut self, i: &SampleInputs, shared: &mut Shared) -> Sampled {
-        let (control, correction, xhat, k) = Smcf::sample(
-            self,
-            i.first,
-            &i.z,
-            i.linear,
-            i.history,
-            i.d,
-            &i.xd_law,
-            &i.xd_law_next,
-            shared.screen,
-        );
+        let correction = self.filter(i.first, i.u_applied, &i.z, shared.screen);
+        let xhat = self.estimator.posterior();
+        let x_ahead = predict_ahead(i.linear, &xhat, i.history, i.d);
+        let control = self.control(&x_ahead, &i.xd_law, &i.xd_law_next);
+        let k = self.estimator.gain();
         Sampled {
             control,
             correction,

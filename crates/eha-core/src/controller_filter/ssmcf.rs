@@ -14,7 +14,7 @@
 use crate::prelude::*;
 
 use super::config::ControllerConfig;
-use super::delay::{predict_ahead_keeping, InputHistory};
+use super::delay::predict_ahead_keeping;
 use super::design::{check, ekf_params, misawa, retune_misawa};
 use super::pipeline::{Pipeline, SampleInputs, Sampled, Shared};
 use super::supervision::Screen;
@@ -66,40 +66,6 @@ impl<E: Estimator> Ssmcf<E> {
         self.estimator.correct(&z)
     }
 
-    /// One sample with an input delay d (delay.rs): steps 1, 2 on the
-    /// input the plant applied, u_{k-1-d}, then step 3 on x^_{k+d|k}
-    /// predicted through the law's model with the inputs in flight,
-    /// against the reference d samples ahead. `kept` carries the first
-    /// prediction step F(x^_{k|k}, u_{k-d}) to the next sample, whose prior
-    /// it is when d stays (one model evaluation saved, bit for bit).
-    /// Returns the law's output, the correction, the posterior and the gain.
-    #[allow(clippy::too_many_arguments)]
-    pub fn sample(
-        &mut self,
-        first: bool,
-        z: &Vector2<f64>,
-        history: &InputHistory,
-        d: usize,
-        kept: &mut Option<(usize, State)>,
-        xd: &State,
-        xd_next: &State,
-        screen: &mut Screen,
-    ) -> (ControlOutput, Correction, State, State) {
-        let prior = kept.take().filter(|(dk, _)| *dk == d);
-        let c = self.filter(
-            first,
-            history.get(d),
-            prior.as_ref().map(|(_, x)| x),
-            z,
-            screen,
-        );
-        let x = self.estimator.posterior();
-        let model = *self.law.model();
-        let xp = predict_ahead_keeping(&model, &x, history, d, kept);
-        let out = self.control(&xp, xd, xd_next);
-        (out, c, x, self.estimator.gain())
-    }
-
     /// Step 3 on `x` (the posterior x^_{k|k}, or x^_{k+d|k} with a delay).
     pub fn control(&mut self, x: &State, xd: &State, xd_next: &State) -> ControlOutput {
         let k_next = match self.feedforward {
@@ -111,18 +77,26 @@ impl<E: Estimator> Ssmcf<E> {
 }
 
 impl<E: Estimator> Pipeline for Ssmcf<E> {
+    /// One sample with an input delay d (delay.rs): steps 1, 2 on the
+    /// input the plant applied, u_{k-1-d}, then step 3 on x^_{k+d|k}
+    /// predicted through the law's model with the inputs in flight,
+    /// against the reference d samples ahead. `next_prior` carries the
+    /// first prediction step F(x^_{k|k}, u_{k-d}) to the next sample, whose
+    /// prior it is when d stays (one model evaluation saved, bit for bit).
     fn sample(&mut self, i: &SampleInputs, shared: &mut Shared) -> Sampled {
-        let (control, correction, xhat, k) = Ssmcf::sample(
-            self,
+        let prior = shared.next_prior.take().filter(|(dk, _)| *dk == i.d);
+        let correction = self.filter(
             i.first,
+            i.u_applied,
+            prior.as_ref().map(|(_, x)| x),
             &i.z,
-            i.history,
-            i.d,
-            shared.next_prior,
-            &i.xd_law,
-            &i.xd_law_next,
             shared.screen,
         );
+        let xhat = self.estimator.posterior();
+        let model = *self.law.model();
+        let x_ahead = predict_ahead_keeping(&model, &xhat, i.history, i.d, shared.next_prior);
+        let control = self.control(&x_ahead, &i.xd_law, &i.xd_law_next);
+        let k = self.estimator.gain();
         let (c, ts_cb) = self.law.surface();
         Sampled {
             control,
